@@ -74,3 +74,62 @@ pub fn glb(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
     }
     out
 }
+
+/// A small but feature-rich glTF document and its binary chunk: a node
+/// hierarchy with TRS and matrix transforms, a mirrored instance, indexed
+/// triangles (u16 and u32 indices), a strip, a point primitive and a marker.
+#[must_use]
+pub fn sample_gltf() -> (serde_json::Value, Vec<u8>) {
+    let positions: [[f32; 3]; 5] = [
+        [0.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0],
+        [1.0, 0.0, 0.0],
+        [1.0, 0.0, 1.0],
+        [2.0, 0.5, 0.0],
+    ];
+    let mut bin: Vec<u8> = positions
+        .iter()
+        .flatten()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let u16_indices: [u16; 6] = [0, 1, 2, 2, 1, 3];
+    bin.extend(u16_indices.iter().flat_map(|i| i.to_le_bytes()));
+    let u32_indices: [u32; 3] = [1, 3, 4];
+    bin.extend(u32_indices.iter().flat_map(|i| i.to_le_bytes()));
+    let json = serde_json::json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0, 4]}],
+        "nodes": [
+            {"name": "root", "translation": [1, 2, 3], "rotation": [0, 0.382_683_43, 0, 0.923_879_5], "children": [1, 2, 3]},
+            {"name": "ground", "mesh": 0, "scale": [2, 1, 2]},
+            {"name": "ground", "mesh": 1, "matrix": [-1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 1, 0, 1]},
+            {"mesh": 1},
+            {"name": "S", "translation": [0.5, 1, 0.5]}
+        ],
+        "meshes": [
+            {"name": "quad", "primitives": [{"attributes": {"POSITION": 0}, "indices": 1}]},
+            {"primitives": [
+                {"attributes": {"POSITION": 0}, "indices": 2},
+                {"attributes": {"POSITION": 0}, "mode": 5},
+                {"attributes": {"POSITION": 0}, "mode": 0}
+            ]}
+        ],
+        "buffers": [{"byteLength": bin.len()}],
+        "bufferViews": [
+            {"buffer": 0, "byteOffset": 0, "byteLength": 60, "byteStride": 12},
+            {"buffer": 0, "byteOffset": 60, "byteLength": 12},
+            {"buffer": 0, "byteOffset": 72, "byteLength": 12}
+        ],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 5, "type": "VEC3", "min": [0, 0, 0], "max": [2, 0.5, 1]},
+            {"bufferView": 1, "componentType": 5123, "count": 6, "type": "SCALAR"},
+            {"bufferView": 2, "componentType": 5125, "count": 3, "type": "SCALAR"}
+        ]
+    });
+    (json, bin)
+}
+
+/// A small OBJ with objects by `o` and `g`, quads, a concave polygon,
+/// texture and normal indices, negative indices and a material reference.
+pub const SAMPLE_OBJ: &str = "# sample\nmtllib missing.mtl\nv 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\nv 2 0 0\nv 2 0 2\nv 0 0 2\nvt 0 0\nvn 0 1 0\ng floor\nusemtl stone\nf 1/1/1 4/1/1 3/1/1 2/1/1\no pillar\nf -1//1 -2//1 -3//1\ng extra\nf 1 7 6 5 3 4\nl 1 2\nf 2 5 6\n";

@@ -9,6 +9,6 @@ pub use error::SceneError;
 pub use geometry::{Aabb, DAabb};
 pub use import::{Format, load, load_slice};
 pub use scene::{
-    DroppedTriangles, LoadOptions, Marker, ObjectId, Scene, SceneBuilder, SceneObject,
-    SkippedPrimitives, UpAxis,
+    DroppedTriangles, LoadOptions, MAX_COORDINATE, Marker, ObjectId, Scene, SceneBuilder,
+    SceneObject, SkippedPrimitives, UpAxis,
 };

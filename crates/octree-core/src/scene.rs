@@ -71,11 +71,18 @@ pub struct Marker {
     pub position: Vec3,
 }
 
+/// The largest coordinate magnitude a vertex may have, in metres (a million
+/// kilometres). Beyond it the `f32` local frame has no useful precision left
+/// and differences can overflow, so such triangles are dropped and counted.
+pub const MAX_COORDINATE: f64 = 1e9;
+
 /// Triangles dropped by validation, by reason.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct DroppedTriangles {
     /// A vertex had a NaN or infinite coordinate.
     pub non_finite_vertex: usize,
+    /// A vertex had a coordinate beyond [`MAX_COORDINATE`] metres.
+    pub out_of_range_vertex: usize,
     /// The triangle has zero area (repeated or collinear vertices).
     pub zero_area: usize,
 }
@@ -83,9 +90,10 @@ pub struct DroppedTriangles {
 impl DroppedTriangles {
     /// `(reason, count)` pairs with stable reason names, as the CLI prints them.
     #[must_use]
-    pub fn by_reason(&self) -> [(&'static str, usize); 2] {
+    pub fn by_reason(&self) -> [(&'static str, usize); 3] {
         [
             ("non_finite_vertex", self.non_finite_vertex),
+            ("out_of_range_vertex", self.out_of_range_vertex),
             ("zero_area", self.zero_area),
         ]
     }
@@ -93,7 +101,7 @@ impl DroppedTriangles {
     /// All dropped triangles.
     #[must_use]
     pub fn total(&self) -> usize {
-        self.non_finite_vertex + self.zero_area
+        self.non_finite_vertex + self.out_of_range_vertex + self.zero_area
     }
 }
 
@@ -107,7 +115,8 @@ pub struct SkippedPrimitives {
     pub lines: usize,
     /// glTF primitives without a `POSITION` attribute.
     pub without_positions: usize,
-    /// Named nodes whose position is not finite (not kept as markers).
+    /// Named nodes whose position is not finite or beyond
+    /// [`MAX_COORDINATE`] (not kept as markers).
     pub non_finite_markers: usize,
 }
 
@@ -128,6 +137,7 @@ pub struct Scene {
     markers: Vec<Marker>,
     origin: DVec3,
     bounds: Aabb,
+    world_bounds: DAabb,
     dropped: DroppedTriangles,
     skipped: SkippedPrimitives,
 }
@@ -190,7 +200,8 @@ impl Scene {
         self.markers.iter().find(|m| m.name == name)
     }
 
-    /// World position of the local frame's origin (the centre of the bounds).
+    /// World position of the local frame's origin: the centre of the bounds
+    /// of the triangles with finite corners (before zero-area ones are dropped).
     #[must_use]
     pub fn origin(&self) -> DVec3 {
         self.origin
@@ -202,13 +213,11 @@ impl Scene {
         self.bounds
     }
 
-    /// Bounds of all kept triangles in world coordinates.
+    /// Bounds of all kept triangles in world coordinates, exact (from the
+    /// file's `f64` coordinates, not the stored `f32` ones).
     #[must_use]
     pub fn world_bounds(&self) -> DAabb {
-        DAabb {
-            min: self.to_world(self.bounds.min),
-            max: self.to_world(self.bounds.max),
-        }
+        self.world_bounds
     }
 
     /// The scene's length tolerance: `1e-5` times the bounds' diagonal, at
@@ -229,6 +238,11 @@ impl Scene {
     pub fn to_local(&self, world: DVec3) -> Vec3 {
         (world - self.origin).as_vec3()
     }
+
+    /// The largest coordinate magnitude a vertex may have, in metres (a million
+    /// kilometres). Beyond it the `f32` local frame has no useful precision left
+    /// and differences can overflow, so such triangles are dropped and counted.
+    pub const MAX_COORDINATE: f64 = 1e9;
 
     /// Triangles dropped by validation, by reason.
     #[must_use]
@@ -282,6 +296,46 @@ fn unique_name(uses: &mut HashMap<String, u32>, name: &str) -> String {
     }
 }
 
+/// ` (N dropped: ...)` for an error message, or nothing when none was.
+fn describe_dropped(dropped: &DroppedTriangles) -> String {
+    if dropped.total() == 0 {
+        return String::new();
+    }
+    format!(
+        " ({} dropped: {} with non-finite vertices, {} with vertices beyond {MAX_COORDINATE} m, {} of zero area)",
+        dropped.total(),
+        dropped.non_finite_vertex,
+        dropped.out_of_range_vertex,
+        dropped.zero_area
+    )
+}
+
+/// Per-object triangle counts and bounds.
+fn object_table(
+    names: Vec<String>,
+    triangles: &[[u32; 3]],
+    triangle_objects: &[ObjectId],
+    positions: &[Vec3],
+) -> Vec<SceneObject> {
+    let mut objects: Vec<SceneObject> = names
+        .into_iter()
+        .map(|name| SceneObject {
+            name,
+            triangle_count: 0,
+            bounds: None,
+        })
+        .collect();
+    for (tri, object) in triangles.iter().zip(triangle_objects) {
+        let entry = &mut objects[object.index()];
+        entry.triangle_count += 1;
+        let b = entry.bounds.get_or_insert(Aabb::EMPTY);
+        for &i in tri {
+            b.grow(positions[i as usize]);
+        }
+    }
+    objects
+}
+
 impl SceneBuilder {
     /// A builder for the scene read from `path` (used in error messages only).
     #[must_use]
@@ -316,7 +370,7 @@ impl SceneBuilder {
 
     /// Adds a named point (world coordinates, file frame).
     pub fn add_marker(&mut self, name: &str, position: DVec3) {
-        if !position.is_finite() {
+        if !position.is_finite() || position.abs().max_element() > MAX_COORDINATE {
             self.skipped.non_finite_markers += 1;
             return;
         }
@@ -383,13 +437,18 @@ impl SceneBuilder {
         let mut finite: Vec<usize> = Vec::with_capacity(self.triangles.len());
         for (t, tri) in self.triangles.iter().enumerate() {
             let corners = tri.map(|i| self.positions[i as usize]);
-            if corners.iter().all(|p| p.is_finite()) {
+            if !corners.iter().all(|p| p.is_finite()) {
+                dropped.non_finite_vertex += 1;
+            } else if corners
+                .iter()
+                .any(|p| p.abs().max_element() > MAX_COORDINATE)
+            {
+                dropped.out_of_range_vertex += 1;
+            } else {
                 for &p in &corners {
                     world_bounds.grow(p);
                 }
                 finite.push(t);
-            } else {
-                dropped.non_finite_vertex += 1;
             }
         }
         let origin = if world_bounds.is_empty() {
@@ -403,6 +462,7 @@ impl SceneBuilder {
         let mut positions = Vec::new();
         let mut triangles = Vec::with_capacity(finite.len());
         let mut triangle_objects = Vec::with_capacity(finite.len());
+        let mut kept_world_bounds = DAabb::EMPTY;
         for t in finite {
             let tri = self.triangles[t];
             let local = tri.map(|i| (self.positions[i as usize] - origin).as_vec3());
@@ -417,6 +477,7 @@ impl SceneBuilder {
                 let slot = &mut remap[i as usize];
                 if *slot == u32::MAX {
                     *slot = positions.len() as u32;
+                    kept_world_bounds.grow(self.positions[i as usize]);
                     positions.push((self.positions[i as usize] - origin).as_vec3());
                 }
                 *slot
@@ -425,42 +486,16 @@ impl SceneBuilder {
             triangle_objects.push(self.triangle_objects[t]);
         }
         if triangles.is_empty() {
-            let detail = if dropped.total() > 0 {
-                format!(
-                    " ({} dropped: {} with non-finite vertices, {} of zero area)",
-                    dropped.total(),
-                    dropped.non_finite_vertex,
-                    dropped.zero_area
-                )
-            } else {
-                String::new()
-            };
             return Err(SceneError::Empty {
                 path: self.path,
-                detail,
+                detail: describe_dropped(&dropped),
             });
         }
         let mut bounds = Aabb::EMPTY;
         for &p in &positions {
             bounds.grow(p);
         }
-        let mut objects: Vec<SceneObject> = self
-            .object_names
-            .into_iter()
-            .map(|name| SceneObject {
-                name,
-                triangle_count: 0,
-                bounds: None,
-            })
-            .collect();
-        for (tri, object) in triangles.iter().zip(&triangle_objects) {
-            let entry = &mut objects[object.index()];
-            entry.triangle_count += 1;
-            let b = entry.bounds.get_or_insert(Aabb::EMPTY);
-            for &i in tri {
-                b.grow(positions[i as usize]);
-            }
-        }
+        let objects = object_table(self.object_names, &triangles, &triangle_objects, &positions);
         let markers = self
             .markers
             .into_iter()
@@ -477,6 +512,7 @@ impl SceneBuilder {
             markers,
             origin,
             bounds,
+            world_bounds: kept_world_bounds,
             dropped,
             skipped: self.skipped,
         })

@@ -7,6 +7,7 @@
 mod gltf;
 mod gltf_data;
 mod obj;
+mod triangulate;
 
 use std::path::Path;
 

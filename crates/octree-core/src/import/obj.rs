@@ -13,6 +13,7 @@ use std::path::Path;
 
 use glam::DVec3;
 
+use super::triangulate::triangulate;
 use crate::error::SceneError;
 use crate::scene::{LoadOptions, ObjectId, Scene, SceneBuilder};
 
@@ -212,6 +213,8 @@ pub(super) fn load(bytes: &[u8], path: &Path, options: LoadOptions) -> Result<Sc
         message,
     };
     let mut next_face = 0usize;
+    let mut corners = Vec::new();
+    let mut triangles = Vec::new();
     for model in &models {
         let mesh = &model.mesh;
         let vertex_count = mesh.positions.len() / 3;
@@ -243,9 +246,15 @@ pub(super) fn load(bytes: &[u8], path: &Path, options: LoadOptions) -> Result<Sc
             if face.iter().any(|&i| i as usize >= vertex_count) {
                 return Err(mismatch("face index out of range".to_owned()));
             }
-            // Fan triangulation, as tobj's own: exact for convex polygons.
-            for k in 1..arity.saturating_sub(1) {
-                builder.add_triangle(object, [face[0], face[k], face[k + 1]].map(|i| base + i));
+            corners.clear();
+            corners.extend(face.iter().map(|&i| {
+                let p = &mesh.positions[3 * i as usize..];
+                DVec3::new(p[0], p[1], p[2])
+            }));
+            triangles.clear();
+            triangulate(&corners, &mut triangles);
+            for t in &triangles {
+                builder.add_triangle(object, t.map(|k| base + face[k]));
             }
         }
     }

@@ -1,0 +1,84 @@
+//! The `planner` binary: JSON keys, exit codes, one-line errors.
+
+#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn planner(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args(args)
+        .output()
+        .expect("planner runs")
+}
+
+fn assert_one_error_line(out: &Output) -> String {
+    assert_eq!(out.status.code(), Some(2), "{out:?}");
+    let stderr = String::from_utf8(out.stderr.clone()).unwrap();
+    let lines: Vec<&str> = stderr.lines().collect();
+    assert_eq!(lines.len(), 1, "{stderr:?}");
+    assert!(lines[0].starts_with("error: "), "{stderr:?}");
+    assert!(out.stdout.is_empty());
+    lines[0].to_owned()
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> String {
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+#[test]
+fn info_json_has_the_contract_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = write(
+        dir.path(),
+        "room.obj",
+        "v 0 0 0\nv 4 0 0\nv 4 0 3\nv 0 0 3\nv 9 9 9\no floor\nf 1 4 3 2\no bad\nf 1 1 2\n",
+    );
+    let out = planner(&["info", &obj, "--json"]);
+    assert!(out.status.success(), "{out:?}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["triangles"], 2);
+    assert_eq!(v["dropped_triangles"]["zero_area"], 1);
+    assert_eq!(v["dropped_triangles"]["non_finite_vertex"], 0);
+    assert_eq!(v["objects"], 2);
+    assert_eq!(v["object_names"], serde_json::json!(["floor", "bad"]));
+    assert_eq!(v["bounds"]["min"], serde_json::json!([0.0, 0.0, 0.0]));
+    assert_eq!(v["bounds"]["max"], serde_json::json!([4.0, 0.0, 3.0]));
+    // --up z maps (x, y, z) to (x, z, -y).
+    let out = planner(&["info", &obj, "--json", "--up", "z"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["bounds"]["min"], serde_json::json!([0.0, 0.0, -0.0]));
+    assert_eq!(v["bounds"]["max"], serde_json::json!([4.0, 3.0, -0.0]));
+    assert_eq!(v["up"], "z");
+    // Text output without --json.
+    let out = planner(&["info", &obj]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("triangles  2 kept, 1 dropped"), "{text}");
+}
+
+#[test]
+fn bad_input_exits_2_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = write(dir.path(), "bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 3\n");
+    let line = assert_one_error_line(&planner(&["info", &bad]));
+    assert!(line.contains("bad.obj:3:"), "{line}");
+    let line = assert_one_error_line(&planner(&["info", "/no/such/file.glb", "--json"]));
+    assert!(line.contains("cannot read the scene file"), "{line}");
+    let glb = dir.path().join("broken.glb");
+    std::fs::write(&glb, b"glTF\x02\0\0\0\xff\xff\0\0").unwrap();
+    let line = assert_one_error_line(&planner(&["info", &glb.display().to_string()]));
+    assert!(line.contains("GLB container"), "{line}");
+    // Usage errors are one line too.
+    assert_one_error_line(&planner(&["info"]));
+    assert_one_error_line(&planner(&["info", &bad, "--up", "x"]));
+    assert_one_error_line(&planner(&["frobnicate"]));
+}
+
+#[test]
+fn help_exits_0() {
+    let out = planner(&["--help"]);
+    assert!(out.status.success());
+    assert!(String::from_utf8(out.stdout).unwrap().contains("info"));
+}

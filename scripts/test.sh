@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# The README's test command: every test of the workspace.
+# Tests that read ../shared/assets skip with a note when it is missing,
+# and fail instead when REQUIRE_SHARED_ASSETS=1 (as in CI).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+cargo test --workspace --all-targets --locked
+cargo test --workspace --doc --locked
