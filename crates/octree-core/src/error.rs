@@ -112,3 +112,22 @@ pub enum SceneError {
         message: String,
     },
 }
+
+/// Why an octree could not be built.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum OctreeError {
+    /// A build parameter is out of its range.
+    #[error("{name}: {message}")]
+    InvalidParameter {
+        /// The parameter.
+        name: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The requested resolution needs more than 21 levels.
+    #[error("{what} needs more than 21 octree levels; use a coarser resolution")]
+    TooDeep {
+        /// The request.
+        what: String,
+    },
+}

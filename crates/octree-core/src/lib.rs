@@ -3,11 +3,18 @@
 mod error;
 mod geometry;
 mod import;
+pub mod morton;
+pub mod octree;
+pub mod predicates;
 mod scene;
 
-pub use error::SceneError;
+pub use error::{OctreeError, SceneError};
 pub use geometry::{Aabb, DAabb};
 pub use import::{Format, load, load_slice};
+pub use morton::{MAX_LEVEL, MortonKey};
+pub use octree::{
+    Leaf, LinearOctree, Marking, OccupancyParams, PayloadKind, Resolution, RootCube, TriangleParams,
+};
 pub use scene::{
     DroppedTriangles, LoadOptions, MAX_COORDINATE, Marker, ObjectId, Scene, SceneBuilder,
     SceneObject, SkippedPrimitives, UpAxis,

@@ -6,7 +6,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use octree_core::{LoadOptions, UpAxis};
+use octree_core::{LoadOptions, Marking, OccupancyParams, Resolution, TriangleParams, UpAxis};
+use planner::build::BuildRequest;
 use planner::summary::SceneSummary;
 
 #[derive(Parser)]
@@ -35,6 +36,22 @@ impl From<Up> for UpAxis {
     }
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum Mode {
+    /// Occupancy octree for flying characters.
+    Sampled,
+    /// Triangle octree for walking and crawling characters.
+    Triangles,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum MarkingArg {
+    /// Exact triangle voxelisation (collision-safe).
+    Voxel,
+    /// The paper's surface samples.
+    Samples,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Load a scene and report triangles, objects, markers and bounds.
@@ -48,10 +65,91 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Build an octree of a scene and report its size and build time.
+    Build {
+        /// A .gltf, .glb or .obj file.
+        scene: PathBuf,
+        /// Which octree to build.
+        #[arg(long, value_enum)]
+        mode: Mode,
+        /// Largest box edge of the character (sampled mode: the paper's 2/3 rule).
+        #[arg(long, conflicts_with = "cell_size")]
+        agent_size: Option<f32>,
+        /// Finest cell side in metres, grid anchored at the bounds' centre (sampled mode).
+        #[arg(long)]
+        cell_size: Option<f32>,
+        /// How sampled mode finds gray cells.
+        #[arg(long, value_enum, default_value = "voxel")]
+        marking: MarkingArg,
+        /// Triangles a leaf may hold before it splits (triangle mode).
+        #[arg(long, default_value_t = 8)]
+        max_per_leaf: usize,
+        /// Deepest level (triangle mode).
+        #[arg(long, default_value_t = 21)]
+        max_depth: u8,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Which axis of the file points up.
+        #[arg(long, value_enum, default_value = "y")]
+        up: Up,
+        /// Print one JSON object on stdout instead of text.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Build {
+            scene,
+            mode,
+            agent_size,
+            cell_size,
+            marking,
+            max_per_leaf,
+            max_depth,
+            threads,
+            up,
+            json,
+        } => {
+            let options = LoadOptions { up: up.into() };
+            let loaded = octree_core::load(&scene, &options).map_err(|e| e.to_string())?;
+            let request = match mode {
+                Mode::Sampled => {
+                    let resolution = match (agent_size, cell_size) {
+                        (_, Some(c)) => Resolution::CellSize(c),
+                        (Some(l), None) => Resolution::AgentSize(l),
+                        (None, None) => {
+                            return Err("sampled mode needs --agent-size or --cell-size".to_owned());
+                        }
+                    };
+                    let marking = match marking {
+                        MarkingArg::Voxel => Marking::Voxelize,
+                        MarkingArg::Samples => Marking::PaperSamples { spacing: None },
+                    };
+                    BuildRequest::Occupancy(OccupancyParams {
+                        resolution,
+                        marking,
+                        ..OccupancyParams::cell(1.0)
+                    })
+                }
+                Mode::Triangles => BuildRequest::Triangles(TriangleParams {
+                    max_per_leaf,
+                    max_depth,
+                    ..TriangleParams::default()
+                }),
+            };
+            let report =
+                planner::build::run(&loaded, &request, threads).map_err(|e| e.to_string())?;
+            if json {
+                let text = serde_json::to_string(&report).map_err(|e| e.to_string())?;
+                println!("{text}");
+            } else {
+                println!("{}", report.to_text());
+            }
+            Ok(())
+        }
         Command::Info { scene, up, json } => {
             let options = LoadOptions { up: up.into() };
             let start = Instant::now();

@@ -1,0 +1,339 @@
+//! Octree builds against brute force on seeded random scenes: occupancy
+//! (voxelised and sampled), triangle octrees, point location, determinism
+//! across thread counts, and the resolution rules.
+
+#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+
+use std::collections::BTreeSet;
+
+use glam::{DVec3, Vec3};
+use octree_core::octree::sample_triangle;
+use octree_core::predicates::triangle_box_overlap;
+use octree_core::{
+    LinearOctree, Marking, MortonKey, OccupancyParams, Resolution, Scene, SceneBuilder,
+    TriangleParams, UpAxis,
+};
+
+struct Rng(u64);
+
+impl Rng {
+    fn f(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn v(&mut self) -> DVec3 {
+        DVec3::new(self.f(), self.f(), self.f())
+    }
+}
+
+/// Random triangles in a 10 m box: some large, many small, a few slivers
+/// and some axis-aligned, from `objects` objects.
+fn random_scene(seed: u64, triangles: usize, objects: u32) -> Scene {
+    let mut rng = Rng(seed);
+    let mut b = SceneBuilder::new("random", UpAxis::Y);
+    let ids: Vec<_> = (0..objects)
+        .map(|i| b.add_object(&format!("o{i}")))
+        .collect();
+    for t in 0..triangles {
+        let c = rng.v() * 10.0;
+        let size = match t % 4 {
+            0 => 4.0,
+            1 => 0.3,
+            _ => 1.0,
+        };
+        let mut p = [c, c + (rng.v() - 0.5) * size, c + (rng.v() - 0.5) * size];
+        if t % 7 == 0 {
+            // Axis-aligned (floor-like) triangle.
+            p[1].y = c.y;
+            p[2].y = c.y;
+        }
+        let base = b.add_vertices(p).unwrap();
+        b.add_triangle(ids[t % ids.len()], [base, base + 1, base + 2]);
+    }
+    b.build().unwrap()
+}
+
+fn corners(scene: &Scene, t: usize) -> [DVec3; 3] {
+    scene.triangle(t).map(Vec3::as_dvec3)
+}
+
+/// Gray cells by brute force: every cell of the finest level against every
+/// triangle, with the voxeliser's cell growth.
+fn brute_force_gray(scene: &Scene, tree: &LinearOctree) -> BTreeSet<u64> {
+    let depth = tree.depth();
+    let n = 1u32 << depth;
+    let h = tree.root().cell_size(depth);
+    let mut out = BTreeSet::new();
+    for x in 0..n {
+        for y in 0..n {
+            for z in 0..n {
+                let key = MortonKey::from_cell(depth, glam::UVec3::new(x, y, z)).unwrap();
+                let b = tree.root().cell_bounds(key);
+                let center = (b.min.as_dvec3() + b.max.as_dvec3()) / 2.0;
+                let half = DVec3::splat(h / 2.0 * (1.0 + 2e-6));
+                if (0..scene.triangles().len())
+                    .any(|t| triangle_box_overlap(corners(scene, t), center, half))
+                {
+                    out.insert(key.raw());
+                }
+            }
+        }
+    }
+    out
+}
+
+fn assert_complete(tree: &LinearOctree) {
+    tree.validate().unwrap();
+    let leaves: Vec<_> = tree.leaves().collect();
+    assert_eq!(leaves.len(), tree.leaf_count());
+    assert_eq!(leaves.first().unwrap().key.curve_range().start, 0);
+    assert_eq!(leaves.last().unwrap().key.curve_range().end, 1 << 63);
+    for w in leaves.windows(2) {
+        assert_eq!(w[0].key.curve_range().end, w[1].key.curve_range().start);
+    }
+    // Empty leaves are the coarsest: a parent of an empty leaf holds gray.
+    let gray: Vec<MortonKey> = tree.gray_keys().to_vec();
+    for leaf in leaves.iter().filter(|l| l.is_empty()) {
+        if let Some(parent) = leaf.key.parent() {
+            assert!(
+                gray.iter().any(|g| parent.contains(*g)),
+                "{:?} could merge",
+                leaf.key
+            );
+        }
+    }
+}
+
+#[test]
+fn voxelisation_matches_brute_force() {
+    for seed in 0..6 {
+        let scene = random_scene(seed, 60, 3);
+        for depth_cells in [3.0f32, 0.7] {
+            let params = OccupancyParams {
+                parallel_threshold: if seed % 2 == 0 { 0 } else { usize::MAX },
+                ..OccupancyParams::cell(depth_cells)
+            };
+            let tree = LinearOctree::build_occupancy(&scene, &params).unwrap();
+            assert_complete(&tree);
+            let got: BTreeSet<u64> = tree.gray_keys().iter().map(|k| k.raw()).collect();
+            assert_eq!(
+                got,
+                brute_force_gray(&scene, &tree),
+                "seed {seed} cell {depth_cells}"
+            );
+        }
+    }
+}
+
+#[test]
+fn samples_mark_a_subset_of_voxels() {
+    for seed in 10..16 {
+        let scene = random_scene(seed, 200, 2);
+        for resolution in [Resolution::CellSize(0.4), Resolution::AgentSize(0.5)] {
+            let voxel = OccupancyParams {
+                resolution,
+                ..OccupancyParams::cell(1.0)
+            };
+            let sampled = OccupancyParams {
+                marking: Marking::PaperSamples { spacing: None },
+                ..voxel
+            };
+            let v = LinearOctree::build_occupancy(&scene, &voxel).unwrap();
+            let s = LinearOctree::build_occupancy(&scene, &sampled).unwrap();
+            assert_complete(&s);
+            assert_eq!(v.root(), s.root());
+            let voxels: BTreeSet<MortonKey> = v.gray_keys().iter().copied().collect();
+            assert!(s.gray_keys().iter().all(|k| voxels.contains(k)));
+            // Every sample lies in its gray leaf.
+            for g in 0..s.gray_count() as u32 {
+                let bounds = s.root().cell_bounds(s.gray_keys()[g as usize]);
+                for &id in s.payload(g) {
+                    let p = s.samples()[id as usize];
+                    assert!(bounds.min.cmple(p + 1e-5).all() && bounds.max.cmpge(p - 1e-5).all());
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn paper_sampling_rule() {
+    let tri = [DVec3::ZERO, DVec3::X, DVec3::Z];
+    let mut out = Vec::new();
+    sample_triangle(tri, 1.5, &mut out);
+    assert_eq!(
+        out.len(),
+        3,
+        "edges shorter than the spacing: vertices only"
+    );
+    out.clear();
+    sample_triangle(tri, 0.25, &mut out);
+    // Longest edge sqrt(2) / 0.25 = 5.66 -> 6 steps: 28 grid points, all on
+    // the triangle, neighbours closer than the spacing.
+    assert_eq!(out.len(), 28);
+    assert!(
+        out.iter()
+            .all(|p| p.x >= 0.0 && p.z >= 0.0 && p.x + p.z <= 1.0 + 1e-12)
+    );
+    assert!((out[1] - out[0]).length() < 0.25);
+}
+
+#[test]
+fn resolution_rules() {
+    let scene = random_scene(3, 50, 1);
+    for l in [0.05f32, 0.3, 1.0, 2.5, 100.0] {
+        let (root, depth) = Resolution::AgentSize(l).root_and_depth(&scene).unwrap();
+        let s = root.cell_size(depth);
+        let l = f64::from(l);
+        if depth > 0 {
+            assert!(s >= 0.75 * l - 1e-9 && s < 1.5 * l, "L {l}: side {s}");
+        } else {
+            assert!(s < 1.5 * l);
+        }
+    }
+    let (root, depth) = Resolution::CellSize(0.3).root_and_depth(&scene).unwrap();
+    assert!((root.cell_size(depth) - 0.3).abs() < 1e-6);
+    // The grid is anchored at the bounds' centre: the centre is a cell corner.
+    let k = (f64::from(scene.bounds().center().x - root.min.x)) / 0.3;
+    assert!((k - k.round()).abs() < 1e-3, "{k}");
+    assert!(Resolution::CellSize(1e-9).root_and_depth(&scene).is_err());
+    assert!(
+        Resolution::AgentSize(f32::NAN)
+            .root_and_depth(&scene)
+            .is_err()
+    );
+    assert!(Resolution::CellSize(-1.0).root_and_depth(&scene).is_err());
+}
+
+#[test]
+fn triangle_octree_matches_brute_force() {
+    for seed in 20..24 {
+        let scene = random_scene(seed, 150, 4);
+        let params = TriangleParams {
+            max_per_leaf: 6,
+            max_depth: 6,
+            parallel_threshold: if seed % 2 == 0 { 0 } else { usize::MAX },
+        };
+        let tree = LinearOctree::build_triangles(&scene, &params).unwrap();
+        assert_complete(&tree);
+        let slack = f64::from(scene.eps());
+        for leaf in tree.leaves() {
+            let b = tree.root().cell_bounds(leaf.key);
+            let center = (b.min.as_dvec3() + b.max.as_dvec3()) / 2.0;
+            let half = (b.max.as_dvec3() - b.min.as_dvec3()) / 2.0 + slack;
+            let expected: Vec<u32> = (0..scene.triangles().len() as u32)
+                .filter(|&t| triangle_box_overlap(corners(&scene, t as usize), center, half))
+                .collect();
+            match leaf.gray {
+                Some(g) => {
+                    let mut got = tree.payload(g).to_vec();
+                    got.sort_unstable();
+                    assert_eq!(got, expected, "{:?}", leaf.key);
+                    assert!(got.len() <= 6 || leaf.key.level() == 6);
+                }
+                None => assert!(expected.is_empty(), "{:?} holds {expected:?}", leaf.key),
+            }
+        }
+    }
+}
+
+#[test]
+fn point_location_matches_linear_scan() {
+    let scene = random_scene(7, 120, 2);
+    let tree = LinearOctree::build_triangles(
+        &scene,
+        &TriangleParams {
+            max_per_leaf: 4,
+            ..TriangleParams::default()
+        },
+    )
+    .unwrap();
+    let leaves: Vec<_> = tree.leaves().collect();
+    let mut rng = Rng(99);
+    let root = tree.root();
+    for _ in 0..5000 {
+        let p = root.min + (rng.v() * f64::from(root.size)).as_vec3();
+        let located = tree.locate(p);
+        let cell = root.cell_of(p, octree_core::MAX_LEVEL);
+        let code = octree_core::morton::encode(cell);
+        let scanned = leaves
+            .iter()
+            .find(|l| l.key.curve_range().contains(&code))
+            .unwrap();
+        assert_eq!(located, *scanned);
+        let b = root.cell_bounds(located.key);
+        assert!(
+            b.min.cmple(p + Vec3::splat(1e-4)).all() && b.max.cmpge(p - Vec3::splat(1e-4)).all()
+        );
+    }
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+#[test]
+fn builds_are_identical_with_one_and_two_threads() {
+    let scene = random_scene(42, 3000, 5);
+    let occupancy = OccupancyParams {
+        parallel_threshold: 0,
+        ..OccupancyParams::cell(0.05)
+    };
+    let samples = OccupancyParams {
+        marking: Marking::PaperSamples { spacing: None },
+        ..occupancy
+    };
+    let triangles = TriangleParams {
+        parallel_threshold: 0,
+        ..TriangleParams::default()
+    };
+    for build in [
+        &(|| LinearOctree::build_occupancy(&scene, &occupancy).unwrap())
+            as &(dyn Fn() -> LinearOctree + Sync),
+        &|| LinearOctree::build_occupancy(&scene, &samples).unwrap(),
+        &|| LinearOctree::build_triangles(&scene, &triangles).unwrap(),
+    ] {
+        let one = in_pool(1, build);
+        let two = in_pool(2, build);
+        one.validate().unwrap();
+        assert!(one.gray_count() > 1000);
+        assert_eq!(one, two);
+    }
+    // The sequential path (threshold above the scene) agrees too.
+    let sequential = LinearOctree::build_occupancy(
+        &scene,
+        &OccupancyParams {
+            parallel_threshold: usize::MAX,
+            ..occupancy
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        sequential,
+        in_pool(2, || LinearOctree::build_occupancy(&scene, &occupancy)
+            .unwrap())
+    );
+}
+
+#[test]
+fn bad_parameters_are_errors() {
+    let scene = random_scene(1, 10, 1);
+    let zero = TriangleParams {
+        max_per_leaf: 0,
+        ..TriangleParams::default()
+    };
+    assert!(LinearOctree::build_triangles(&scene, &zero).is_err());
+    let deep = TriangleParams {
+        max_depth: 22,
+        ..TriangleParams::default()
+    };
+    assert!(LinearOctree::build_triangles(&scene, &deep).is_err());
+    assert!(LinearOctree::build_occupancy(&scene, &OccupancyParams::cell(0.0)).is_err());
+}

@@ -1,0 +1,135 @@
+//! Octree builds as the command line runs them: a thread pool of the asked
+//! size, timing, and a serialisable report (`planner build`).
+
+use std::time::Instant;
+
+use octree_core::{LinearOctree, OccupancyParams, OctreeError, Scene, TriangleParams};
+use serde::Serialize;
+
+/// Which octree to build.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BuildRequest {
+    /// The occupancy octree (flying characters).
+    Occupancy(OccupancyParams),
+    /// The triangle octree (walking and crawling characters).
+    Triangles(TriangleParams),
+}
+
+/// Why a build could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    /// Bad build parameters.
+    #[error(transparent)]
+    Octree(#[from] OctreeError),
+    /// The thread pool could not start.
+    #[error("cannot start {threads} threads: {message}")]
+    Threads {
+        /// Requested threads.
+        threads: usize,
+        /// The pool's error.
+        message: String,
+    },
+}
+
+/// What `planner build --json` prints.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BuildReport {
+    /// `sampled` or `triangles`.
+    pub mode: &'static str,
+    /// Build time in milliseconds (the scene import excluded).
+    pub build_ms: f64,
+    /// All leaves, gray and empty.
+    pub leaves: usize,
+    /// Leaves without geometry.
+    pub empty_leaves: usize,
+    /// Leaves with geometry.
+    pub gray_leaves: usize,
+    /// Deepest leaf level.
+    pub max_depth: u8,
+    /// Finest cell side in metres.
+    pub cell_size: f64,
+    /// Root cube side in metres.
+    pub root_size: f64,
+    /// Heap bytes of the built structure.
+    pub bytes: usize,
+    /// Heap bytes per leaf.
+    pub bytes_per_leaf: f64,
+    /// Triangle references summed over gray leaves (triangle mode) or
+    /// samples (paper sampling).
+    pub payload: usize,
+    /// Worker threads used.
+    pub threads: usize,
+}
+
+/// Builds the requested octree of `scene` on `threads` worker threads (all
+/// cores when `None`), checks its invariants, and reports.
+///
+/// # Errors
+/// Bad parameters or a thread pool that cannot start.
+pub fn run(
+    scene: &Scene,
+    request: &BuildRequest,
+    threads: Option<usize>,
+) -> Result<BuildReport, BuildError> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        pool = pool.num_threads(n);
+    }
+    let pool = pool.build().map_err(|e| BuildError::Threads {
+        threads: threads.unwrap_or(0),
+        message: e.to_string(),
+    })?;
+    let (tree, build_ms) = pool.install(|| {
+        let start = Instant::now();
+        let tree = match request {
+            BuildRequest::Occupancy(p) => LinearOctree::build_occupancy(scene, p),
+            BuildRequest::Triangles(p) => LinearOctree::build_triangles(scene, p),
+        };
+        tree.map(|t| (t, start.elapsed().as_secs_f64() * 1e3))
+    })?;
+    debug_assert!(tree.validate().is_ok());
+    let leaves = tree.leaf_count();
+    let bytes = tree.heap_bytes();
+    let max_depth = tree.max_leaf_level();
+    Ok(BuildReport {
+        mode: match request {
+            BuildRequest::Occupancy(_) => "sampled",
+            BuildRequest::Triangles(_) => "triangles",
+        },
+        build_ms,
+        leaves,
+        empty_leaves: leaves - tree.gray_count(),
+        gray_leaves: tree.gray_count(),
+        max_depth,
+        cell_size: tree.root().cell_size(max_depth),
+        root_size: f64::from(tree.root().size),
+        bytes,
+        bytes_per_leaf: bytes as f64 / leaves.max(1) as f64,
+        payload: (0..tree.gray_count() as u32)
+            .map(|g| tree.payload(g).len())
+            .sum(),
+        threads: pool.current_num_threads(),
+    })
+}
+
+impl BuildReport {
+    /// The human-readable form.
+    #[must_use]
+    pub fn to_text(&self) -> String {
+        format!(
+            "{} octree built in {:.1} ms on {} threads\nleaves     {} ({} gray, {} empty), deepest level {} (cells {:.4} m, root {:.3} m)\nbytes      {} ({:.2} per leaf)\npayload    {}",
+            self.mode,
+            self.build_ms,
+            self.threads,
+            self.leaves,
+            self.gray_leaves,
+            self.empty_leaves,
+            self.max_depth,
+            self.cell_size,
+            self.root_size,
+            self.bytes,
+            self.bytes_per_leaf,
+            self.payload
+        )
+    }
+}
