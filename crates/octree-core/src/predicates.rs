@@ -38,6 +38,40 @@ pub fn triangle_box_overlap(tri: [DVec3; 3], center: DVec3, half: DVec3) -> bool
     d.abs() <= r
 }
 
+/// The parameter `t >= 0` where the ray `origin + t dir` meets the closed
+/// triangle (Möller-Trumbore), `None` when it misses or runs parallel to the
+/// triangle's plane. A ray in the plane counts as a miss.
+#[must_use]
+pub fn ray_triangle(origin: DVec3, dir: DVec3, tri: [DVec3; 3]) -> Option<f64> {
+    let e1 = tri[1] - tri[0];
+    let e2 = tri[2] - tri[0];
+    let p = dir.cross(e2);
+    let det = e1.dot(p);
+    if det == 0.0 || !det.is_finite() {
+        return None;
+    }
+    let inv = 1.0 / det;
+    let s = origin - tri[0];
+    let u = s.dot(p) * inv;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let q = s.cross(e1);
+    let v = dir.dot(q) * inv;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = e2.dot(q) * inv;
+    (t >= 0.0).then_some(t)
+}
+
+/// The parameter in `[0, 1]` where the segment `a..b` meets the closed
+/// triangle, `None` when it misses (see [`ray_triangle`]).
+#[must_use]
+pub fn segment_triangle(a: DVec3, b: DVec3, tri: [DVec3; 3]) -> Option<f64> {
+    ray_triangle(a, b - a, tri).filter(|&t| t <= 1.0)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -10,9 +10,11 @@
 //! are enumerated and located on demand in `O(depth)` each.
 
 mod occupancy;
+mod query;
 mod triangles;
 
 pub use occupancy::{Marking, OccupancyParams, Resolution, sample_triangle};
+pub use query::{Adjacency, Crossing, Hit};
 pub use triangles::TriangleParams;
 
 use glam::{DVec3, UVec3, Vec3};

@@ -1,6 +1,10 @@
 //! The triangle ("precise") build for walking and crawling characters: each
 //! triangle goes to every leaf it overlaps; a leaf splits while it holds
-//! more than `max_per_leaf` triangles and depth allows.
+//! more than `max_per_leaf` triangles and depth allows, unless the split
+//! cannot separate them: below twice the scene's tolerance, or when two
+//! children would each keep all of the leaf's triangles (a fan of more than
+//! `max_per_leaf` triangles around an edge or a vertex on a child boundary
+//! would otherwise split to the deepest level all along that edge).
 
 use glam::DVec3;
 use rayon::prelude::*;
@@ -45,8 +49,11 @@ impl RootCube {
     }
 }
 
-struct Builder<'s> {
-    scene: &'s Scene,
+struct Builder {
+    /// Triangle corners in `f64`, with their bounds (min, max) for a quick
+    /// rejection before the separating-axis test.
+    corners: Vec<[DVec3; 3]>,
+    bounds: Vec<(DVec3, DVec3)>,
     root: RootCube,
     params: TriangleParams,
     /// Growth of every cell, so that triangles touching within the scene's
@@ -56,16 +63,13 @@ struct Builder<'s> {
 
 type Leaves = Vec<(MortonKey, Vec<u32>)>;
 
-impl Builder<'_> {
-    fn overlaps(&self, t: u32, key: MortonKey) -> bool {
-        let b = self.root.cell_bounds(key);
-        let center = (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5;
-        let half = (b.max.as_dvec3() - b.min.as_dvec3()) * 0.5 + DVec3::splat(self.slack);
-        triangle_box_overlap(
-            self.scene.triangle(t as usize).map(glam::Vec3::as_dvec3),
-            center,
-            half,
-        )
+impl Builder {
+    fn overlaps(&self, t: u32, center: DVec3, half: DVec3) -> bool {
+        let (lo, hi) = self.bounds[t as usize];
+        if (lo - center).cmpgt(half).any() || (center - hi).cmpgt(half).any() {
+            return false;
+        }
+        triangle_box_overlap(self.corners[t as usize], center, half)
     }
 
     fn split(&self, key: MortonKey, triangles: Vec<u32>) -> Leaves {
@@ -75,19 +79,53 @@ impl Builder<'_> {
         if triangles.len() <= self.params.max_per_leaf || key.level() >= self.params.max_depth {
             return vec![(key, triangles)];
         }
-        let child = |octant: u8| {
-            let child = key.child(octant).unwrap_or(key);
-            let inside: Vec<u32> = triangles
-                .iter()
-                .copied()
-                .filter(|&t| self.overlaps(t, child))
-                .collect();
-            self.split(child, inside)
+        // Below the tolerance every triangle touches everything near it:
+        // splitting further cannot separate triangles.
+        if self.root.cell_size(key.level() + 1) < 2.0 * self.slack {
+            return vec![(key, triangles)];
+        }
+        let parallel = triangles.len() >= self.params.parallel_threshold;
+        let child_sets: Vec<Vec<u32>> = {
+            let child = |octant: u8| {
+                let child = key.child(octant).unwrap_or(key);
+                let b = self.root.cell_bounds(child);
+                let center = (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5;
+                let half = (b.max.as_dvec3() - b.min.as_dvec3()) * 0.5 + DVec3::splat(self.slack);
+                triangles
+                    .iter()
+                    .copied()
+                    .filter(|&t| self.overlaps(t, center, half))
+                    .collect::<Vec<u32>>()
+            };
+            if parallel {
+                (0..8u8).into_par_iter().map(child).collect()
+            } else {
+                (0..8u8).map(child).collect()
+            }
         };
-        let parts: Vec<Leaves> = if triangles.len() >= self.params.parallel_threshold {
-            (0..8u8).into_par_iter().map(child).collect()
+        // When two children both keep every triangle, the triangles meet
+        // along an edge or at a point on a child boundary: no split can
+        // separate them, and splitting again would only repeat the leaf
+        // along that edge down to the deepest level.
+        if child_sets
+            .iter()
+            .filter(|c| c.len() == triangles.len())
+            .count()
+            >= 2
+        {
+            return vec![(key, triangles)];
+        }
+        let recurse = |(octant, set): (usize, Vec<u32>)| {
+            self.split(key.child(octant as u8).unwrap_or(key), set)
+        };
+        let parts: Vec<Leaves> = if parallel {
+            child_sets
+                .into_par_iter()
+                .enumerate()
+                .map(recurse)
+                .collect()
         } else {
-            (0..8u8).map(child).collect()
+            child_sets.into_iter().enumerate().map(recurse).collect()
         };
         parts.concat()
     }
@@ -115,8 +153,16 @@ impl LinearOctree {
             });
         }
         let root = RootCube::around(scene);
+        let corners: Vec<[DVec3; 3]> = (0..scene.triangles().len())
+            .map(|t| scene.triangle(t).map(glam::Vec3::as_dvec3))
+            .collect();
+        let bounds = corners
+            .iter()
+            .map(|c| (c[0].min(c[1]).min(c[2]), c[0].max(c[1]).max(c[2])))
+            .collect();
         let builder = Builder {
-            scene,
+            corners,
+            bounds,
             root,
             params: *params,
             slack: f64::from(scene.eps()),

@@ -1,0 +1,270 @@
+//! Queries on a [`LinearOctree`]: neighbours of any size across levels,
+//! the ordered leaves a segment passes through, leaves overlapping a box,
+//! and the first triangle a ray hits.
+
+use glam::{DVec3, U64Vec3, Vec3};
+
+use super::{Leaf, LinearOctree, PayloadKind};
+use crate::geometry::Aabb;
+use crate::morton::{MAX_LEVEL, MortonKey, encode};
+use crate::predicates::ray_triangle;
+use crate::scene::Scene;
+
+/// Deepest-level integer range `[lo, hi)` of a cell on each axis.
+fn deep_range(key: MortonKey) -> (U64Vec3, U64Vec3) {
+    let shift = u32::from(MAX_LEVEL - key.level());
+    let lo = key.cell().as_u64vec3() << shift;
+    (lo, lo + U64Vec3::splat(1 << shift))
+}
+
+/// Whether `sub`, a cell inside the neighbour of `cell` in direction
+/// `delta`, touches `cell`: on every axis where `delta` is non-zero it
+/// starts (or ends) at `cell`'s boundary; on the others the two overlap.
+fn touches(cell: (U64Vec3, U64Vec3), sub: (U64Vec3, U64Vec3), delta: [i8; 3]) -> bool {
+    (0..3).all(|a| match delta[a] {
+        1 => sub.0[a] == cell.1[a],
+        -1 => sub.1[a] == cell.0[a],
+        _ => sub.0[a] < cell.1[a] && sub.1[a] > cell.0[a],
+    })
+}
+
+/// Which neighbours [`LinearOctree::all_neighbors`] returns.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Adjacency {
+    /// Across the 6 faces.
+    Face,
+    /// Across faces and the 12 edges.
+    FaceEdge,
+    /// Across faces, edges and the 8 corners.
+    All,
+}
+
+/// A leaf a segment passes through, with the segment parameters (0 at the
+/// start, 1 at the end) where it enters and leaves it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Crossing {
+    /// The leaf.
+    pub leaf: Leaf,
+    /// Parameter where the segment enters the leaf.
+    pub t_enter: f64,
+    /// Parameter where it leaves (or ends).
+    pub t_exit: f64,
+}
+
+/// A ray's first hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Hit {
+    /// Triangle index in the scene.
+    pub triangle: u32,
+    /// Distance along the ray, in units of the direction's length.
+    pub t: f64,
+}
+
+/// The slab interval `[enter, exit]` of the segment `a + t d` in a box.
+fn slab(a: DVec3, d: DVec3, min: DVec3, max: DVec3) -> (f64, f64) {
+    let mut enter = f64::NEG_INFINITY;
+    let mut exit = f64::INFINITY;
+    for i in 0..3 {
+        if d[i] == 0.0 {
+            if a[i] < min[i] || a[i] > max[i] {
+                return (1.0, 0.0);
+            }
+        } else {
+            let t0 = (min[i] - a[i]) / d[i];
+            let t1 = (max[i] - a[i]) / d[i];
+            enter = enter.max(t0.min(t1));
+            exit = exit.min(t0.max(t1));
+        }
+    }
+    (enter, exit)
+}
+
+impl LinearOctree {
+    /// Leaves inside `cell` (or the leaf holding it) that satisfy `keep`,
+    /// descending only into sub-cells that `keep` accepts.
+    fn descend(&self, cell: MortonKey, keep: &impl Fn(MortonKey) -> bool, out: &mut Vec<Leaf>) {
+        if !keep(cell) {
+            return;
+        }
+        let leaf = self.leaf_at_curve(cell.curve_range().start);
+        if leaf.key.contains(cell) {
+            out.push(leaf);
+            return;
+        }
+        for octant in 0..8 {
+            if let Some(child) = cell.child(octant) {
+                self.descend(child, keep, out);
+            }
+        }
+    }
+
+    /// The leaves that touch cell `key` across the face, edge or corner
+    /// `delta` points to (components in `-1..=1`, not all zero): the leaves
+    /// overlapping the same-size neighbour cell that share that feature with
+    /// `key`, whatever their size. Empty outside the root cube.
+    #[must_use]
+    pub fn neighbors(&self, key: MortonKey, delta: [i8; 3]) -> Vec<Leaf> {
+        let Some(next) = key.neighbor(delta) else {
+            return Vec::new();
+        };
+        let cell = deep_range(key);
+        let mut out = Vec::new();
+        self.descend(next, &|c| touches(cell, deep_range(c), delta), &mut out);
+        out
+    }
+
+    /// The distinct leaves adjacent to `key` by `adjacency`, in Morton order.
+    #[must_use]
+    pub fn all_neighbors(&self, key: MortonKey, adjacency: Adjacency) -> Vec<Leaf> {
+        let mut out: Vec<Leaf> = crate::morton::neighbor_offsets()
+            .filter(|d| {
+                let nonzero = d.iter().filter(|&&c| c != 0).count();
+                match adjacency {
+                    Adjacency::Face => nonzero == 1,
+                    Adjacency::FaceEdge => nonzero <= 2,
+                    Adjacency::All => true,
+                }
+            })
+            .flat_map(|d| self.neighbors(key, d))
+            .collect();
+        out.sort_by_key(|l| l.key);
+        out.dedup();
+        out
+    }
+
+    /// The leaves whose closed cells overlap the closed box `query`.
+    #[must_use]
+    pub fn leaves_in_box(&self, query: &Aabb) -> Vec<Leaf> {
+        let root = self.root;
+        let (qmin, qmax) = (query.min.as_dvec3(), query.max.as_dvec3());
+        let mut out = Vec::new();
+        self.descend(
+            MortonKey::ROOT,
+            &|c| {
+                let h = root.cell_size(c.level());
+                let min = root.min.as_dvec3() + c.cell().as_dvec3() * h;
+                let max = min + DVec3::splat(h);
+                min.cmple(qmax).all() && max.cmpge(qmin).all()
+            },
+            &mut out,
+        );
+        out
+    }
+
+    /// The deepest-level cell holding `p`, with points on a cell boundary
+    /// given to the cell the direction `d` moves into.
+    fn directed_cell(&self, p: DVec3, d: DVec3) -> U64Vec3 {
+        let n = (1u64 << MAX_LEVEL) as f64;
+        let u = (p - self.root.min.as_dvec3()) / f64::from(self.root.size) * n;
+        let mut c = U64Vec3::ZERO;
+        for i in 0..3 {
+            let f = u[i].floor();
+            let v = if d[i] < 0.0 && f == u[i] { f - 1.0 } else { f };
+            c[i] = v.clamp(0.0, n - 1.0) as u64;
+        }
+        c
+    }
+
+    /// The leaves the segment `a..b` (local frame) passes through, in order
+    /// from `a`, with the parameters where it enters and leaves each. The
+    /// part outside the root cube is ignored. A segment through an edge or
+    /// corner may list a leaf it only touches, with `t_enter == t_exit`.
+    #[must_use]
+    pub fn segment_leaves(&self, a: Vec3, b: Vec3) -> Vec<Crossing> {
+        let (a, b) = (a.as_dvec3(), b.as_dvec3());
+        let d = b - a;
+        let rmin = self.root.min.as_dvec3();
+        let rmax = rmin + f64::from(self.root.size);
+        let (enter, exit) = slab(a, d, rmin, rmax);
+        let (mut t, end) = (enter.max(0.0), exit.min(1.0));
+        if t.is_nan() || end.is_nan() || t > end {
+            return Vec::new();
+        }
+        let mut out = Vec::new();
+        let mut cell = self.directed_cell(a + d * t, d);
+        let limit = 4 * (self.leaf_count() + 8);
+        for _ in 0..limit {
+            let leaf = self.leaf_at_curve(encode(cell.as_uvec3()));
+            let (lo, hi) = deep_range(leaf.key);
+            let scale = f64::from(self.root.size) / (1u64 << MAX_LEVEL) as f64;
+            let (bmin, bmax) = (rmin + lo.as_dvec3() * scale, rmin + hi.as_dvec3() * scale);
+            // Exit parameter and axis.
+            let mut t_exit = f64::INFINITY;
+            let mut axis = 0;
+            for i in 0..3 {
+                let ti = if d[i] > 0.0 {
+                    (bmax[i] - a[i]) / d[i]
+                } else if d[i] < 0.0 {
+                    (bmin[i] - a[i]) / d[i]
+                } else {
+                    f64::INFINITY
+                };
+                if ti < t_exit {
+                    t_exit = ti;
+                    axis = i;
+                }
+            }
+            let t_exit = t_exit.max(t);
+            out.push(Crossing {
+                leaf,
+                t_enter: t,
+                t_exit: t_exit.min(end),
+            });
+            if t_exit >= end {
+                return out;
+            }
+            // Step across the exit face: the exit axis moves to the next
+            // cell exactly; the others follow the exit point.
+            let mut next = self.directed_cell(a + d * t_exit, d);
+            if d[axis] > 0.0 {
+                if hi[axis] >= 1u64 << MAX_LEVEL {
+                    return out;
+                }
+                next[axis] = hi[axis];
+            } else {
+                if lo[axis] == 0 {
+                    return out;
+                }
+                next[axis] = lo[axis] - 1;
+            }
+            cell = next;
+            t = t_exit;
+        }
+        out
+    }
+
+    /// The first triangle the ray `origin + t dir`, `0 <= t <= max_t`,
+    /// hits, walking the leaves along it (a triangle octree of `scene`).
+    /// `None` when it hits nothing or the octree keeps no triangles.
+    #[must_use]
+    pub fn first_hit(&self, scene: &Scene, origin: Vec3, dir: Vec3, max_t: f32) -> Option<Hit> {
+        if self.payload_kind != PayloadKind::Triangles || max_t.is_nan() || max_t < 0.0 {
+            return None;
+        }
+        let (o, d) = (origin.as_dvec3(), dir.as_dvec3());
+        let max_t = f64::from(max_t);
+        let end = origin + dir * max_t as f32;
+        let mut best: Option<Hit> = None;
+        for crossing in self.segment_leaves(origin, end) {
+            // Leaf parameters are fractions of the segment; hits are in t.
+            if let Some(hit) = best
+                && hit.t <= crossing.t_enter * max_t
+            {
+                break;
+            }
+            let Some(g) = crossing.leaf.gray else {
+                continue;
+            };
+            for &tri in self.payload(g) {
+                let corners = scene.triangle(tri as usize).map(Vec3::as_dvec3);
+                if let Some(t) = ray_triangle(o, d, corners)
+                    && t <= max_t
+                    && best.is_none_or(|b| t < b.t || (t == b.t && tri < b.triangle))
+                {
+                    best = Some(Hit { triangle: tri, t });
+                }
+            }
+        }
+        best
+    }
+}
