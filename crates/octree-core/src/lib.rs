@@ -1,5 +1,6 @@
 #![doc = include_str!("../README.md")]
 
+pub mod contacts;
 mod error;
 mod geometry;
 mod import;
@@ -8,6 +9,7 @@ pub mod octree;
 pub mod predicates;
 mod scene;
 
+pub use contacts::{Contact, object_contacts};
 pub use error::{OctreeError, SceneError};
 pub use geometry::{Aabb, DAabb};
 pub use import::{Format, load, load_slice};

@@ -192,10 +192,65 @@ fn triangle_octree_matches_brute_force() {
                     let mut got = tree.payload(g).to_vec();
                     got.sort_unstable();
                     assert_eq!(got, expected, "{:?}", leaf.key);
-                    assert!(got.len() <= 6 || leaf.key.level() == 6);
+                    if got.len() > 6 && leaf.key.level() < 6 {
+                        assert!(
+                            cannot_separate(&scene, &tree, leaf.key, &got),
+                            "{:?}",
+                            leaf.key
+                        );
+                    }
                 }
                 None => assert!(expected.is_empty(), "{:?} holds {expected:?}", leaf.key),
             }
+        }
+    }
+}
+
+/// The documented reasons a leaf over the limit did not split: its
+/// children would be below twice the tolerance, or two of them would each
+/// keep all its triangles.
+fn cannot_separate(scene: &Scene, tree: &LinearOctree, key: MortonKey, triangles: &[u32]) -> bool {
+    let slack = f64::from(scene.eps());
+    if tree.root().cell_size(key.level() + 1) < 2.0 * slack {
+        return true;
+    }
+    let full = (0..8)
+        .filter(|&o| {
+            let b = tree.root().cell_bounds(key.child(o).unwrap());
+            let center = (b.min.as_dvec3() + b.max.as_dvec3()) / 2.0;
+            let half = (b.max.as_dvec3() - b.min.as_dvec3()) / 2.0 + slack;
+            triangles
+                .iter()
+                .all(|&t| triangle_box_overlap(corners(scene, t as usize), center, half))
+        })
+        .count();
+    full >= 2
+}
+
+#[test]
+fn fans_around_an_edge_do_not_split_to_the_deepest_level() {
+    // 24 triangles sharing one 1 m edge (a paddle wheel), far above the
+    // per-leaf limit everywhere along the edge.
+    let mut b = octree_core::SceneBuilder::new("fan", octree_core::UpAxis::Y);
+    let o = b.add_object("wheel");
+    let axis = b.add_vertices([DVec3::ZERO, DVec3::Y]).unwrap();
+    for k in 0..24 {
+        let angle = f64::from(k) * std::f64::consts::TAU / 24.0;
+        let tip = b
+            .add_vertices([DVec3::new(angle.cos(), 0.5, angle.sin())])
+            .unwrap();
+        b.add_triangle(o, [axis, axis + 1, tip]);
+    }
+    let scene = b.build().unwrap();
+    let tree = LinearOctree::build_triangles(&scene, &TriangleParams::default()).unwrap();
+    assert_complete(&tree);
+    assert!(tree.leaf_count() < 5_000, "{} leaves", tree.leaf_count());
+    for g in 0..tree.gray_count() as u32 {
+        let key = tree.gray_keys()[g as usize];
+        let mut ids = tree.payload(g).to_vec();
+        ids.sort_unstable();
+        if ids.len() > 8 {
+            assert!(cannot_separate(&scene, &tree, key, &ids), "{key:?}");
         }
     }
 }

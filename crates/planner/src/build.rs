@@ -57,6 +57,10 @@ pub struct BuildReport {
     /// Triangle references summed over gray leaves (triangle mode) or
     /// samples (paper sampling).
     pub payload: usize,
+    /// Triangle-intersection contacts between objects (triangle mode).
+    pub contacts: Option<usize>,
+    /// Time of the intersection pass in milliseconds (triangle mode).
+    pub contacts_ms: Option<f64>,
     /// Worker threads used.
     pub threads: usize,
 }
@@ -88,6 +92,14 @@ pub fn run(
         tree.map(|t| (t, start.elapsed().as_secs_f64() * 1e3))
     })?;
     debug_assert!(tree.validate().is_ok());
+    let (contacts, contacts_ms) = match request {
+        BuildRequest::Triangles(_) => pool.install(|| {
+            let start = Instant::now();
+            let n = octree_core::object_contacts(scene, &tree, scene.eps()).len();
+            (Some(n), Some(start.elapsed().as_secs_f64() * 1e3))
+        }),
+        BuildRequest::Occupancy(_) => (None, None),
+    };
     let leaves = tree.leaf_count();
     let bytes = tree.heap_bytes();
     let max_depth = tree.max_leaf_level();
@@ -108,6 +120,8 @@ pub fn run(
         payload: (0..tree.gray_count() as u32)
             .map(|g| tree.payload(g).len())
             .sum(),
+        contacts,
+        contacts_ms,
         threads: pool.current_num_threads(),
     })
 }
@@ -117,7 +131,7 @@ impl BuildReport {
     #[must_use]
     pub fn to_text(&self) -> String {
         format!(
-            "{} octree built in {:.1} ms on {} threads\nleaves     {} ({} gray, {} empty), deepest level {} (cells {:.4} m, root {:.3} m)\nbytes      {} ({:.2} per leaf)\npayload    {}",
+            "{} octree built in {:.1} ms on {} threads\nleaves     {} ({} gray, {} empty), deepest level {} (cells {:.4} m, root {:.3} m)\nbytes      {} ({:.2} per leaf)\npayload    {}{}",
             self.mode,
             self.build_ms,
             self.threads,
@@ -129,7 +143,11 @@ impl BuildReport {
             self.root_size,
             self.bytes,
             self.bytes_per_leaf,
-            self.payload
+            self.payload,
+            match (self.contacts, self.contacts_ms) {
+                (Some(n), Some(ms)) => format!("\ncontacts   {n} between objects ({ms:.1} ms)"),
+                _ => String::new(),
+            }
         )
     }
 }

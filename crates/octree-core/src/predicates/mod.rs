@@ -4,6 +4,10 @@
 
 use glam::DVec3;
 
+mod tri_tri;
+
+pub use tri_tri::{TriangleContact, triangle_triangle};
+
 /// Whether the triangle `tri` overlaps the closed axis-aligned box with
 /// centre `center` and half extents `half`, by the separating axis theorem
 /// (Akenine-Möller): the box's three axes, the triangle's normal and the
