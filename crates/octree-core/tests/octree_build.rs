@@ -131,14 +131,40 @@ fn paper_sampling_rule() {
     );
     out.clear();
     sample_triangle(tri, 0.25, &mut out);
-    // Longest edge sqrt(2) / 0.25 = 5.66 -> 6 steps: 28 grid points, all on
-    // the triangle, neighbours closer than the spacing.
-    assert_eq!(out.len(), 28);
+    // Legs of 1 m: 5 steps each (0.2 m), a grid of 21 points; the
+    // hypotenuse (1.41 m) gets 6 steps, 5 points inside it.
+    assert_eq!(out.len(), 26);
     assert!(
         out.iter()
             .all(|p| p.x >= 0.0 && p.z >= 0.0 && p.x + p.z <= 1.0 + 1e-12)
     );
-    assert!((out[1] - out[0]).length() < 0.25);
+    for corner in tri {
+        assert!(out.iter().any(|p| (*p - corner).length() < 1e-12));
+    }
+    let mut hypotenuse: Vec<f64> = out
+        .iter()
+        .filter(|p| (p.x + p.z - 1.0).abs() < 1e-12)
+        .map(|p| p.x)
+        .collect();
+    hypotenuse.sort_by(f64::total_cmp);
+    assert!(
+        hypotenuse
+            .windows(2)
+            .all(|w| (w[1] - w[0]) * 2f64.sqrt() < 0.25)
+    );
+    // A sliver 10 m long and 1 cm wide: a grid along its longest edge
+    // would take 861 points; the grid on the two shorter edges about 300.
+    out.clear();
+    sample_triangle(
+        [
+            DVec3::ZERO,
+            DVec3::new(10.0, 0.0, 0.0),
+            DVec3::new(5.0, 0.0, 0.01),
+        ],
+        0.25,
+        &mut out,
+    );
+    assert!(out.len() < 320, "{}", out.len());
 }
 
 #[test]

@@ -100,9 +100,9 @@ pub fn run(
         }),
         BuildRequest::Occupancy(_) => (None, None),
     };
-    let leaves = tree.leaf_count();
+    let (empty, max_depth) = tree.leaf_stats();
+    let leaves = tree.gray_count() + empty;
     let bytes = tree.heap_bytes();
-    let max_depth = tree.max_leaf_level();
     Ok(BuildReport {
         mode: match request {
             BuildRequest::Occupancy(_) => "sampled",
@@ -110,7 +110,7 @@ pub fn run(
         },
         build_ms,
         leaves,
-        empty_leaves: leaves - tree.gray_count(),
+        empty_leaves: empty,
         gray_leaves: tree.gray_count(),
         max_depth,
         cell_size: tree.root().cell_size(max_depth),

@@ -12,6 +12,7 @@
 mod occupancy;
 mod query;
 mod triangles;
+mod voxelize;
 
 pub use occupancy::{Marking, OccupancyParams, Resolution, sample_triangle};
 pub use query::{Adjacency, Crossing, Hit};
@@ -211,12 +212,25 @@ impl LinearOctree {
         self.gray.len()
     }
 
-    /// Number of empty leaves (counted, not stored).
+    /// Number of empty leaves and the deepest leaf level, in one pass over
+    /// the gaps (empty leaves are counted, not stored).
+    #[must_use]
+    pub fn leaf_stats(&self) -> (usize, u8) {
+        let mut empty = 0;
+        let mut level = self.gray.iter().map(|k| k.level()).max().unwrap_or(0);
+        self.for_each_gap(|a, b| {
+            fill_gap(a, b, |k| {
+                empty += 1;
+                level = level.max(k.level());
+            });
+        });
+        (empty, level)
+    }
+
+    /// Number of empty leaves.
     #[must_use]
     pub fn empty_count(&self) -> usize {
-        let mut n = 0;
-        self.for_each_gap(|a, b| fill_gap(a, b, |_| n += 1));
-        n
+        self.leaf_stats().0
     }
 
     /// Number of leaves, gray and empty.
@@ -228,10 +242,7 @@ impl LinearOctree {
     /// Deepest level of any leaf.
     #[must_use]
     pub fn max_leaf_level(&self) -> u8 {
-        let gray = self.gray.iter().map(|k| k.level()).max().unwrap_or(0);
-        let mut empty = 0;
-        self.for_each_gap(|a, b| fill_gap(a, b, |k| empty = empty.max(k.level())));
-        gray.max(empty)
+        self.leaf_stats().1
     }
 
     /// Heap bytes of the whole structure (every array, by capacity).

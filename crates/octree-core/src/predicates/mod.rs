@@ -154,6 +154,31 @@ mod tests {
     }
 
     #[test]
+    fn degenerate_and_non_finite_input_gives_no_nan() {
+        let nan = DVec3::splat(f64::NAN);
+        let p = DVec3::new(0.3, 0.2, 0.1);
+        let degenerate = [
+            [DVec3::ZERO, DVec3::ZERO, DVec3::ZERO],
+            [DVec3::ZERO, DVec3::X, DVec3::X * 2.0],
+            [nan, DVec3::X, DVec3::Z],
+            [DVec3::splat(f64::INFINITY), DVec3::X, DVec3::Z],
+        ];
+        let good = [DVec3::ZERO, DVec3::X, DVec3::Z];
+        for tri in degenerate {
+            let _ = triangle_box_overlap(tri, DVec3::ZERO, DVec3::splat(0.5));
+            assert!(ray_triangle(p, DVec3::NEG_Y, tri).is_none_or(f64::is_finite));
+            assert!(segment_triangle(p, -p, tri).is_none_or(f64::is_finite));
+            assert!(triangle_triangle(tri, good, 1e-9).is_none_or(|c| match c {
+                TriangleContact::Segment(s) => s.iter().all(|v| v.is_finite()),
+                TriangleContact::Coplanar(poly) => poly.iter().all(|v| v.is_finite()),
+            }));
+        }
+        assert!(ray_triangle(nan, DVec3::Y, good).is_none());
+        assert!(ray_triangle(p, nan, good).is_none());
+        assert!(ray_triangle(DVec3::new(0.2, 1.0, 0.2), DVec3::NEG_Y, good).is_some());
+    }
+
+    #[test]
     fn touching_and_degenerate_cases() {
         let unit = DVec3::splat(0.5);
         // A triangle lying on the box's top face touches it.

@@ -1,0 +1,277 @@
+//! Exact triangle voxelisation into sorted, unique cell keys.
+//!
+//! The cells of the finest level are grouped in *buckets* of 64^3 cells
+//! (the cells of one ancestor six levels up). Triangles are listed per
+//! bucket they may reach; each bucket is voxelised into a 32 KiB bitmap
+//! indexed by the local Morton code, so its keys come out sorted and
+//! unique with no global sort. Buckets are independent (parallel) and are
+//! concatenated in Morton order, so the result does not depend on the
+//! thread count.
+
+use glam::{DVec2, DVec3, UVec3};
+use rayon::prelude::*;
+
+use super::RootCube;
+use crate::morton::encode;
+use crate::scene::Scene;
+
+/// Relative growth of cells in the voxeliser: rounding never loses a cell
+/// that the triangle touches.
+pub(super) const CELL_SLACK: f64 = 1e-6;
+
+/// Levels between a bucket and its cells (64^3 cells a bucket).
+const BUCKET_DEPTH: u8 = 6;
+
+/// `dilate` of the 64 local coordinates of a bucket, as a table.
+const DILATED_6: [usize; 64] = {
+    let mut table = [0usize; 64];
+    let mut i = 0;
+    while i < 64 {
+        let mut bit = 0;
+        while bit < 6 {
+            table[i] |= ((i >> bit) & 1) << (3 * bit);
+            bit += 1;
+        }
+        i += 1;
+    }
+    table
+};
+
+/// Floor of a finite `f64` as an integer, without a libm call (`floor` is
+/// not inlined without SSE4.1).
+#[inline]
+fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
+}
+
+/// Sorted, unique raw keys (level `depth`) of every cell a triangle of
+/// `scene` overlaps.
+pub(super) fn voxel_keys(scene: &Scene, root: RootCube, depth: u8, parallel: bool) -> Vec<u64> {
+    let sub = depth.min(BUCKET_DEPTH);
+    let scale = f64::from(1u32 << depth) / f64::from(root.size);
+    let origin = root.min.as_dvec3();
+    let max_cell = f64::from((1u32 << depth) - 1);
+    let to_cells = |t: usize| scene.triangle(t).map(|p| (p.as_dvec3() - origin) * scale);
+    // (bucket code, triangle) for every bucket a triangle's bounds reach.
+    let reach = |t: usize| {
+        let v = to_cells(t);
+        let lo = (v[0].min(v[1]).min(v[2]) - CELL_SLACK)
+            .floor()
+            .clamp(DVec3::ZERO, DVec3::splat(max_cell));
+        let hi = (v[0].max(v[1]).max(v[2]) + CELL_SLACK)
+            .floor()
+            .clamp(DVec3::ZERO, DVec3::splat(max_cell));
+        let (lo, hi) = (
+            lo.as_uvec3() >> u32::from(sub),
+            hi.as_uvec3() >> u32::from(sub),
+        );
+        let mut out = Vec::new();
+        for x in lo.x..=hi.x {
+            for y in lo.y..=hi.y {
+                for z in lo.z..=hi.z {
+                    out.push((encode(UVec3::new(x, y, z)), t as u32));
+                }
+            }
+        }
+        out
+    };
+    let n = scene.triangles().len();
+    let mut pairs: Vec<(u64, u32)> = if parallel {
+        (0..n).into_par_iter().flat_map_iter(reach).collect()
+    } else {
+        (0..n).flat_map(reach).collect()
+    };
+    if parallel {
+        pairs.par_sort_unstable();
+    } else {
+        pairs.sort_unstable();
+    }
+    // Bucket groups as ranges of `pairs`.
+    let mut groups = Vec::new();
+    let mut start = 0;
+    for i in 1..=pairs.len() {
+        if i == pairs.len() || pairs[i].0 != pairs[start].0 {
+            groups.push(start..i);
+            start = i;
+        }
+    }
+    let sentinel = 1u64 << (3 * u32::from(depth));
+    let words = (1usize << (3 * u32::from(sub))).div_ceil(64);
+    let bucket = |bitmap: &mut Vec<u64>, range: std::ops::Range<usize>| {
+        let code = pairs[range.start].0;
+        let cell_lo = crate::morton::decode(code) << u32::from(sub);
+        let side = (1u32 << sub) - 1;
+        let lo = cell_lo.as_dvec3();
+        let hi = (cell_lo + UVec3::splat(side)).as_dvec3();
+        for &(_, t) in &pairs[range] {
+            voxelize(to_cells(t as usize), lo, hi, |cell| {
+                let l = (cell - cell_lo).as_usizevec3();
+                let local = DILATED_6[l.x] | (DILATED_6[l.y] << 1) | (DILATED_6[l.z] << 2);
+                bitmap[local / 64] |= 1 << (local % 64);
+            });
+        }
+        let base = sentinel | (code << (3 * u32::from(sub)));
+        let mut keys = Vec::new();
+        for (w, word) in bitmap.iter_mut().enumerate() {
+            let mut bits = std::mem::take(word);
+            while bits != 0 {
+                keys.push(base | (w * 64 + bits.trailing_zeros() as usize) as u64);
+                bits &= bits - 1;
+            }
+        }
+        keys
+    };
+    let per_bucket: Vec<Vec<u64>> = if parallel {
+        groups
+            .into_par_iter()
+            .map_init(|| vec![0u64; words], bucket)
+            .collect()
+    } else {
+        let mut bitmap = vec![0u64; words];
+        groups.into_iter().map(|g| bucket(&mut bitmap, g)).collect()
+    };
+    let mut out = Vec::with_capacity(per_bucket.iter().map(Vec::len).sum());
+    for keys in per_bucket {
+        out.extend(keys);
+    }
+    out
+}
+
+/// Calls `emit` with every cell in `lo..=hi` (cell units) that the
+/// triangle `v` (vertices in cell units) overlaps.
+///
+/// Schwarz and Seidel's test, walked column by column along the triangle's
+/// dominant normal axis: each row's columns come from the edge functions of
+/// that projection, each column's cells from the plane, and the edge
+/// functions of the two other projections reject the rest (together they
+/// are the separating-axis test, on cells grown by `CELL_SLACK`).
+fn voxelize(v: [DVec3; 3], lo: DVec3, hi: DVec3, mut emit: impl FnMut(UVec3)) {
+    let cell_lo = (v[0].min(v[1]).min(v[2]) - CELL_SLACK).floor().max(lo);
+    let cell_hi = (v[0].max(v[1]).max(v[2]) + CELL_SLACK).floor().min(hi);
+    if cell_lo.cmpgt(cell_hi).any() {
+        return;
+    }
+    if cell_lo == cell_hi {
+        emit(cell_lo.as_uvec3());
+        return;
+    }
+    let normal = (v[1] - v[0]).cross(v[2] - v[0]);
+    let c = normal.abs().max_position();
+    let (a, b) = ((c + 1) % 3, (c + 2) % 3);
+    let edges = [
+        EdgeTests::new(&v, normal, a, b),
+        EdgeTests::new(&v, normal, b, c),
+        EdgeTests::new(&v, normal, c, a),
+    ];
+    let box_size = 1.0 + 2.0 * CELL_SLACK;
+    let plane_d = normal.dot(v[0]);
+    let (na, nb) = (normal[a], normal[b]);
+    let inv_nc = 1.0 / normal[c];
+    // The plane's c over a column square spans its value at the square's
+    // low corner plus these offsets.
+    let (da, db) = (-na * box_size * inv_nc, -nb * box_size * inv_nc);
+    let (low_offset, high_offset) = (da.min(0.0) + db.min(0.0), da.max(0.0) + db.max(0.0));
+    let (b_lo, b_hi) = (cell_lo[b] as i64, cell_hi[b] as i64);
+    for ia in cell_lo[a] as u32..=cell_hi[a] as u32 {
+        let pa = f64::from(ia) - CELL_SLACK;
+        // The columns this row can hold, widened by one so rounding here
+        // never loses a column; the exact test below decides.
+        let Some((first_b, last_b)) = edges[0].range_w(pa) else {
+            continue;
+        };
+        let first_b = (floor_i64(first_b + CELL_SLACK) - 1).max(b_lo);
+        let last_b = (floor_i64(last_b + CELL_SLACK) + 1).min(b_hi);
+        for ib in first_b..=last_b {
+            let ib = ib as u32;
+            let pb = f64::from(ib) - CELL_SLACK;
+            if !edges[0].pass(pa, pb) {
+                continue;
+            }
+            let ca = (plane_d - na * pa - nb * pb) * inv_nc;
+            let first =
+                (-floor_i64(-(ca + low_offset - box_size + CELL_SLACK))).max(cell_lo[c] as i64);
+            let last = floor_i64(ca + high_offset + CELL_SLACK).min(cell_hi[c] as i64);
+            for ic in first..=last {
+                let ic = ic as u32;
+                let pc = f64::from(ic) - CELL_SLACK;
+                if edges[1].pass(pb, pc) && edges[2].pass(pc, pa) {
+                    let mut cell = UVec3::ZERO;
+                    cell[a] = ia;
+                    cell[b] = ib;
+                    cell[c] = ic;
+                    emit(cell);
+                }
+            }
+        }
+    }
+}
+
+/// The three edge functions of a triangle projected on the plane of axes
+/// `(u, w)`, oriented by the normal's component on the third axis, for a
+/// box of side `1 + 2 CELL_SLACK` at `(pu, pw)`.
+struct EdgeTests {
+    n: [DVec2; 3],
+    d: [f64; 3],
+}
+
+impl EdgeTests {
+    fn new(v: &[DVec3; 3], normal: DVec3, u: usize, w: usize) -> Self {
+        let third = 3 - u - w;
+        let sign = if normal[third] >= 0.0 { 1.0 } else { -1.0 };
+        let size = 1.0 + 2.0 * CELL_SLACK;
+        let mut n = [DVec2::ZERO; 3];
+        let mut d = [0.0; 3];
+        for i in 0..3 {
+            let p = DVec2::new(v[i][u], v[i][w]);
+            let q = DVec2::new(v[(i + 1) % 3][u], v[(i + 1) % 3][w]);
+            let e = q - p;
+            let ni = DVec2::new(-e.y, e.x) * sign;
+            n[i] = ni;
+            d[i] = -ni.dot(p) + (size * ni.x).max(0.0) + (size * ni.y).max(0.0);
+        }
+        Self { n, d }
+    }
+
+    /// The interval of `pw` where all three edge functions pass at `pu`
+    /// (`None` when empty), before rounding.
+    fn range_w(&self, pu: f64) -> Option<(f64, f64)> {
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for i in 0..3 {
+            let (nu, nw) = (self.n[i].x, self.n[i].y);
+            let rest = nu * pu + self.d[i];
+            if nw > 0.0 {
+                lo = lo.max(-rest / nw);
+            } else if nw < 0.0 {
+                hi = hi.min(-rest / nw);
+            } else if rest < 0.0 {
+                return None;
+            }
+        }
+        // Keep infinite ends finite for the integer conversion.
+        (lo <= hi + 2.0).then_some((lo.max(-1e18), hi.min(1e18)))
+    }
+
+    #[inline]
+    fn pass(&self, pu: f64, pw: f64) -> bool {
+        (0..3).all(|i| self.n[i].x * pu + self.n[i].y * pw + self.d[i] >= 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::morton::dilate;
+
+    #[test]
+    fn dilation_table_matches_dilate() {
+        for i in 0..64u32 {
+            assert_eq!(super::DILATED_6[i as usize] as u64, dilate(i));
+        }
+    }
+
+    #[test]
+    fn local_codes_fit_a_bucket() {
+        // 6 levels: 18 bits of local Morton code, 4096 words of 64 bits.
+        assert_eq!(dilate(63) * 7, (1 << 18) - 1);
+    }
+}
