@@ -167,5 +167,44 @@ fn scaling(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, occupancy, triangles, scaling);
+/// Sequential against parallel (2 threads) on small scenes: where the
+/// `parallel_threshold` defaults come from.
+fn threshold(c: &mut Criterion) {
+    let mut group = c.benchmark_group("threshold");
+    group.sample_size(20);
+    let pool = pool(2);
+    for n in [50, 200, 500, 2_000] {
+        let Some(path) = synthetic(n) else { return };
+        let Some(scene) = load(&path) else { continue };
+        // Coarse cells keep the work per triangle small, as in a small scene.
+        let cell = diagonal_cell(&scene, 256.0);
+        for (label, threshold) in [("sequential", usize::MAX), ("parallel", 0)] {
+            let occupancy = OccupancyParams {
+                parallel_threshold: threshold,
+                ..OccupancyParams::cell(cell)
+            };
+            let triangles = TriangleParams {
+                parallel_threshold: threshold,
+                ..TriangleParams::default()
+            };
+            group.bench_function(BenchmarkId::new(format!("occupancy/{n}"), label), |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        LinearOctree::build_occupancy(&scene, &occupancy).expect("builds")
+                    })
+                });
+            });
+            group.bench_function(BenchmarkId::new(format!("triangles/{n}"), label), |b| {
+                b.iter(|| {
+                    pool.install(|| {
+                        LinearOctree::build_triangles(&scene, &triangles).expect("builds")
+                    })
+                });
+            });
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, occupancy, triangles, scaling, threshold);
 criterion_main!(benches);

@@ -82,3 +82,90 @@ fn help_exits_0() {
     assert!(out.status.success());
     assert!(String::from_utf8(out.stdout).unwrap().contains("info"));
 }
+
+#[test]
+fn build_json_has_the_contract_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    // A 4 m floor, a crossing wall of another object.
+    let obj = write(
+        dir.path(),
+        "walls.obj",
+        "v 0 0 0\nv 4 0 0\nv 4 0 4\nv 0 0 4\nv 2 -1 0\nv 2 2 0\nv 2 2 4\nv 2 -1 4\no floor\nf 1 4 3 2\no wall\nf 5 6 7 8\n",
+    );
+    let out = planner(&[
+        "build",
+        &obj,
+        "--mode",
+        "triangles",
+        "--max-per-leaf",
+        "1",
+        "--json",
+        "--threads",
+        "2",
+    ]);
+    assert!(out.status.success(), "{out:?}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "build_ms",
+        "leaves",
+        "empty_leaves",
+        "gray_leaves",
+        "max_depth",
+        "bytes",
+        "contacts",
+        "threads",
+    ] {
+        assert!(!v[key].is_null(), "{key} missing in {v}");
+    }
+    assert_eq!(v["threads"], 2);
+    assert_eq!(
+        v["leaves"],
+        v["gray_leaves"].as_u64().unwrap() + v["empty_leaves"].as_u64().unwrap()
+    );
+    // The wall's two triangles cross the floor's two along x = 2: the
+    // floor triangle with z > x meets only the wall triangle reaching z > 4/3
+    // at y = 0, the other meets both.
+    assert_eq!(v["contacts"], 3);
+    let out = planner(&[
+        "build",
+        &obj,
+        "--mode",
+        "sampled",
+        "--cell-size",
+        "0.5",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // 4 m across at 0.5 m cells: a root of 8 cells a side, 3 levels.
+    assert_eq!(v["max_depth"], 3);
+    assert!((v["cell_size"].as_f64().unwrap() - 0.5).abs() < 1e-6);
+    assert!(v["contacts"].is_null());
+    let line = assert_one_error_line(&planner(&["build", &obj, "--mode", "sampled"]));
+    assert!(line.contains("--agent-size or --cell-size"), "{line}");
+    let line = assert_one_error_line(&planner(&[
+        "build",
+        &obj,
+        "--mode",
+        "sampled",
+        "--cell-size",
+        "-1",
+    ]));
+    assert!(line.contains("cell size"), "{line}");
+    let line = assert_one_error_line(&planner(&[
+        "build",
+        &obj,
+        "--mode",
+        "sampled",
+        "--cell-size",
+        "1e-12",
+    ]));
+    assert!(line.contains("21 octree levels"), "{line}");
+    assert_one_error_line(&planner(&[
+        "build",
+        &obj,
+        "--mode",
+        "triangles",
+        "--max-per-leaf",
+        "0",
+    ]));
+}

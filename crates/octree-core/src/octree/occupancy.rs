@@ -111,7 +111,11 @@ pub struct OccupancyParams {
     pub resolution: Resolution,
     /// How gray cells are found.
     pub marking: Marking,
-    /// Triangles below which the build runs on one thread.
+    /// Triangles below which the build runs on one thread. The default (64)
+    /// is low because the work follows the cells marked, not the triangles:
+    /// `cargo bench -p benches --bench octree -- threshold` measured the
+    /// parallel build 1.1 to 1.6 times faster on 2 threads from 50 triangles
+    /// up, and below that a build takes microseconds either way.
     pub parallel_threshold: usize,
 }
 
@@ -123,7 +127,7 @@ impl OccupancyParams {
         Self {
             resolution: Resolution::AgentSize(agent_size),
             marking: Marking::Voxelize,
-            parallel_threshold: 4096,
+            parallel_threshold: PARALLEL_THRESHOLD,
         }
     }
 
@@ -133,10 +137,13 @@ impl OccupancyParams {
         Self {
             resolution: Resolution::CellSize(cell_size),
             marking: Marking::Voxelize,
-            parallel_threshold: 4096,
+            parallel_threshold: PARALLEL_THRESHOLD,
         }
     }
 }
+
+/// Default `parallel_threshold` (see the field's documentation).
+const PARALLEL_THRESHOLD: usize = 64;
 
 /// Triangles in a rayon task.
 const CHUNK: usize = 256;

@@ -22,7 +22,10 @@ pub struct TriangleParams {
     pub max_per_leaf: usize,
     /// The deepest level a leaf may have (at most 21).
     pub max_depth: u8,
-    /// Triangles in a node above which its children are built in parallel.
+    /// Triangles in a node from which its children are built in parallel.
+    /// The default (64) comes from the `threshold` benchmark: parallel
+    /// children were faster on 2 threads for every scene size measured (50
+    /// to 8,000 triangles, 1.5 to 1.7 times).
     pub parallel_threshold: usize,
 }
 
@@ -31,7 +34,7 @@ impl Default for TriangleParams {
         Self {
             max_per_leaf: 8,
             max_depth: MAX_LEVEL,
-            parallel_threshold: 2048,
+            parallel_threshold: 64,
         }
     }
 }

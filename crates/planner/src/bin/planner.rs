@@ -66,6 +66,7 @@ enum Command {
         json: bool,
     },
     /// Build an octree of a scene and report its size and build time.
+    #[command(allow_negative_numbers = true)]
     Build {
         /// A .gltf, .glb or .obj file.
         scene: PathBuf,
