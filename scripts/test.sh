@@ -6,3 +6,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace --all-targets --locked
 cargo test --workspace --doc --locked
+# The benchmark-scale checks run optimised: every Moving AI problem of two
+# maps and spread problems of the other four.
+cargo test --release --locked -p tests --test movingai

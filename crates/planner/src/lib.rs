@@ -10,6 +10,7 @@
 pub mod build;
 pub mod character;
 pub mod forbidden;
+pub mod movingai;
 pub mod summary;
 
 pub use octree_core;

@@ -169,3 +169,34 @@ fn build_json_has_the_contract_keys() {
         "0",
     ]));
 }
+
+#[test]
+fn movingai_grid_reports_the_summary() {
+    let dir = tempfile::tempdir().unwrap();
+    // A 3x3x1 map with the centre blocked: opposite corners are 4 apart
+    // (no corner cutting past the centre).
+    let map = write(dir.path(), "m.3dmap", "voxel 3 3 1\n1 1 0\n");
+    let scen = write(
+        dir.path(),
+        "m.3dmap.3dscen",
+        "version 1\nm.3dmap\n0 0 0 2 2 0 4.00000000 1.414\n0 0 0 2 0 0 2.00000000 1.000\n0 0 0 1 1 0 1.41421356 1.000\n",
+    );
+    let out = planner(&["movingai", &map, &scen, "--json"]);
+    assert!(out.status.success(), "{out:?}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["problems"], 3);
+    // The third goal is the blocked voxel: not solved, a mismatch.
+    assert_eq!(v["solved"], 2);
+    assert_eq!(v["mismatches"], 1);
+    assert!((v["max_ratio"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    for key in ["mean_ratio", "p50_ms", "p95_ms", "max_ms"] {
+        assert!(v[key].is_number(), "{key}");
+    }
+    let out = planner(&["movingai", &map, &scen, "--limit", "1", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["problems"], 1);
+    let bad = write(dir.path(), "bad.3dmap", "voxel 3 3 1\n5 5 5\n");
+    let line = assert_one_error_line(&planner(&["movingai", &bad, &scen]));
+    assert!(line.contains("bad.3dmap:2:"), "{line}");
+    assert_one_error_line(&planner(&["movingai", &map, &scen, "--mode", "octree"]));
+}

@@ -8,6 +8,7 @@ use std::time::Instant;
 use clap::{Parser, Subcommand, ValueEnum};
 use octree_core::{LoadOptions, Marking, OccupancyParams, Resolution, TriangleParams, UpAxis};
 use planner::build::BuildRequest;
+use planner::movingai::{self, VoxelMap};
 use planner::summary::SceneSummary;
 
 #[derive(Parser)]
@@ -52,6 +53,14 @@ enum MarkingArg {
     Samples,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum SearchMode {
+    /// A* on the voxels under the benchmark's move model.
+    Grid,
+    /// The octree flight planner (not built yet).
+    Octree,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Load a scene and report triangles, objects, markers and bounds.
@@ -61,6 +70,22 @@ enum Command {
         /// Which axis of the file points up (`z` maps (x, y, z) to (x, z, -y)).
         #[arg(long, value_enum, default_value = "y")]
         up: Up,
+        /// Print one JSON object on stdout instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Solve Moving AI 3D benchmark problems and compare with their optimal lengths.
+    Movingai {
+        /// A .3dmap file.
+        map: PathBuf,
+        /// Its .3dscen file.
+        scen: PathBuf,
+        /// Search to run.
+        #[arg(long, value_enum, default_value = "grid")]
+        mode: SearchMode,
+        /// Take N problems spread evenly over the file (every floor(P/N)-th).
+        #[arg(long)]
+        limit: Option<usize>,
         /// Print one JSON object on stdout instead of text.
         #[arg(long)]
         json: bool,
@@ -102,6 +127,31 @@ enum Command {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
+        Command::Movingai {
+            map,
+            scen,
+            mode,
+            limit,
+            json,
+        } => {
+            if matches!(mode, SearchMode::Octree) {
+                return Err("movingai --mode octree needs the octree flight planner, which is not built yet; use --mode grid".to_owned());
+            }
+            let start = Instant::now();
+            let voxels = VoxelMap::load(&map).map_err(|e| e.to_string())?;
+            let problems = movingai::load_scenarios(&scen).map_err(|e| e.to_string())?;
+            let load_ms = start.elapsed().as_secs_f64() * 1e3;
+            let report = movingai::run_grid(&voxels, &movingai::spread(&problems, limit), load_ms);
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string(&report).map_err(|e| e.to_string())?
+                );
+            } else {
+                println!("{}", report.to_text());
+            }
+            Ok(())
+        }
         Command::Build {
             scene,
             mode,

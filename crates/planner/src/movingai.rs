@@ -1,0 +1,602 @@
+//! The Moving AI 3D voxel benchmark (Warframe maps): map and scenario
+//! files, and the grid A* that reproduces the files' optimal lengths.
+//!
+//! Move model (`../shared/assets/movingai/FORMAT.md`): 26-connected, costs
+//! 1, sqrt 2 and sqrt 3, no corner cutting (every voxel of a move's bounding
+//! box must be free), everything outside the map blocked. Lengths are summed
+//! in `f64`.
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
+use std::hash::{BuildHasherDefault, Hasher};
+use std::path::{Path, PathBuf};
+
+/// A bad map or scenario file.
+#[derive(Debug, thiserror::Error)]
+pub enum MovingAiError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {source}", path = path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// A line does not parse or is out of range.
+    #[error("{path}:{line}: {message}", path = path.display())]
+    Line {
+        /// The file.
+        path: PathBuf,
+        /// Line number, from 1.
+        line: usize,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// The largest map accepted, in voxels (the largest Warframe map has 89 M).
+pub const MAX_VOXELS: u64 = 1 << 32;
+
+/// A voxel map: blocked voxels as a bit set.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct VoxelMap {
+    /// Voxels along x, y and z.
+    pub size: [u32; 3],
+    blocked: Vec<u64>,
+    blocked_count: usize,
+}
+
+fn read(path: &Path) -> Result<String, MovingAiError> {
+    std::fs::read_to_string(path).map_err(|source| MovingAiError::Io {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+fn numbers<const N: usize, T: std::str::FromStr>(text: &str) -> Option<[T; N]> {
+    let mut words = text.split_whitespace();
+    let mut out = Vec::with_capacity(N);
+    for _ in 0..N {
+        out.push(words.next()?.parse().ok()?);
+    }
+    out.try_into().ok()
+}
+
+impl VoxelMap {
+    /// Reads a `.3dmap` file.
+    ///
+    /// # Errors
+    /// An unreadable file, a bad header, a line that is not three integers
+    /// or a voxel outside the map: each names the line.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, MovingAiError> {
+        let path = path.as_ref();
+        Self::parse(&read(path)?, path)
+    }
+
+    /// Parses map text; `path` names it in errors.
+    ///
+    /// # Errors
+    /// As [`VoxelMap::load`].
+    pub fn parse(text: &str, path: &Path) -> Result<Self, MovingAiError> {
+        let err = |line: usize, message: String| MovingAiError::Line {
+            path: path.to_path_buf(),
+            line,
+            message,
+        };
+        let mut lines = text.lines().enumerate();
+        let (_, header) = lines
+            .next()
+            .ok_or_else(|| err(1, "empty file".to_owned()))?;
+        let size: [u32; 3] = header
+            .strip_prefix("voxel")
+            .and_then(numbers)
+            .ok_or_else(|| err(1, format!("expected `voxel X Y Z`, found {header:?}")))?;
+        let voxels = size.iter().map(|&s| u64::from(s)).product::<u64>();
+        if size.contains(&0) || voxels > MAX_VOXELS {
+            return Err(err(
+                1,
+                format!("map size {size:?} must be positive and at most {MAX_VOXELS} voxels"),
+            ));
+        }
+        let mut map = Self {
+            size,
+            blocked: vec![0; voxels.div_ceil(64) as usize],
+            blocked_count: 0,
+        };
+        for (n, line) in lines {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let v: [u32; 3] = numbers(line)
+                .ok_or_else(|| err(n + 1, format!("expected `x y z`, found {line:?}")))?;
+            let i = map
+                .index(v)
+                .ok_or_else(|| err(n + 1, format!("voxel {v:?} is outside the map {size:?}")))?;
+            let (word, bit) = (i as usize / 64, i % 64);
+            if map.blocked[word] & (1 << bit) == 0 {
+                map.blocked[word] |= 1 << bit;
+                map.blocked_count += 1;
+            }
+        }
+        Ok(map)
+    }
+
+    /// Linear index of voxel `v`, `None` outside the map.
+    #[must_use]
+    pub fn index(&self, v: [u32; 3]) -> Option<u32> {
+        let [x, y, z] = v;
+        let [sx, sy, sz] = self.size;
+        (x < sx && y < sy && z < sz).then(|| x + sx * (y + sy * z))
+    }
+
+    fn coords(&self, i: u32) -> [u32; 3] {
+        let [sx, sy, _] = self.size;
+        [i % sx, (i / sx) % sy, i / (sx * sy)]
+    }
+
+    /// Whether voxel `v` is blocked (outside the map counts as blocked).
+    #[must_use]
+    pub fn is_blocked(&self, v: [i64; 3]) -> bool {
+        let inside = (0..3).all(|a| v[a] >= 0 && v[a] < i64::from(self.size[a]));
+        if !inside {
+            return true;
+        }
+        let i = u64::from(self.size[0]) * (v[1] as u64 + u64::from(self.size[1]) * v[2] as u64)
+            + v[0] as u64;
+        self.blocked[(i / 64) as usize] & (1 << (i % 64)) != 0
+    }
+
+    /// Number of blocked voxels.
+    #[must_use]
+    pub fn blocked_count(&self) -> usize {
+        self.blocked_count
+    }
+
+    /// The blocked voxels, in index order.
+    pub fn blocked_voxels(&self) -> impl Iterator<Item = [u32; 3]> + '_ {
+        self.blocked.iter().enumerate().flat_map(move |(w, &word)| {
+            let mut bits = word;
+            std::iter::from_fn(move || {
+                if bits == 0 {
+                    return None;
+                }
+                let b = bits.trailing_zeros();
+                bits &= bits - 1;
+                Some(self.coords(w as u32 * 64 + b))
+            })
+        })
+    }
+}
+
+/// One benchmark problem.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Problem {
+    /// Start voxel.
+    pub start: [u32; 3],
+    /// Goal voxel.
+    pub goal: [u32; 3],
+    /// The file's optimal length.
+    pub optimal: f64,
+}
+
+/// Reads a `.3dscen` file.
+///
+/// # Errors
+/// An unreadable file, a bad header or a problem line that does not parse,
+/// naming the line.
+pub fn load_scenarios(path: impl AsRef<Path>) -> Result<Vec<Problem>, MovingAiError> {
+    let path = path.as_ref();
+    let text = read(path)?;
+    let err = |line: usize, message: String| MovingAiError::Line {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let mut lines = text.lines().enumerate();
+    match lines.next() {
+        Some((_, l)) if l.trim() == "version 1" => {}
+        other => {
+            return Err(err(
+                1,
+                format!("expected `version 1`, found {:?}", other.map(|o| o.1)),
+            ));
+        }
+    }
+    lines
+        .next()
+        .ok_or_else(|| err(2, "missing map name".to_owned()))?;
+    let mut problems = Vec::new();
+    for (n, line) in lines {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let values: [f64; 7] = numbers(line).ok_or_else(|| {
+            err(
+                n + 1,
+                format!("expected 6 coordinates and a length, found {line:?}"),
+            )
+        })?;
+        let coord = |v: f64| {
+            (v >= 0.0 && v.fract() == 0.0 && v < f64::from(u32::MAX))
+                .then_some(v as u32)
+                .ok_or_else(|| err(n + 1, format!("{v} is not a voxel coordinate")))
+        };
+        problems.push(Problem {
+            start: [coord(values[0])?, coord(values[1])?, coord(values[2])?],
+            goal: [coord(values[3])?, coord(values[4])?, coord(values[5])?],
+            optimal: values[6],
+        });
+    }
+    Ok(problems)
+}
+
+/// Every `floor(P / n)`-th problem from the first, `n` of them at most (all
+/// when `n` is `None` or at least `P`).
+#[must_use]
+pub fn spread(problems: &[Problem], n: Option<usize>) -> Vec<Problem> {
+    match n {
+        Some(n) if n > 0 && n < problems.len() => {
+            let step = problems.len() / n;
+            problems.iter().step_by(step).take(n).copied().collect()
+        }
+        Some(0) => Vec::new(),
+        _ => problems.to_vec(),
+    }
+}
+
+/// The 3D octile distance: admissible and consistent for this move model.
+#[must_use]
+pub fn octile(a: [u32; 3], b: [u32; 3]) -> f64 {
+    let mut ds = [0, 1, 2].map(|i| f64::from(a[i].abs_diff(b[i])));
+    ds.sort_by(f64::total_cmp);
+    (3f64.sqrt() - 2f64.sqrt()) * ds[0] + (2f64.sqrt() - 1.0) * ds[1] + ds[2]
+}
+
+/// Multiplicative hashing of voxel indices (the std hasher is several times
+/// slower on the millions of lookups of a long search).
+#[derive(Default)]
+struct IndexHasher(u64);
+
+impl Hasher for IndexHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(8) ^ u64::from(b)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        }
+    }
+
+    fn write_u32(&mut self, v: u32) {
+        self.0 = u64::from(v).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
+#[derive(PartialEq)]
+struct Open {
+    f: f64,
+    g: f64,
+    index: u32,
+}
+
+impl Eq for Open {}
+
+impl Ord for Open {
+    fn cmp(&self, other: &Self) -> Ordering {
+        // Smallest f first; among equals the larger g (deeper) first.
+        other.f.total_cmp(&self.f).then(self.g.total_cmp(&other.g))
+    }
+}
+
+impl PartialOrd for Open {
+    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+/// A move: offset, cost, and the other voxels of its bounding box that must
+/// be free.
+struct Move {
+    delta: [i64; 3],
+    cost: f64,
+    also: Vec<[i64; 3]>,
+}
+
+fn moves() -> Vec<Move> {
+    let mut out = Vec::with_capacity(26);
+    for dz in -1..=1i64 {
+        for dy in -1..=1i64 {
+            for dx in -1..=1i64 {
+                let delta = [dx, dy, dz];
+                let changed = delta.iter().filter(|&&d| d != 0).count();
+                if changed == 0 {
+                    continue;
+                }
+                let cost = [0.0, 1.0, 2f64.sqrt(), 3f64.sqrt()][changed];
+                // Every voxel of the bounding box but the start and target.
+                let mut also = Vec::new();
+                for mz in [0, dz] {
+                    for my in [0, dy] {
+                        for mx in [0, dx] {
+                            let m = [mx, my, mz];
+                            if m != [0, 0, 0] && m != delta && !also.contains(&m) {
+                                also.push(m);
+                            }
+                        }
+                    }
+                }
+                out.push(Move { delta, cost, also });
+            }
+        }
+    }
+    out
+}
+
+/// The result of one grid search.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GridResult {
+    /// Optimal length, `None` when the goal is unreachable or an end is
+    /// blocked.
+    pub length: Option<f64>,
+    /// Nodes expanded.
+    pub expanded: usize,
+}
+
+/// A* on the voxels under the benchmark's move model. Memory follows the
+/// nodes the search touches (a hash map), never the map's size.
+#[must_use]
+pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult {
+    let as_i = |v: [u32; 3]| v.map(i64::from);
+    let (Some(s), Some(g)) = (map.index(start), map.index(goal)) else {
+        return GridResult {
+            length: None,
+            expanded: 0,
+        };
+    };
+    if map.is_blocked(as_i(start)) || map.is_blocked(as_i(goal)) {
+        return GridResult {
+            length: None,
+            expanded: 0,
+        };
+    }
+    let moves = moves();
+    let mut best: HashMap<u32, (f64, bool), BuildHasherDefault<IndexHasher>> = HashMap::default();
+    let mut open = BinaryHeap::new();
+    best.insert(s, (0.0, false));
+    open.push(Open {
+        f: octile(start, goal),
+        g: 0.0,
+        index: s,
+    });
+    let mut expanded = 0;
+    while let Some(Open { g: cost, index, .. }) = open.pop() {
+        let entry = best.entry(index).or_insert((f64::INFINITY, false));
+        if entry.1 || cost > entry.0 {
+            continue;
+        }
+        entry.1 = true;
+        if index == g {
+            return GridResult {
+                length: Some(cost),
+                expanded,
+            };
+        }
+        expanded += 1;
+        let here = as_i(map.coords(index));
+        for m in &moves {
+            let to = [
+                here[0] + m.delta[0],
+                here[1] + m.delta[1],
+                here[2] + m.delta[2],
+            ];
+            if map.is_blocked(to)
+                || m.also
+                    .iter()
+                    .any(|o| map.is_blocked([here[0] + o[0], here[1] + o[1], here[2] + o[2]]))
+            {
+                continue;
+            }
+            let to_u = to.map(|c| c as u32);
+            let Some(ti) = map.index(to_u) else { continue };
+            let next = cost + m.cost;
+            let slot = best.entry(ti).or_insert((f64::INFINITY, false));
+            if !slot.1 && next < slot.0 {
+                slot.0 = next;
+                open.push(Open {
+                    f: next + octile(to_u, goal),
+                    g: next,
+                    index: ti,
+                });
+            }
+        }
+    }
+    GridResult {
+        length: None,
+        expanded,
+    }
+}
+
+/// What `planner movingai --json` prints.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Report {
+    /// Search mode.
+    pub mode: &'static str,
+    /// Problems run.
+    pub problems: usize,
+    /// Problems with a path.
+    pub solved: usize,
+    /// Problems whose length differs from the file's by more than 1e-6
+    /// relative (grid mode).
+    pub mismatches: usize,
+    /// Mean of length / file optimum.
+    pub mean_ratio: f64,
+    /// Largest length / file optimum.
+    pub max_ratio: f64,
+    /// Median time per problem, ms.
+    pub p50_ms: f64,
+    /// 95th percentile time per problem, ms.
+    pub p95_ms: f64,
+    /// Slowest problem, ms.
+    pub max_ms: f64,
+    /// Mean nodes expanded.
+    pub mean_expanded: f64,
+    /// Loading the map and scenarios, ms (not in the times above).
+    pub load_ms: f64,
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    let rank = ((p * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    sorted[rank - 1]
+}
+
+/// Runs grid A* on `problems` and compares with their optimal lengths.
+#[must_use]
+pub fn run_grid(map: &VoxelMap, problems: &[Problem], load_ms: f64) -> Report {
+    let mut times = Vec::with_capacity(problems.len());
+    let (mut solved, mut mismatches, mut expanded) = (0, 0, 0usize);
+    let (mut ratio_sum, mut max_ratio) = (0.0, 0.0f64);
+    for p in problems {
+        let start = std::time::Instant::now();
+        let r = grid_astar(map, p.start, p.goal);
+        times.push(start.elapsed().as_secs_f64() * 1e3);
+        expanded += r.expanded;
+        match r.length {
+            Some(len) => {
+                solved += 1;
+                let ratio = len / p.optimal;
+                ratio_sum += ratio;
+                max_ratio = max_ratio.max(ratio);
+                if (len - p.optimal).abs() > 1e-6 * p.optimal.max(1.0) {
+                    mismatches += 1;
+                }
+            }
+            None => mismatches += 1,
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    Report {
+        mode: "grid",
+        problems: problems.len(),
+        solved,
+        mismatches,
+        mean_ratio: if solved > 0 {
+            ratio_sum / solved as f64
+        } else {
+            0.0
+        },
+        max_ratio,
+        p50_ms: percentile(&times, 0.5),
+        p95_ms: percentile(&times, 0.95),
+        max_ms: times.last().copied().unwrap_or(0.0),
+        mean_expanded: expanded as f64 / problems.len().max(1) as f64,
+        load_ms,
+    }
+}
+
+impl Report {
+    /// The human-readable form.
+    #[must_use]
+    pub fn to_text(&self) -> String {
+        format!(
+            "{} mode: {} of {} solved, {} mismatches; ratio mean {:.6} max {:.6}; per problem p50 {:.2} ms, p95 {:.2} ms, max {:.2} ms; {:.0} nodes expanded on average; loaded in {:.0} ms",
+            self.mode,
+            self.solved,
+            self.problems,
+            self.mismatches,
+            self.mean_ratio,
+            self.max_ratio,
+            self.p50_ms,
+            self.p95_ms,
+            self.max_ms,
+            self.mean_expanded,
+            self.load_ms
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn map(text: &str) -> VoxelMap {
+        VoxelMap::parse(text, Path::new("t.3dmap")).unwrap()
+    }
+
+    #[test]
+    fn moves_check_their_bounding_boxes() {
+        let m = moves();
+        assert_eq!(m.len(), 26);
+        assert_eq!(m.iter().filter(|m| m.also.is_empty()).count(), 6);
+        assert_eq!(m.iter().filter(|m| m.also.len() == 2).count(), 12);
+        assert_eq!(m.iter().filter(|m| m.also.len() == 6).count(), 8);
+    }
+
+    #[test]
+    fn open_grid_paths_are_octile() {
+        let open = map("voxel 6 6 6\n");
+        for goal in [[5, 0, 0], [5, 5, 0], [5, 5, 5], [3, 5, 1]] {
+            let r = grid_astar(&open, [0, 0, 0], goal);
+            assert!((r.length.unwrap() - octile([0, 0, 0], goal)).abs() < 1e-12);
+        }
+    }
+
+    #[test]
+    fn no_corner_cutting() {
+        // A single blocked voxel at (1, 0, 0) forbids the diagonal (0,0,0) ->
+        // (1,1,0): the path goes round through (0,1,0): 2 instead of sqrt 2.
+        let m = map("voxel 2 2 1\n1 0 0\n");
+        let r = grid_astar(&m, [0, 0, 0], [1, 1, 0]);
+        assert!((r.length.unwrap() - 2.0).abs() < 1e-12);
+        // A wall with no way round: unreachable.
+        let wall = map("voxel 3 1 1\n1 0 0\n");
+        assert_eq!(grid_astar(&wall, [0, 0, 0], [2, 0, 0]).length, None);
+        assert_eq!(grid_astar(&wall, [1, 0, 0], [2, 0, 0]).length, None);
+        assert_eq!(grid_astar(&wall, [0, 0, 0], [9, 0, 0]).length, None);
+    }
+
+    #[test]
+    fn bad_files_name_the_line() {
+        let e = VoxelMap::parse("voxel 2 2\n", Path::new("m"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("m:1:"), "{e}");
+        let e = VoxelMap::parse("voxel 2 2 2\n0 0 0\n2 0 0\n", Path::new("m"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("m:3:") && e.contains("outside"), "{e}");
+        let e = VoxelMap::parse("voxel 2 2 2\n0 x 0\n", Path::new("m"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("m:2:"), "{e}");
+        let e = VoxelMap::parse("voxel 100000 100000 100000\n", Path::new("m"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("at most"), "{e}");
+        let m = map("voxel 3 3 3\n0 0 0\n2 2 2\n0 0 0\n");
+        assert_eq!(m.blocked_count(), 2);
+        assert_eq!(
+            m.blocked_voxels().collect::<Vec<_>>(),
+            [[0, 0, 0], [2, 2, 2]]
+        );
+    }
+
+    #[test]
+    fn spread_takes_every_kth() {
+        let p: Vec<Problem> = (0..10)
+            .map(|i| Problem {
+                start: [i, 0, 0],
+                goal: [0, 0, 0],
+                optimal: 0.0,
+            })
+            .collect();
+        let s = spread(&p, Some(3));
+        assert_eq!(s.iter().map(|p| p.start[0]).collect::<Vec<_>>(), [0, 3, 6]);
+        assert_eq!(spread(&p, None).len(), 10);
+        assert_eq!(spread(&p, Some(50)).len(), 10);
+    }
+}

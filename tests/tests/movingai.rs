@@ -1,0 +1,46 @@
+//! Grid A* reproduces the Moving AI 3D benchmark's optimal lengths. In a
+//! release build (as `scripts/test.sh` runs it): every problem of Simple
+//! and Complex and 20 evenly spread problems of each other map. In a debug
+//! build, smaller spreads of the same files.
+
+use planner::movingai::{VoxelMap, grid_astar, load_scenarios, spread};
+
+fn check(map: &str, count: Option<usize>) {
+    let Some(assets) = tests::shared_assets() else {
+        return;
+    };
+    let dir = assets.join("movingai");
+    let voxels = VoxelMap::load(dir.join("maps").join(map)).unwrap_or_else(|e| panic!("{e}"));
+    let problems = load_scenarios(dir.join("scenarios").join(format!("{map}.3dscen")))
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(problems.len(), 10_000, "{map}");
+    for p in spread(&problems, count) {
+        let got = grid_astar(&voxels, p.start, p.goal).length;
+        let got = got.unwrap_or_else(|| panic!("{map}: {p:?} unsolved"));
+        assert!(
+            (got - p.optimal).abs() <= 1e-6 * p.optimal,
+            "{map}: {p:?}: length {got}"
+        );
+    }
+}
+
+fn release() -> bool {
+    !cfg!(debug_assertions)
+}
+
+#[test]
+fn simple_all_problems() {
+    check("Simple.3dmap", if release() { None } else { Some(500) });
+}
+
+#[test]
+fn complex_all_problems() {
+    check("Complex.3dmap", if release() { None } else { Some(100) });
+}
+
+#[test]
+fn warframe_maps_spread_problems() {
+    for map in ["A1.3dmap", "BC1.3dmap", "DA1.3dmap", "EB1.3dmap"] {
+        check(map, Some(if release() { 20 } else { 3 }));
+    }
+}
