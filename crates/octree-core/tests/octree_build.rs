@@ -22,7 +22,7 @@ fn corners(scene: &Scene, t: usize) -> [DVec3; 3] {
 
 /// Gray cells by brute force: every cell of the finest level against every
 /// triangle, with the voxeliser's cell growth.
-fn brute_force_gray(scene: &Scene, tree: &LinearOctree) -> BTreeSet<u64> {
+fn brute_force_gray(scene: &Scene, tree: &LinearOctree, inflate: DVec3) -> BTreeSet<u64> {
     let depth = tree.depth();
     let n = 1u32 << depth;
     let h = tree.root().cell_size(depth);
@@ -33,7 +33,7 @@ fn brute_force_gray(scene: &Scene, tree: &LinearOctree) -> BTreeSet<u64> {
                 let key = MortonKey::from_cell(depth, glam::UVec3::new(x, y, z)).unwrap();
                 let b = tree.root().cell_bounds(key);
                 let center = (b.min.as_dvec3() + b.max.as_dvec3()) / 2.0;
-                let half = DVec3::splat(h / 2.0 * (1.0 + 2e-6));
+                let half = DVec3::splat(h / 2.0 * (1.0 + 2e-6)) + inflate;
                 if (0..scene.triangles().len())
                     .any(|t| triangle_box_overlap(corners(scene, t), center, half))
                 {
@@ -71,18 +71,24 @@ fn assert_complete(tree: &LinearOctree) {
 fn voxelisation_matches_brute_force() {
     for seed in 0..6 {
         let scene = random_scene(seed, 60, 3);
-        for depth_cells in [3.0f32, 0.7] {
+        for (depth_cells, inflate) in [
+            (3.0f32, Vec3::ZERO),
+            (0.7, Vec3::ZERO),
+            (0.7, Vec3::new(0.3, 0.1, 0.5)),
+            (1.1, Vec3::splat(2.0)),
+        ] {
             let params = OccupancyParams {
                 parallel_threshold: if seed % 2 == 0 { 0 } else { usize::MAX },
+                inflate,
                 ..OccupancyParams::cell(depth_cells)
             };
             let tree = LinearOctree::build_occupancy(&scene, &params).unwrap();
             assert_complete(&tree);
             let got: BTreeSet<u64> = tree.gray_keys().iter().map(|k| k.raw()).collect();
+            let expected = brute_force_gray(&scene, &tree, inflate.as_dvec3());
             assert_eq!(
-                got,
-                brute_force_gray(&scene, &tree),
-                "seed {seed} cell {depth_cells}"
+                got, expected,
+                "seed {seed} cell {depth_cells} inflate {inflate}"
             );
         }
     }

@@ -9,8 +9,10 @@
 
 pub mod build;
 pub mod character;
+pub mod flight;
 pub mod forbidden;
 pub mod movingai;
 pub mod summary;
+pub mod validate;
 
 pub use octree_core;

@@ -111,6 +111,15 @@ pub struct OccupancyParams {
     pub resolution: Resolution,
     /// How gray cells are found.
     pub marking: Marking,
+    /// Half extents in metres by which every cell is grown before the test
+    /// (zero for plain occupancy). With a character's half extents the gray
+    /// cells are its configuration-space obstacles: an empty leaf is then
+    /// free for the character's centre anywhere inside it.
+    pub inflate: glam::Vec3,
+    /// Extra levels below the resolution rule (at most 21 in all): empty
+    /// space stays coarse, so this refines only near geometry, where narrow
+    /// passages would otherwise close.
+    pub refine: u8,
     /// Triangles below which the build runs on one thread. The default (64)
     /// is low because the work follows the cells marked, not the triangles:
     /// `cargo bench -p benches --bench octree -- threshold` measured the
@@ -127,6 +136,8 @@ impl OccupancyParams {
         Self {
             resolution: Resolution::AgentSize(agent_size),
             marking: Marking::Voxelize,
+            inflate: glam::Vec3::ZERO,
+            refine: 0,
             parallel_threshold: PARALLEL_THRESHOLD,
         }
     }
@@ -137,6 +148,8 @@ impl OccupancyParams {
         Self {
             resolution: Resolution::CellSize(cell_size),
             marking: Marking::Voxelize,
+            inflate: glam::Vec3::ZERO,
+            refine: 0,
             parallel_threshold: PARALLEL_THRESHOLD,
         }
     }
@@ -157,10 +170,11 @@ impl LinearOctree {
     /// Bad parameters (see [`Resolution::root_and_depth`]).
     pub fn build_occupancy(scene: &Scene, params: &OccupancyParams) -> Result<Self, OctreeError> {
         let (root, depth) = params.resolution.root_and_depth(scene)?;
+        let depth = depth.saturating_add(params.refine).min(MAX_LEVEL);
         let parallel = scene.triangles().len() >= params.parallel_threshold;
         match params.marking {
             Marking::Voxelize => {
-                let keys = voxel_keys(scene, root, depth, parallel);
+                let keys = voxel_keys(scene, root, depth, params.inflate, parallel);
                 let mut gray: Vec<MortonKey> = keys.into_iter().map(key_of).collect();
                 gray.shrink_to_fit();
                 Ok(Self::from_parts(

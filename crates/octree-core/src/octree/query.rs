@@ -182,7 +182,9 @@ impl LinearOctree {
         }
         let mut out = Vec::new();
         let mut cell = self.directed_cell(a + d * t, d);
-        let limit = 4 * (self.leaf_count() + 8);
+        // A segment crosses at most 3 * 2^depth cells of the finest level,
+        // and fewer of coarser leaves: a bound that never stops a real walk.
+        let limit = 3 * (1usize << self.depth) + 8;
         for _ in 0..limit {
             let leaf = self.leaf_at_curve(encode(cell.as_uvec3()));
             let (lo, hi) = deep_range(leaf.key);

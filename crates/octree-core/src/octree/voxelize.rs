@@ -47,19 +47,28 @@ fn floor_i64(x: f64) -> i64 {
 
 /// Sorted, unique raw keys (level `depth`) of every cell a triangle of
 /// `scene` overlaps.
-pub(super) fn voxel_keys(scene: &Scene, root: RootCube, depth: u8, parallel: bool) -> Vec<u64> {
+pub(super) fn voxel_keys(
+    scene: &Scene,
+    root: RootCube,
+    depth: u8,
+    inflate: glam::Vec3,
+    parallel: bool,
+) -> Vec<u64> {
     let sub = depth.min(BUCKET_DEPTH);
     let scale = f64::from(1u32 << depth) / f64::from(root.size);
     let origin = root.min.as_dvec3();
+    // Every cell is grown by the inflation (configuration space) and the
+    // rounding slack, in cell units.
+    let grow = inflate.as_dvec3().max(DVec3::ZERO) * scale + CELL_SLACK;
     let max_cell = f64::from((1u32 << depth) - 1);
     let to_cells = |t: usize| scene.triangle(t).map(|p| (p.as_dvec3() - origin) * scale);
     // (bucket code, triangle) for every bucket a triangle's bounds reach.
     let reach = |t: usize| {
         let v = to_cells(t);
-        let lo = (v[0].min(v[1]).min(v[2]) - CELL_SLACK)
+        let lo = (v[0].min(v[1]).min(v[2]) - grow)
             .floor()
             .clamp(DVec3::ZERO, DVec3::splat(max_cell));
-        let hi = (v[0].max(v[1]).max(v[2]) + CELL_SLACK)
+        let hi = (v[0].max(v[1]).max(v[2]) + grow)
             .floor()
             .clamp(DVec3::ZERO, DVec3::splat(max_cell));
         let (lo, hi) = (
@@ -105,7 +114,7 @@ pub(super) fn voxel_keys(scene: &Scene, root: RootCube, depth: u8, parallel: boo
         let lo = cell_lo.as_dvec3();
         let hi = (cell_lo + UVec3::splat(side)).as_dvec3();
         for &(_, t) in &pairs[range] {
-            voxelize(to_cells(t as usize), lo, hi, |cell| {
+            voxelize(to_cells(t as usize), lo, hi, grow, |cell| {
                 let l = (cell - cell_lo).as_usizevec3();
                 let local = DILATED_6[l.x] | (DILATED_6[l.y] << 1) | (DILATED_6[l.z] << 2);
                 bitmap[local / 64] |= 1 << (local % 64);
@@ -146,9 +155,9 @@ pub(super) fn voxel_keys(scene: &Scene, root: RootCube, depth: u8, parallel: boo
 /// that projection, each column's cells from the plane, and the edge
 /// functions of the two other projections reject the rest (together they
 /// are the separating-axis test, on cells grown by `CELL_SLACK`).
-fn voxelize(v: [DVec3; 3], lo: DVec3, hi: DVec3, mut emit: impl FnMut(UVec3)) {
-    let cell_lo = (v[0].min(v[1]).min(v[2]) - CELL_SLACK).floor().max(lo);
-    let cell_hi = (v[0].max(v[1]).max(v[2]) + CELL_SLACK).floor().min(hi);
+fn voxelize(v: [DVec3; 3], lo: DVec3, hi: DVec3, g: DVec3, mut emit: impl FnMut(UVec3)) {
+    let cell_lo = (v[0].min(v[1]).min(v[2]) - g).floor().max(lo);
+    let cell_hi = (v[0].max(v[1]).max(v[2]) + g).floor().min(hi);
     if cell_lo.cmpgt(cell_hi).any() {
         return;
     }
@@ -160,41 +169,41 @@ fn voxelize(v: [DVec3; 3], lo: DVec3, hi: DVec3, mut emit: impl FnMut(UVec3)) {
     let c = normal.abs().max_position();
     let (a, b) = ((c + 1) % 3, (c + 2) % 3);
     let edges = [
-        EdgeTests::new(&v, normal, a, b),
-        EdgeTests::new(&v, normal, b, c),
-        EdgeTests::new(&v, normal, c, a),
+        EdgeTests::new(&v, normal, [a, b], g),
+        EdgeTests::new(&v, normal, [b, c], g),
+        EdgeTests::new(&v, normal, [c, a], g),
     ];
-    let box_size = 1.0 + 2.0 * CELL_SLACK;
+    // Box sides per axis, in cells.
+    let size = DVec3::ONE + 2.0 * g;
     let plane_d = normal.dot(v[0]);
     let (na, nb) = (normal[a], normal[b]);
     let inv_nc = 1.0 / normal[c];
     // The plane's c over a column square spans its value at the square's
     // low corner plus these offsets.
-    let (da, db) = (-na * box_size * inv_nc, -nb * box_size * inv_nc);
+    let (da, db) = (-na * size[a] * inv_nc, -nb * size[b] * inv_nc);
     let (low_offset, high_offset) = (da.min(0.0) + db.min(0.0), da.max(0.0) + db.max(0.0));
     let (b_lo, b_hi) = (cell_lo[b] as i64, cell_hi[b] as i64);
     for ia in cell_lo[a] as u32..=cell_hi[a] as u32 {
-        let pa = f64::from(ia) - CELL_SLACK;
+        let pa = f64::from(ia) - g[a];
         // The columns this row can hold, widened by one so rounding here
         // never loses a column; the exact test below decides.
         let Some((first_b, last_b)) = edges[0].range_w(pa) else {
             continue;
         };
-        let first_b = (floor_i64(first_b + CELL_SLACK) - 1).max(b_lo);
-        let last_b = (floor_i64(last_b + CELL_SLACK) + 1).min(b_hi);
+        let first_b = (floor_i64(first_b + g[b]) - 1).max(b_lo);
+        let last_b = (floor_i64(last_b + g[b]) + 1).min(b_hi);
         for ib in first_b..=last_b {
             let ib = ib as u32;
-            let pb = f64::from(ib) - CELL_SLACK;
+            let pb = f64::from(ib) - g[b];
             if !edges[0].pass(pa, pb) {
                 continue;
             }
             let ca = (plane_d - na * pa - nb * pb) * inv_nc;
-            let first =
-                (-floor_i64(-(ca + low_offset - box_size + CELL_SLACK))).max(cell_lo[c] as i64);
-            let last = floor_i64(ca + high_offset + CELL_SLACK).min(cell_hi[c] as i64);
+            let first = (-floor_i64(-(ca + low_offset - size[c] + g[c]))).max(cell_lo[c] as i64);
+            let last = floor_i64(ca + high_offset + g[c]).min(cell_hi[c] as i64);
             for ic in first..=last {
                 let ic = ic as u32;
-                let pc = f64::from(ic) - CELL_SLACK;
+                let pc = f64::from(ic) - g[c];
                 if edges[1].pass(pb, pc) && edges[2].pass(pc, pa) {
                     let mut cell = UVec3::ZERO;
                     cell[a] = ia;
@@ -209,17 +218,17 @@ fn voxelize(v: [DVec3; 3], lo: DVec3, hi: DVec3, mut emit: impl FnMut(UVec3)) {
 
 /// The three edge functions of a triangle projected on the plane of axes
 /// `(u, w)`, oriented by the normal's component on the third axis, for a
-/// box of side `1 + 2 CELL_SLACK` at `(pu, pw)`.
+/// box grown by `g` (cell units) at `(pu, pw)`.
 struct EdgeTests {
     n: [DVec2; 3],
     d: [f64; 3],
 }
 
 impl EdgeTests {
-    fn new(v: &[DVec3; 3], normal: DVec3, u: usize, w: usize) -> Self {
+    fn new(v: &[DVec3; 3], normal: DVec3, [u, w]: [usize; 2], g: DVec3) -> Self {
         let third = 3 - u - w;
         let sign = if normal[third] >= 0.0 { 1.0 } else { -1.0 };
-        let size = 1.0 + 2.0 * CELL_SLACK;
+        let (size_u, size_w) = (1.0 + 2.0 * g[u], 1.0 + 2.0 * g[w]);
         let mut n = [DVec2::ZERO; 3];
         let mut d = [0.0; 3];
         for i in 0..3 {
@@ -228,7 +237,7 @@ impl EdgeTests {
             let e = q - p;
             let ni = DVec2::new(-e.y, e.x) * sign;
             n[i] = ni;
-            d[i] = -ni.dot(p) + (size * ni.x).max(0.0) + (size * ni.y).max(0.0);
+            d[i] = -ni.dot(p) + (size_u * ni.x).max(0.0) + (size_w * ni.y).max(0.0);
         }
         Self { n, d }
     }

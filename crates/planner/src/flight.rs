@@ -1,0 +1,440 @@
+//! Flight planning for flying characters over the free leaves of a
+//! configuration-space octree.
+//!
+//! The occupancy octree is built with every cell grown by the character's
+//! half extents, so a cell is gray exactly when the character's box, centred
+//! anywhere in it, could meet a triangle; every empty leaf is then free for
+//! the character's centre. The paper's 2/3 rule sets the resolution and
+//! `refine` levels below it keep narrow passages open (empty space stays
+//! coarse). The search moves the centre from leaf to face-adjacent leaf;
+//! each step goes from the point where the path entered a leaf to the point
+//! of the shared face nearest to it, so every segment lies inside one free
+//! (convex) leaf and costs its Euclidean length. The any-angle mode
+//! (Theta*) replaces a parent by its own parent whenever the straight
+//! segment between them crosses only free leaves.
+
+use std::cmp::Ordering;
+use std::collections::{BinaryHeap, HashMap};
+use std::time::Instant;
+
+use glam::{DVec3, Vec3};
+use octree_core::octree::Adjacency;
+use octree_core::{
+    Aabb, Leaf, LinearOctree, MortonKey, OccupancyParams, OctreeError, Resolution, Scene,
+};
+
+use crate::character::Character;
+
+/// Search options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightOptions {
+    /// Any-angle paths (Theta*) instead of leaf-to-leaf A*.
+    pub any_angle: bool,
+    /// Expanded nodes after which the search gives up.
+    pub node_budget: usize,
+    /// Distance within which a blocked start or goal moves to free space;
+    /// `None` is the character's largest edge.
+    pub snap: Option<f32>,
+    /// Report `partial` (the path to the reached point nearest the goal)
+    /// when the goal is unreachable, instead of `unreachable`.
+    pub partial: bool,
+}
+
+impl Default for FlightOptions {
+    fn default() -> Self {
+        Self {
+            any_angle: true,
+            node_budget: 1_000_000,
+            snap: None,
+            partial: true,
+        }
+    }
+}
+
+/// The answer's kind (DESIGN section 6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// A path to the goal.
+    Found,
+    /// The goal is unreachable; the path ends at the reached point nearest it.
+    Partial,
+    /// The start is not in free space (see the reason).
+    StartBlocked,
+    /// The goal is not in free space (see the reason).
+    GoalBlocked,
+    /// No path, and partial paths were not asked for.
+    Unreachable,
+    /// The node budget ran out.
+    BudgetExhausted,
+}
+
+impl Status {
+    /// The status's name in JSON.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Found => "found",
+            Self::Partial => "partial",
+            Self::StartBlocked => "start_blocked",
+            Self::GoalBlocked => "goal_blocked",
+            Self::Unreachable => "unreachable",
+            Self::BudgetExhausted => "budget_exhausted",
+        }
+    }
+}
+
+/// Why a start or goal is blocked.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reason {
+    /// Outside the scene's root cube.
+    OutsideScene,
+    /// Inside geometry (for the character's size), beyond the snap distance.
+    InsideGeometry,
+}
+
+impl Reason {
+    /// The reason's name in JSON.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::OutsideScene => "outside_scene",
+            Self::InsideGeometry => "inside_geometry",
+        }
+    }
+}
+
+/// A planned flight.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlightPath {
+    /// What happened.
+    pub status: Status,
+    /// Why the start or goal is blocked, for those statuses.
+    pub reason: Option<Reason>,
+    /// Waypoints of the character's centre, local frame, from the (snapped)
+    /// start; empty when there is no path.
+    pub waypoints: Vec<Vec3>,
+    /// Length of the path in metres, `None` when there is no path.
+    pub length: Option<f64>,
+    /// How far the start was moved into free space.
+    pub start_snap: f32,
+    /// How far the goal was moved into free space.
+    pub goal_snap: f32,
+    /// Nodes expanded.
+    pub expanded: usize,
+    /// Line-of-sight tests run.
+    pub los_tests: usize,
+    /// Planning time in milliseconds.
+    pub plan_ms: f64,
+}
+
+/// A character's flight model: its configuration-space octree.
+#[derive(Clone, Debug)]
+pub struct FlightModel {
+    tree: LinearOctree,
+    half: Vec3,
+    largest_edge: f32,
+}
+
+/// Why flight planning could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum FlightError {
+    /// The octree could not be built.
+    #[error(transparent)]
+    Octree(#[from] OctreeError),
+    /// A start or goal coordinate is not finite.
+    #[error("{what} {value:?} is not a finite point")]
+    NotFinite {
+        /// `start` or `goal`.
+        what: &'static str,
+        /// The value.
+        value: [f32; 3],
+    },
+}
+
+/// Levels below the 2/3 rule that the configuration-space octree refines to
+/// near geometry by default.
+pub const DEFAULT_REFINE: u8 = 2;
+
+impl FlightModel {
+    /// Builds the configuration-space octree of `scene` for `character`:
+    /// the paper's rule on its largest edge, `refine` levels finer near
+    /// geometry.
+    ///
+    /// # Errors
+    /// Bad sizes (see [`Resolution::root_and_depth`]).
+    pub fn build(scene: &Scene, character: &Character, refine: u8) -> Result<Self, FlightError> {
+        let params = OccupancyParams {
+            resolution: Resolution::AgentSize(character.largest_edge()),
+            inflate: character.half_extents(),
+            refine,
+            ..OccupancyParams::agent(character.largest_edge())
+        };
+        Ok(Self {
+            tree: LinearOctree::build_occupancy(scene, &params)?,
+            half: character.half_extents(),
+            largest_edge: character.largest_edge(),
+        })
+    }
+
+    /// The configuration-space octree.
+    #[must_use]
+    pub fn tree(&self) -> &LinearOctree {
+        &self.tree
+    }
+
+    /// Half extents of the character's box.
+    #[must_use]
+    pub fn half_extents(&self) -> Vec3 {
+        self.half
+    }
+
+    fn bounds(&self, key: MortonKey) -> (DVec3, DVec3) {
+        let b = self.tree.root().cell_bounds(key);
+        (b.min.as_dvec3(), b.max.as_dvec3())
+    }
+
+    /// Whether the straight segment crosses only free leaves (touching a
+    /// blocked leaf along an edge or corner is allowed).
+    #[must_use]
+    pub fn line_of_sight(&self, a: Vec3, b: Vec3) -> bool {
+        self.tree
+            .segment_leaves(a, b)
+            .iter()
+            .all(|c| c.leaf.is_empty() || c.t_exit - c.t_enter <= 1e-9)
+    }
+
+    /// The free point nearest `p` within `snap` metres, with its leaf.
+    fn snap(&self, p: Vec3, snap: f32) -> Option<(Vec3, Leaf, f32)> {
+        let leaf = self.tree.locate(p);
+        if leaf.is_empty() {
+            return Some((p, leaf, 0.0));
+        }
+        let query = Aabb::from_corners(p - snap, p + snap);
+        let mut best: Option<(Vec3, Leaf, f32)> = None;
+        for candidate in self.tree.leaves_in_box(&query) {
+            if !candidate.is_empty() {
+                continue;
+            }
+            let (lo, hi) = self.bounds(candidate.key);
+            // A point a hair inside the leaf, so that it locates there.
+            let inset = (hi - lo) * 1e-6;
+            let q = p.as_dvec3().clamp(lo + inset, hi - inset).as_vec3();
+            let d = q.distance(p);
+            if d <= snap && best.is_none_or(|b| d < b.2) {
+                best = Some((q, self.tree.locate(q), d));
+            }
+        }
+        best.filter(|b| b.1.is_empty())
+    }
+
+    /// Plans a flight from `start` to `goal` (local frame).
+    ///
+    /// # Errors
+    /// [`FlightError::NotFinite`] for a non-finite start or goal.
+    pub fn plan(
+        &self,
+        start: Vec3,
+        goal: Vec3,
+        options: &FlightOptions,
+    ) -> Result<FlightPath, FlightError> {
+        for (what, p) in [("start", start), ("goal", goal)] {
+            if !p.is_finite() {
+                return Err(FlightError::NotFinite {
+                    what,
+                    value: p.to_array(),
+                });
+            }
+        }
+        let clock = Instant::now();
+        let mut path = FlightPath {
+            status: Status::Unreachable,
+            reason: None,
+            waypoints: Vec::new(),
+            length: None,
+            start_snap: 0.0,
+            goal_snap: 0.0,
+            expanded: 0,
+            los_tests: 0,
+            plan_ms: 0.0,
+        };
+        let snap = options.snap.unwrap_or(self.largest_edge).max(0.0);
+        let root = self.tree.root();
+        let ends =
+            [(start, Status::StartBlocked), (goal, Status::GoalBlocked)].map(|(p, status)| {
+                if !root.contains(p) {
+                    return Err((status, Reason::OutsideScene));
+                }
+                self.snap(p, snap).ok_or((status, Reason::InsideGeometry))
+            });
+        let (s, g) = match ends {
+            [Ok(s), Ok(g)] => (s, g),
+            [Err((status, reason)), _] | [_, Err((status, reason))] => {
+                path.status = status;
+                path.reason = Some(reason);
+                path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+                return Ok(path);
+            }
+        };
+        path.start_snap = s.2;
+        path.goal_snap = g.2;
+        self.search(s.0, s.1, g.0, g.1, options, &mut path);
+        path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+        Ok(path)
+    }
+
+    #[allow(clippy::too_many_lines, reason = "one search loop reads best whole")]
+    fn search(
+        &self,
+        start: Vec3,
+        start_leaf: Leaf,
+        goal: Vec3,
+        goal_leaf: Leaf,
+        options: &FlightOptions,
+        path: &mut FlightPath,
+    ) {
+        struct Node {
+            g: f64,
+            point: DVec3,
+            parent: Option<u64>,
+            closed: bool,
+        }
+        #[derive(PartialEq)]
+        struct Open(f64, u64);
+        impl Eq for Open {}
+        impl Ord for Open {
+            fn cmp(&self, other: &Self) -> Ordering {
+                other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
+            }
+        }
+        impl PartialOrd for Open {
+            fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
+                Some(self.cmp(other))
+            }
+        }
+        let goal_d = goal.as_dvec3();
+        let mut nodes: HashMap<u64, Node> = HashMap::new();
+        let mut open = BinaryHeap::new();
+        let start_key = start_leaf.key.raw();
+        nodes.insert(
+            start_key,
+            Node {
+                g: 0.0,
+                point: start.as_dvec3(),
+                parent: None,
+                closed: false,
+            },
+        );
+        open.push(Open(start.as_dvec3().distance(goal_d), start_key));
+        let mut nearest = (start.as_dvec3().distance(goal_d), start_key);
+        let mut reached = None;
+        while let Some(Open(_, key)) = open.pop() {
+            let Some(node) = nodes.get_mut(&key) else {
+                continue;
+            };
+            if node.closed {
+                continue;
+            }
+            node.closed = true;
+            let (g_here, p_here, parent) = (node.g, node.point, node.parent);
+            let d = p_here.distance(goal_d);
+            if d < nearest.0 {
+                nearest = (d, key);
+            }
+            if key == goal_leaf.key.raw() {
+                reached = Some(key);
+                break;
+            }
+            path.expanded += 1;
+            if path.expanded > options.node_budget {
+                path.status = Status::BudgetExhausted;
+                return;
+            }
+            let Some(here_key) = MortonKey::from_raw(key) else {
+                continue;
+            };
+            let (lo_a, hi_a) = self.bounds(here_key);
+            for next in self.tree.all_neighbors(here_key, Adjacency::Face) {
+                if !next.is_empty() {
+                    continue;
+                }
+                let nk = next.key.raw();
+                if nodes.get(&nk).is_some_and(|n| n.closed) {
+                    continue;
+                }
+                let (lo_b, hi_b) = self.bounds(next.key);
+                // The shared face, and its point nearest the current point.
+                let (flo, fhi) = (lo_a.max(lo_b), hi_a.min(hi_b));
+                let cross = p_here.clamp(flo, fhi);
+                let mut best = (g_here + p_here.distance(cross), Some(key), cross);
+                if options.any_angle
+                    && let Some(pk) = parent
+                    && let Some(pn) = nodes.get(&pk)
+                {
+                    path.los_tests += 1;
+                    if self.line_of_sight(pn.point.as_vec3(), cross.as_vec3()) {
+                        let via = pn.g + pn.point.distance(cross);
+                        if via < best.0 {
+                            best = (via, Some(pk), cross);
+                        }
+                    }
+                }
+                let entry = nodes.entry(nk).or_insert(Node {
+                    g: f64::INFINITY,
+                    point: cross,
+                    parent: None,
+                    closed: false,
+                });
+                if best.0 < entry.g {
+                    entry.g = best.0;
+                    entry.parent = best.1;
+                    entry.point = best.2;
+                    open.push(Open(best.0 + best.2.distance(goal_d), nk));
+                }
+            }
+        }
+        let (end_key, end_point) = match reached {
+            Some(k) => (k, goal_d),
+            None if options.partial => {
+                path.status = Status::Partial;
+                (nearest.1, nodes[&nearest.1].point)
+            }
+            None => {
+                path.status = Status::Unreachable;
+                return;
+            }
+        };
+        if reached.is_some() {
+            path.status = Status::Found;
+        }
+        // Walk back; the last leg goes from the end leaf's entry point to the
+        // end point (inside one free leaf), or straight from its parent when
+        // that is in sight.
+        let mut points = vec![end_point];
+        let end_node = &nodes[&end_key];
+        let mut at;
+        if options.any_angle
+            && let Some(pk) = end_node.parent
+            && {
+                path.los_tests += 1;
+                self.line_of_sight(nodes[&pk].point.as_vec3(), end_point.as_vec3())
+            }
+        {
+            at = Some(pk);
+        } else if end_node.point != end_point {
+            points.push(end_node.point);
+            at = end_node.parent;
+        } else {
+            at = end_node.parent;
+        }
+        while let Some(k) = at {
+            let n = &nodes[&k];
+            points.push(n.point);
+            at = n.parent;
+        }
+        points.reverse();
+        points.dedup();
+        let length = points.windows(2).map(|w| w[0].distance(w[1])).sum();
+        path.length = Some(length);
+        path.waypoints = points.into_iter().map(DVec3::as_vec3).collect();
+    }
+}
