@@ -282,6 +282,29 @@ impl FlightModel {
         Ok(path)
     }
 
+    /// Greedy shortcuts: from each kept point, jump to the farthest later
+    /// point in sight.
+    fn shortcut(&self, points: Vec<DVec3>, los_tests: &mut usize) -> Vec<DVec3> {
+        if points.len() <= 2 {
+            return points;
+        }
+        let mut out = vec![points[0]];
+        let mut i = 0;
+        while i + 1 < points.len() {
+            let mut j = points.len() - 1;
+            while j > i + 1 {
+                *los_tests += 1;
+                if self.line_of_sight(points[i].as_vec3(), points[j].as_vec3()) {
+                    break;
+                }
+                j -= 1;
+            }
+            out.push(points[j]);
+            i = j;
+        }
+        out
+    }
+
     #[allow(clippy::too_many_lines, reason = "one search loop reads best whole")]
     fn search(
         &self,
@@ -433,6 +456,9 @@ impl FlightModel {
         }
         points.reverse();
         points.dedup();
+        if options.any_angle {
+            points = self.shortcut(points, &mut path.los_tests);
+        }
         let length = points.windows(2).map(|w| w[0].distance(w[1])).sum();
         path.length = Some(length);
         path.waypoints = points.into_iter().map(DVec3::as_vec3).collect();
