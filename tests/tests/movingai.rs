@@ -3,7 +3,7 @@
 //! and Complex and 20 evenly spread problems of each other map. In a debug
 //! build, smaller spreads of the same files.
 
-use planner::movingai::{VoxelMap, grid_astar, load_scenarios, spread};
+use planner::movingai::{VoxelMap, grid_astar, load_scenarios, run_octree, spread};
 
 fn check(map: &str, count: Option<usize>) {
     let Some(assets) = tests::shared_assets() else {
@@ -42,5 +42,24 @@ fn complex_all_problems() {
 fn warframe_maps_spread_problems() {
     for map in ["A1.3dmap", "BC1.3dmap", "DA1.3dmap", "EB1.3dmap"] {
         check(map, Some(if release() { 20 } else { 3 }));
+    }
+}
+
+#[test]
+fn octree_mode_paths_are_shorter_and_never_enter_blocked_voxels() {
+    let Some(assets) = tests::shared_assets() else {
+        return;
+    };
+    let dir = assets.join("movingai");
+    for (map, count) in [("Simple.3dmap", 200), ("Complex.3dmap", 50)] {
+        let voxels = VoxelMap::load(dir.join("maps").join(map)).unwrap_or_else(|e| panic!("{e}"));
+        let problems = load_scenarios(dir.join("scenarios").join(format!("{map}.3dscen")))
+            .unwrap_or_else(|e| panic!("{e}"));
+        let count = if release() { count } else { count / 10 };
+        let report = run_octree(&voxels, &spread(&problems, Some(count)), 0.0);
+        assert_eq!(report.solved, count, "{map}: {report:?}");
+        // Unsolved or entering a blocked voxel would count here.
+        assert_eq!(report.mismatches, 0, "{map}: {report:?}");
+        assert!(report.mean_ratio < 1.0, "{map}: {report:?}");
     }
 }

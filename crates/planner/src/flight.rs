@@ -176,6 +176,18 @@ impl FlightModel {
         })
     }
 
+    /// A model over a configuration-space octree built elsewhere (its gray
+    /// leaves already grown by the character), such as the blocked voxels
+    /// of a voxel map for a point character.
+    #[must_use]
+    pub fn from_tree(tree: LinearOctree, half_extents: Vec3, largest_edge: f32) -> Self {
+        Self {
+            tree,
+            half: half_extents,
+            largest_edge,
+        }
+    }
+
     /// The configuration-space octree.
     #[must_use]
     pub fn tree(&self) -> &LinearOctree {

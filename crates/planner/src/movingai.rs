@@ -11,6 +11,11 @@ use std::collections::{BinaryHeap, HashMap};
 use std::hash::{BuildHasherDefault, Hasher};
 use std::path::{Path, PathBuf};
 
+use glam::{DVec3, UVec3, Vec3};
+use octree_core::{LinearOctree, MortonKey, RootCube};
+
+use crate::flight::{FlightModel, FlightOptions, Status};
+
 /// A bad map or scenario file.
 #[derive(Debug, thiserror::Error)]
 pub enum MovingAiError {
@@ -418,6 +423,123 @@ pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult
     }
 }
 
+/// The map as an occupancy octree of unit voxels: blocked voxels are gray
+/// cells of the finest level, and everything of the root cube outside the
+/// map is gray too (the coarsest cells covering it), so the outside is a
+/// closed solid. Voxel `(i, j, k)` is the cube `[i, i+1) x [j, j+1) x [k, k+1)`.
+///
+/// # Panics
+/// Never for a map [`VoxelMap::parse`] accepted.
+#[must_use]
+pub fn voxel_octree(map: &VoxelMap) -> LinearOctree {
+    let largest = map.size.iter().copied().max().unwrap_or(1);
+    let depth = largest.next_power_of_two().trailing_zeros() as u8;
+    let root = RootCube {
+        min: Vec3::ZERO,
+        // A power of two: exact in f32.
+        size: (1u64 << depth) as f32,
+    };
+    let mut cells: Vec<MortonKey> = map
+        .blocked_voxels()
+        .filter_map(|v| MortonKey::from_cell(depth, UVec3::from(v)))
+        .collect();
+    // The outside of the map within the root cube.
+    let size = UVec3::from(map.size).as_u64vec3();
+    let mut stack = vec![MortonKey::ROOT];
+    while let Some(key) = stack.pop() {
+        let shift = u32::from(depth - key.level());
+        let lo = key.cell().as_u64vec3() << shift;
+        let hi = lo + (1u64 << shift);
+        if lo.cmpge(size).any() {
+            cells.push(key);
+        } else if hi.cmpgt(size).any() {
+            stack.extend((0..8).filter_map(|o| key.child(o)));
+        }
+    }
+    LinearOctree::from_cells(root, depth, cells).unwrap_or_else(|e| unreachable!("{e}"))
+}
+
+/// Whether the segment between two points (voxel units) passes through the
+/// interior of a blocked voxel, by walking the voxels it crosses.
+#[must_use]
+pub fn segment_enters_blocked(map: &VoxelMap, a: DVec3, b: DVec3) -> bool {
+    let d = b - a;
+    let length = d.length();
+    if length == 0.0 {
+        return map.is_blocked(a.floor().as_i64vec3().to_array());
+    }
+    // Sample well below the voxel size; a point counts only when it is
+    // inside a voxel by more than a hair (touching faces is allowed).
+    let steps = (length / 0.01).ceil() as usize + 1;
+    (0..=steps).any(|s| {
+        let p = a + d * (s as f64 / steps as f64);
+        let f = p - p.floor();
+        let inside = f.cmpgt(DVec3::splat(1e-6)).all() && f.cmplt(DVec3::splat(1.0 - 1e-6)).all();
+        inside && map.is_blocked(p.floor().as_i64vec3().to_array())
+    })
+}
+
+/// Runs the octree flight planner (any-angle, point character) on
+/// `problems`, paths between voxel centres; a path that enters a blocked
+/// voxel counts as a mismatch.
+#[must_use]
+pub fn run_octree(map: &VoxelMap, problems: &[Problem], load_ms: f64) -> Report {
+    let clock = std::time::Instant::now();
+    let model = FlightModel::from_tree(voxel_octree(map), Vec3::ZERO, 1.0);
+    let build_ms = clock.elapsed().as_secs_f64() * 1e3;
+    let options = FlightOptions {
+        snap: Some(0.0),
+        partial: false,
+        ..FlightOptions::default()
+    };
+    let centre = |v: [u32; 3]| UVec3::from(v).as_vec3() + 0.5;
+    let mut times = Vec::with_capacity(problems.len());
+    let (mut solved, mut mismatches, mut expanded) = (0, 0, 0usize);
+    let (mut ratio_sum, mut max_ratio) = (0.0, 0.0f64);
+    for p in problems {
+        let path = model.plan(centre(p.start), centre(p.goal), &options);
+        let Ok(path) = path else {
+            mismatches += 1;
+            continue;
+        };
+        times.push(path.plan_ms);
+        expanded += path.expanded;
+        if let (Status::Found, Some(len)) = (path.status, path.length) {
+            solved += 1;
+            let ratio = len / p.optimal;
+            ratio_sum += ratio;
+            max_ratio = max_ratio.max(ratio);
+            let enters = path
+                .waypoints
+                .windows(2)
+                .any(|w| segment_enters_blocked(map, w[0].as_dvec3(), w[1].as_dvec3()));
+            if enters {
+                mismatches += 1;
+            }
+        } else {
+            mismatches += 1;
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    Report {
+        mode: "octree",
+        problems: problems.len(),
+        solved,
+        mismatches,
+        mean_ratio: if solved > 0 {
+            ratio_sum / solved as f64
+        } else {
+            0.0
+        },
+        max_ratio,
+        p50_ms: percentile(&times, 0.5),
+        p95_ms: percentile(&times, 0.95),
+        max_ms: times.last().copied().unwrap_or(0.0),
+        mean_expanded: expanded as f64 / problems.len().max(1) as f64,
+        load_ms: load_ms + build_ms,
+    }
+}
+
 /// What `planner movingai --json` prints.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Report {
@@ -427,8 +549,9 @@ pub struct Report {
     pub problems: usize,
     /// Problems with a path.
     pub solved: usize,
-    /// Problems whose length differs from the file's by more than 1e-6
-    /// relative (grid mode).
+    /// Grid mode: problems whose length differs from the file's by more
+    /// than 1e-6 relative. Octree mode: problems unsolved or whose path
+    /// enters a blocked voxel.
     pub mismatches: usize,
     /// Mean of length / file optimum.
     pub mean_ratio: f64,
@@ -442,7 +565,8 @@ pub struct Report {
     pub max_ms: f64,
     /// Mean nodes expanded.
     pub mean_expanded: f64,
-    /// Loading the map and scenarios, ms (not in the times above).
+    /// Loading the map and scenarios (and, in octree mode, building the
+    /// octree), ms: not in the times above.
     pub load_ms: f64,
 }
 
@@ -583,6 +707,34 @@ mod tests {
             m.blocked_voxels().collect::<Vec<_>>(),
             [[0, 0, 0], [2, 2, 2]]
         );
+    }
+
+    #[test]
+    fn voxel_octree_closes_the_outside() {
+        let m = map("voxel 5 3 2\n1 1 1\n4 2 0\n");
+        let tree = voxel_octree(&m);
+        tree.validate().unwrap();
+        assert_eq!(tree.depth(), 3);
+        for x in 0..8 {
+            for y in 0..8 {
+                for z in 0..8 {
+                    let p = Vec3::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5);
+                    let blocked = m.is_blocked([x, y, z]);
+                    assert_eq!(!tree.locate(p).is_empty(), blocked, "{x} {y} {z}");
+                }
+            }
+        }
+        // Touching a blocked voxel's face is not entering it.
+        assert!(!segment_enters_blocked(
+            &m,
+            DVec3::new(0.5, 1.5, 1.0),
+            DVec3::new(3.5, 1.5, 1.0)
+        ));
+        assert!(segment_enters_blocked(
+            &m,
+            DVec3::new(0.5, 1.5, 1.5),
+            DVec3::new(3.5, 1.5, 1.5)
+        ));
     }
 
     #[test]

@@ -198,5 +198,12 @@ fn movingai_grid_reports_the_summary() {
     let bad = write(dir.path(), "bad.3dmap", "voxel 3 3 1\n5 5 5\n");
     let line = assert_one_error_line(&planner(&["movingai", &bad, &scen]));
     assert!(line.contains("bad.3dmap:2:"), "{line}");
-    assert_one_error_line(&planner(&["movingai", &map, &scen, "--mode", "octree"]));
+    // The octree planner on the same map: the two reachable goals are
+    // found, and any-angle lengths are no longer than the grid's.
+    let out = planner(&["movingai", &map, &scen, "--mode", "octree", "--json"]);
+    assert!(out.status.success(), "{out:?}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["mode"], "octree");
+    assert_eq!(v["solved"], 2);
+    assert!(v["max_ratio"].as_f64().unwrap() <= 1.0 + 1e-9, "{v}");
 }

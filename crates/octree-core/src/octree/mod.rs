@@ -164,6 +164,33 @@ impl LinearOctree {
         }
     }
 
+    /// An occupancy octree (no payload) from gray cells given directly,
+    /// such as blocked voxels of a voxel map: sorted along the curve and
+    /// deduplicated here. Cells may have any level up to `depth`.
+    ///
+    /// # Errors
+    /// An [`InvariantError`] when two cells overlap, a cell is deeper than
+    /// `depth`, or the root cube is not finite and positive.
+    pub fn from_cells(
+        root: RootCube,
+        depth: u8,
+        mut cells: Vec<MortonKey>,
+    ) -> Result<Self, InvariantError> {
+        cells.sort_unstable();
+        cells.dedup();
+        let tree = Self::from_parts(
+            root,
+            depth,
+            cells,
+            PayloadKind::None,
+            vec![],
+            vec![],
+            vec![],
+        );
+        tree.validate()?;
+        Ok(tree)
+    }
+
     /// The subdivided cube.
     #[must_use]
     pub fn root(&self) -> RootCube {

@@ -57,7 +57,7 @@ enum MarkingArg {
 enum SearchMode {
     /// A* on the voxels under the benchmark's move model.
     Grid,
-    /// The octree flight planner (not built yet).
+    /// The octree flight planner, any-angle, for a point character.
     Octree,
 }
 
@@ -134,14 +134,15 @@ fn run(cli: Cli) -> Result<(), String> {
             limit,
             json,
         } => {
-            if matches!(mode, SearchMode::Octree) {
-                return Err("movingai --mode octree needs the octree flight planner, which is not built yet; use --mode grid".to_owned());
-            }
             let start = Instant::now();
             let voxels = VoxelMap::load(&map).map_err(|e| e.to_string())?;
             let problems = movingai::load_scenarios(&scen).map_err(|e| e.to_string())?;
             let load_ms = start.elapsed().as_secs_f64() * 1e3;
-            let report = movingai::run_grid(&voxels, &movingai::spread(&problems, limit), load_ms);
+            let problems = movingai::spread(&problems, limit);
+            let report = match mode {
+                SearchMode::Grid => movingai::run_grid(&voxels, &problems, load_ms),
+                SearchMode::Octree => movingai::run_octree(&voxels, &problems, load_ms),
+            };
             if json {
                 println!(
                     "{}",
