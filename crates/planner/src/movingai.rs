@@ -7,8 +7,7 @@
 //! in `f64`.
 
 use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
-use std::hash::{BuildHasherDefault, Hasher};
+use std::collections::BinaryHeap;
 use std::path::{Path, PathBuf};
 
 use glam::{DVec3, UVec3, Vec3};
@@ -258,24 +257,31 @@ pub fn octile(a: [u32; 3], b: [u32; 3]) -> f64 {
     (3f64.sqrt() - 2f64.sqrt()) * ds[0] + (2f64.sqrt() - 1.0) * ds[1] + ds[2]
 }
 
-/// Multiplicative hashing of voxel indices (the std hasher is several times
-/// slower on the millions of lookups of a long search).
-#[derive(Default)]
-struct IndexHasher(u64);
+/// Voxels a page of the search table.
+const PAGE_BITS: u32 = 12;
 
-impl Hasher for IndexHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.0 = (self.0.rotate_left(8) ^ u64::from(b)).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+/// Best costs and closed flags of the voxels a search touches, in pages of
+/// 4,096 voxels allocated on first touch: direct indexing like a dense
+/// array, memory like a hash map. Only the page pointers (one per 4,096
+/// voxels) are allocated per search; nothing map-sized is cleared.
+struct Table {
+    pages: Vec<Option<Page>>,
+}
+
+/// Best cost and closed flag of 4,096 voxels.
+type Page = Box<[(f64, bool)]>;
+
+impl Table {
+    fn new(voxels: usize) -> Self {
+        Self {
+            pages: vec![None; voxels.div_ceil(1 << PAGE_BITS)],
         }
     }
 
-    fn write_u32(&mut self, v: u32) {
-        self.0 = u64::from(v).wrapping_mul(0x9E37_79B9_7F4A_7C15);
-    }
-
-    fn finish(&self) -> u64 {
-        self.0
+    fn get_mut(&mut self, index: u32) -> &mut (f64, bool) {
+        let page = self.pages[(index >> PAGE_BITS) as usize]
+            .get_or_insert_with(|| vec![(f64::INFINITY, false); 1 << PAGE_BITS].into_boxed_slice());
+        &mut page[(index & ((1 << PAGE_BITS) - 1)) as usize]
     }
 }
 
@@ -350,7 +356,7 @@ pub struct GridResult {
 }
 
 /// A* on the voxels under the benchmark's move model. Memory follows the
-/// nodes the search touches (a hash map), never the map's size.
+/// voxels the search touches (pages of 4,096), never the map's size.
 #[must_use]
 pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult {
     let as_i = |v: [u32; 3]| v.map(i64::from);
@@ -367,9 +373,10 @@ pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult
         };
     }
     let moves = moves();
-    let mut best: HashMap<u32, (f64, bool), BuildHasherDefault<IndexHasher>> = HashMap::default();
+    let voxels = map.size.iter().map(|&v| v as usize).product();
+    let mut best = Table::new(voxels);
     let mut open = BinaryHeap::new();
-    best.insert(s, (0.0, false));
+    *best.get_mut(s) = (0.0, false);
     open.push(Open {
         f: octile(start, goal),
         g: 0.0,
@@ -377,7 +384,7 @@ pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult
     });
     let mut expanded = 0;
     while let Some(Open { g: cost, index, .. }) = open.pop() {
-        let entry = best.entry(index).or_insert((f64::INFINITY, false));
+        let entry = best.get_mut(index);
         if entry.1 || cost > entry.0 {
             continue;
         }
@@ -406,7 +413,7 @@ pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult
             let to_u = to.map(|c| c as u32);
             let Some(ti) = map.index(to_u) else { continue };
             let next = cost + m.cost;
-            let slot = best.entry(ti).or_insert((f64::INFINITY, false));
+            let slot = best.get_mut(ti);
             if !slot.1 && next < slot.0 {
                 slot.0 = next;
                 open.push(Open {
