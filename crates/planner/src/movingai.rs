@@ -500,50 +500,73 @@ pub fn run_octree(map: &VoxelMap, problems: &[Problem], load_ms: f64) -> Report 
         ..FlightOptions::default()
     };
     let centre = |v: [u32; 3]| UVec3::from(v).as_vec3() + 0.5;
-    let mut times = Vec::with_capacity(problems.len());
-    let (mut solved, mut mismatches, mut expanded) = (0, 0, 0usize);
-    let (mut ratio_sum, mut max_ratio) = (0.0, 0.0f64);
+    let mut tally = Tally::default();
     for p in problems {
-        let path = model.plan(centre(p.start), centre(p.goal), &options);
-        let Ok(path) = path else {
-            mismatches += 1;
+        let Ok(path) = model.plan(centre(p.start), centre(p.goal), &options) else {
+            tally.mismatches += 1;
             continue;
         };
-        times.push(path.plan_ms);
-        expanded += path.expanded;
-        if let (Status::Found, Some(len)) = (path.status, path.length) {
-            solved += 1;
-            let ratio = len / p.optimal;
-            ratio_sum += ratio;
-            max_ratio = max_ratio.max(ratio);
-            let enters = path
+        let length = match (path.status, path.length) {
+            (Status::Found, Some(len)) => Some(len),
+            _ => None,
+        };
+        let clean = length.is_some()
+            && !path
                 .waypoints
                 .windows(2)
                 .any(|w| segment_enters_blocked(map, w[0].as_dvec3(), w[1].as_dvec3()));
-            if enters {
-                mismatches += 1;
-            }
-        } else {
-            mismatches += 1;
+        tally.record(path.plan_ms, path.expanded, length, p.optimal, clean);
+    }
+    tally.report("octree", problems.len(), load_ms + build_ms)
+}
+
+/// Per-problem results, summed into a [`Report`].
+#[derive(Default)]
+struct Tally {
+    times: Vec<f64>,
+    solved: usize,
+    mismatches: usize,
+    expanded: usize,
+    ratio_sum: f64,
+    max_ratio: f64,
+}
+
+impl Tally {
+    /// One problem: its time, nodes expanded, length (`None` unsolved) and
+    /// whether the path is acceptable (`ok`; an unsolved one never is).
+    fn record(&mut self, ms: f64, expanded: usize, length: Option<f64>, optimal: f64, ok: bool) {
+        self.times.push(ms);
+        self.expanded += expanded;
+        if let Some(len) = length {
+            self.solved += 1;
+            let ratio = len / optimal;
+            self.ratio_sum += ratio;
+            self.max_ratio = self.max_ratio.max(ratio);
+        }
+        if !ok || length.is_none() {
+            self.mismatches += 1;
         }
     }
-    times.sort_by(f64::total_cmp);
-    Report {
-        mode: "octree",
-        problems: problems.len(),
-        solved,
-        mismatches,
-        mean_ratio: if solved > 0 {
-            ratio_sum / solved as f64
-        } else {
-            0.0
-        },
-        max_ratio,
-        p50_ms: percentile(&times, 0.5),
-        p95_ms: percentile(&times, 0.95),
-        max_ms: times.last().copied().unwrap_or(0.0),
-        mean_expanded: expanded as f64 / problems.len().max(1) as f64,
-        load_ms: load_ms + build_ms,
+
+    fn report(mut self, mode: &'static str, problems: usize, load_ms: f64) -> Report {
+        self.times.sort_by(f64::total_cmp);
+        Report {
+            mode,
+            problems,
+            solved: self.solved,
+            mismatches: self.mismatches,
+            mean_ratio: if self.solved > 0 {
+                self.ratio_sum / self.solved as f64
+            } else {
+                0.0
+            },
+            max_ratio: self.max_ratio,
+            p50_ms: percentile(&self.times, 0.5),
+            p95_ms: percentile(&self.times, 0.95),
+            max_ms: self.times.last().copied().unwrap_or(0.0),
+            mean_expanded: self.expanded as f64 / problems.max(1) as f64,
+            load_ms,
+        }
     }
 }
 
@@ -588,45 +611,17 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 /// Runs grid A* on `problems` and compares with their optimal lengths.
 #[must_use]
 pub fn run_grid(map: &VoxelMap, problems: &[Problem], load_ms: f64) -> Report {
-    let mut times = Vec::with_capacity(problems.len());
-    let (mut solved, mut mismatches, mut expanded) = (0, 0, 0usize);
-    let (mut ratio_sum, mut max_ratio) = (0.0, 0.0f64);
+    let mut tally = Tally::default();
     for p in problems {
         let start = std::time::Instant::now();
         let r = grid_astar(map, p.start, p.goal);
-        times.push(start.elapsed().as_secs_f64() * 1e3);
-        expanded += r.expanded;
-        match r.length {
-            Some(len) => {
-                solved += 1;
-                let ratio = len / p.optimal;
-                ratio_sum += ratio;
-                max_ratio = max_ratio.max(ratio);
-                if (len - p.optimal).abs() > 1e-6 * p.optimal.max(1.0) {
-                    mismatches += 1;
-                }
-            }
-            None => mismatches += 1,
-        }
+        let ms = start.elapsed().as_secs_f64() * 1e3;
+        let exact = r
+            .length
+            .is_some_and(|len| (len - p.optimal).abs() <= 1e-6 * p.optimal.max(1.0));
+        tally.record(ms, r.expanded, r.length, p.optimal, exact);
     }
-    times.sort_by(f64::total_cmp);
-    Report {
-        mode: "grid",
-        problems: problems.len(),
-        solved,
-        mismatches,
-        mean_ratio: if solved > 0 {
-            ratio_sum / solved as f64
-        } else {
-            0.0
-        },
-        max_ratio,
-        p50_ms: percentile(&times, 0.5),
-        p95_ms: percentile(&times, 0.95),
-        max_ms: times.last().copied().unwrap_or(0.0),
-        mean_expanded: expanded as f64 / problems.len().max(1) as f64,
-        load_ms,
-    }
+    tally.report("grid", problems.len(), load_ms)
 }
 
 impl Report {
