@@ -6,8 +6,6 @@
 //! box must be free), everything outside the map blocked. Lengths are summed
 //! in `f64`.
 
-use std::cmp::Ordering;
-use std::collections::BinaryHeap;
 use std::path::{Path, PathBuf};
 
 use glam::{DVec3, UVec3, Vec3};
@@ -148,6 +146,11 @@ impl VoxelMap {
         }
         let i = u64::from(self.size[0]) * (v[1] as u64 + u64::from(self.size[1]) * v[2] as u64)
             + v[0] as u64;
+        self.bit(i)
+    }
+
+    /// Whether the voxel of linear index `i` (inside the map) is blocked.
+    fn bit(&self, i: u64) -> bool {
         self.blocked[(i / 64) as usize] & (1 << (i % 64)) != 0
     }
 
@@ -252,9 +255,11 @@ pub fn spread(problems: &[Problem], n: Option<usize>) -> Vec<Problem> {
 /// The 3D octile distance: admissible and consistent for this move model.
 #[must_use]
 pub fn octile(a: [u32; 3], b: [u32; 3]) -> f64 {
-    let mut ds = [0, 1, 2].map(|i| f64::from(a[i].abs_diff(b[i])));
-    ds.sort_by(f64::total_cmp);
-    (3f64.sqrt() - 2f64.sqrt()) * ds[0] + (2f64.sqrt() - 1.0) * ds[1] + ds[2]
+    let [x, y, z] = [0, 1, 2].map(|i| u64::from(a[i].abs_diff(b[i])));
+    let lo = x.min(y).min(z);
+    let hi = x.max(y).max(z);
+    let mid = x + y + z - lo - hi;
+    (3f64.sqrt() - 2f64.sqrt()) * lo as f64 + (2f64.sqrt() - 1.0) * mid as f64 + hi as f64
 }
 
 /// Voxels a page of the search table.
@@ -285,34 +290,74 @@ impl Table {
     }
 }
 
-#[derive(PartialEq)]
-struct Open {
-    f: f64,
-    g: f64,
-    index: u32,
+/// A monotone min-priority queue on `f64 >= 0` keys (a radix heap over
+/// their bit patterns, which order like the numbers): A* with a consistent
+/// heuristic pops keys in non-decreasing order, so each key moves down
+/// the 65 buckets at most a few times instead of sifting through a binary
+/// heap of millions. Equal keys pop last in, first out (the deepest node
+/// first, which breaks A*'s many ties in open space well).
+struct RadixHeap {
+    last: u64,
+    len: usize,
+    buckets: [Vec<(u64, u32)>; 65],
 }
 
-impl Eq for Open {}
+impl RadixHeap {
+    fn new() -> Self {
+        Self {
+            last: 0,
+            len: 0,
+            buckets: std::array::from_fn(|_| Vec::new()),
+        }
+    }
 
-impl Ord for Open {
-    fn cmp(&self, other: &Self) -> Ordering {
-        // Smallest f first; among equals the larger g (deeper) first.
-        other.f.total_cmp(&self.f).then(self.g.total_cmp(&other.g))
+    fn bucket(&self, key: u64) -> usize {
+        (64 - (key ^ self.last).leading_zeros()) as usize
+    }
+
+    /// Pushes `value` at `key`; a key below the last popped one (only by
+    /// rounding in a consistent search) is raised to it.
+    fn push(&mut self, key: f64, value: u32) {
+        let key = key.to_bits().max(self.last);
+        let b = self.bucket(key);
+        self.buckets[b].push((key, value));
+        self.len += 1;
+    }
+
+    fn pop(&mut self) -> Option<u32> {
+        if self.len == 0 {
+            return None;
+        }
+        if self.buckets[0].is_empty() {
+            let i = self.buckets.iter().position(|b| !b.is_empty())?;
+            let moved = std::mem::take(&mut self.buckets[i]);
+            self.last = moved.iter().map(|&(k, _)| k).min()?;
+            for &(k, v) in &moved {
+                let b = self.bucket(k);
+                self.buckets[b].push((k, v));
+            }
+            // Keep the allocation of the emptied bucket.
+            let mut moved = moved;
+            moved.clear();
+            self.buckets[i] = moved;
+        }
+        self.len -= 1;
+        self.buckets[0].pop().map(|(_, v)| v)
     }
 }
 
-impl PartialOrd for Open {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-/// A move: offset, cost, and the other voxels of its bounding box that must
-/// be free.
+/// A move: offset, cost, and the bits (in the 3 x 3 x 3 neighbourhood mask
+/// of [`neighbourhood_bit`]) of the target and of every other voxel of its
+/// bounding box, all of which must be free.
 struct Move {
     delta: [i64; 3],
     cost: f64,
-    also: Vec<[i64; 3]>,
+    need: u32,
+}
+
+/// Bit of offset `d` (each coordinate -1, 0 or 1) in a neighbourhood mask.
+fn neighbourhood_bit(d: [i64; 3]) -> u32 {
+    1 << ((d[0] + 1) + 3 * (d[1] + 1) + 9 * (d[2] + 1))
 }
 
 fn moves() -> Vec<Move> {
@@ -326,19 +371,18 @@ fn moves() -> Vec<Move> {
                     continue;
                 }
                 let cost = [0.0, 1.0, 2f64.sqrt(), 3f64.sqrt()][changed];
-                // Every voxel of the bounding box but the start and target.
-                let mut also = Vec::new();
+                // Every voxel of the bounding box but the start.
+                let mut need = 0;
                 for mz in [0, dz] {
                     for my in [0, dy] {
                         for mx in [0, dx] {
-                            let m = [mx, my, mz];
-                            if m != [0, 0, 0] && m != delta && !also.contains(&m) {
-                                also.push(m);
+                            if [mx, my, mz] != [0, 0, 0] {
+                                need |= neighbourhood_bit([mx, my, mz]);
                             }
                         }
                     }
                 }
-                out.push(Move { delta, cost, also });
+                out.push(Move { delta, cost, need });
             }
         }
     }
@@ -359,36 +403,37 @@ pub struct GridResult {
 /// voxels the search touches (pages of 4,096), never the map's size.
 #[must_use]
 pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult {
-    let as_i = |v: [u32; 3]| v.map(i64::from);
-    let (Some(s), Some(g)) = (map.index(start), map.index(goal)) else {
-        return GridResult {
-            length: None,
-            expanded: 0,
-        };
+    let unreachable = GridResult {
+        length: None,
+        expanded: 0,
     };
-    if map.is_blocked(as_i(start)) || map.is_blocked(as_i(goal)) {
-        return GridResult {
-            length: None,
-            expanded: 0,
-        };
+    let (Some(s), Some(g)) = (map.index(start), map.index(goal)) else {
+        return unreachable;
+    };
+    if map.is_blocked(start.map(i64::from)) || map.is_blocked(goal.map(i64::from)) {
+        return unreachable;
     }
     let moves = moves();
+    let [sx, sy, sz] = map.size.map(i64::from);
+    let offsets: Vec<i64> = moves
+        .iter()
+        .map(|m| m.delta[0] + sx * (m.delta[1] + sy * m.delta[2]))
+        .collect();
     let voxels = map.size.iter().map(|&v| v as usize).product();
     let mut best = Table::new(voxels);
-    let mut open = BinaryHeap::new();
+    let mut open = RadixHeap::new();
     *best.get_mut(s) = (0.0, false);
-    open.push(Open {
-        f: octile(start, goal),
-        g: 0.0,
-        index: s,
-    });
+    open.push(octile(start, goal), s);
     let mut expanded = 0;
-    while let Some(Open { g: cost, index, .. }) = open.pop() {
+    while let Some(index) = open.pop() {
+        // Keys pop in order, so the first pop of a voxel carries its best
+        // cost; later (stale) pops find it closed.
         let entry = best.get_mut(index);
-        if entry.1 || cost > entry.0 {
+        if entry.1 {
             continue;
         }
         entry.1 = true;
+        let cost = entry.0;
         if index == g {
             return GridResult {
                 length: Some(cost),
@@ -396,38 +441,42 @@ pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult
             };
         }
         expanded += 1;
-        let here = as_i(map.coords(index));
-        for m in &moves {
-            let to = [
-                here[0] + m.delta[0],
-                here[1] + m.delta[1],
-                here[2] + m.delta[2],
-            ];
-            if map.is_blocked(to)
-                || m.also
-                    .iter()
-                    .any(|o| map.is_blocked([here[0] + o[0], here[1] + o[1], here[2] + o[2]]))
-            {
+        let here = map.coords(index).map(i64::from);
+        let interior = here[0] > 0
+            && here[1] > 0
+            && here[2] > 0
+            && here[0] + 1 < sx
+            && here[1] + 1 < sy
+            && here[2] + 1 < sz;
+        let mut blocked = 0u32;
+        for (m, &off) in moves.iter().zip(&offsets) {
+            let b = if interior {
+                map.bit(u64::from(index).wrapping_add_signed(off))
+            } else {
+                map.is_blocked([
+                    here[0] + m.delta[0],
+                    here[1] + m.delta[1],
+                    here[2] + m.delta[2],
+                ])
+            };
+            if b {
+                blocked |= neighbourhood_bit(m.delta);
+            }
+        }
+        for (m, &off) in moves.iter().zip(&offsets) {
+            if blocked & m.need != 0 {
                 continue;
             }
-            let to_u = to.map(|c| c as u32);
-            let Some(ti) = map.index(to_u) else { continue };
+            let ti = (i64::from(index) + off) as u32;
             let next = cost + m.cost;
             let slot = best.get_mut(ti);
             if !slot.1 && next < slot.0 {
                 slot.0 = next;
-                open.push(Open {
-                    f: next + octile(to_u, goal),
-                    g: next,
-                    index: ti,
-                });
+                open.push(next + octile(map.coords(ti), goal), ti);
             }
         }
     }
-    GridResult {
-        length: None,
-        expanded,
-    }
+    unreachable
 }
 
 /// The map as an occupancy octree of unit voxels: blocked voxels are gray
@@ -657,9 +706,42 @@ mod tests {
     fn moves_check_their_bounding_boxes() {
         let m = moves();
         assert_eq!(m.len(), 26);
-        assert_eq!(m.iter().filter(|m| m.also.is_empty()).count(), 6);
-        assert_eq!(m.iter().filter(|m| m.also.len() == 2).count(), 12);
-        assert_eq!(m.iter().filter(|m| m.also.len() == 6).count(), 8);
+        let sizes = |n: u32| m.iter().filter(|m| m.need.count_ones() == n).count();
+        assert_eq!((sizes(1), sizes(3), sizes(7)), (6, 12, 8));
+    }
+
+    #[test]
+    fn radix_heap_pops_like_a_sorted_list() {
+        // A monotone workload: each push is at least the last popped key.
+        let mut heap = RadixHeap::new();
+        let mut oracle: Vec<(f64, u32)> = Vec::new();
+        let mut state = 7u64;
+        let mut rand = move || {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            (state >> 33) as u32
+        };
+        let mut last = 0.0;
+        for round in 0..20_000u32 {
+            if rand() % 3 != 0 || oracle.is_empty() {
+                let key = last + f64::from(rand() % 50) * 0.25;
+                heap.push(key, round);
+                oracle.push((key, round));
+            } else {
+                let v = heap.pop().unwrap();
+                let min = oracle.iter().map(|e| e.0).fold(f64::INFINITY, f64::min);
+                let at = oracle.iter().position(|e| e.1 == v).unwrap();
+                assert_eq!(oracle[at].0, min, "popped a key above the minimum");
+                last = min;
+                oracle.swap_remove(at);
+            }
+        }
+        while let Some(v) = heap.pop() {
+            let at = oracle.iter().position(|e| e.1 == v).unwrap();
+            oracle.swap_remove(at);
+        }
+        assert!(oracle.is_empty());
     }
 
     #[test]
