@@ -167,6 +167,15 @@ impl MortonKey {
         start..start + (1u64 << shift)
     }
 
+    /// The first deepest-level curve position inside the cell: the start
+    /// of [`MortonKey::curve_range`], with a shift and a mask (the sentinel
+    /// bit moves to bit 63 and is dropped).
+    #[must_use]
+    #[inline]
+    pub fn curve_start(self) -> u64 {
+        (self.0 << (63 - self.0.ilog2())) & (u64::MAX >> 1)
+    }
+
     /// The cell at `level` that holds the deepest-level curve position
     /// `index`.
     #[must_use]
@@ -274,6 +283,7 @@ mod tests {
                         }
                         assert_eq!(key.octal_code().len(), usize::from(level));
                         let range = key.curve_range();
+                        assert_eq!(key.curve_start(), range.start);
                         assert_eq!(MortonKey::from_curve(range.start, level), key);
                         assert_eq!(MortonKey::from_curve(range.end - 1, level), key);
                     }
@@ -281,6 +291,22 @@ mod tests {
             }
             assert!(MortonKey::from_cell(level, UVec3::new(n, 0, 0)).is_none());
         }
+    }
+
+    #[test]
+    fn curve_start_at_the_deepest_levels() {
+        let n = (1u32 << MAX_LEVEL) - 1;
+        for level in [MAX_LEVEL - 1, MAX_LEVEL] {
+            for cell in [
+                UVec3::ZERO,
+                UVec3::splat(n >> (MAX_LEVEL - level)),
+                UVec3::new(5, 0, 9),
+            ] {
+                let key = MortonKey::from_cell(level, cell).unwrap();
+                assert_eq!(key.curve_start(), key.curve_range().start);
+            }
+        }
+        assert_eq!(MortonKey::ROOT.curve_start(), 0);
     }
 
     #[test]

@@ -210,9 +210,7 @@ impl FlightModel {
     #[must_use]
     pub fn line_of_sight(&self, a: Vec3, b: Vec3) -> bool {
         self.tree
-            .segment_leaves(a, b)
-            .iter()
-            .all(|c| c.leaf.is_empty() || c.t_exit - c.t_enter <= 1e-9)
+            .walk_segment(a, b, |c| c.leaf.is_empty() || c.t_exit - c.t_enter <= 1e-9)
     }
 
     /// The free point nearest `p` within `snap` metres, with its leaf.

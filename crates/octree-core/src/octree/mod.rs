@@ -138,6 +138,19 @@ fn fill_gap(mut a: u64, b: u64, mut emit: impl FnMut(MortonKey)) {
     }
 }
 
+/// The coarsest cell around curve position `position` that lies inside
+/// the empty `gap` (which holds `position`): the leaf the implicit empty
+/// leaves of [`fill_gap`] give there.
+pub(crate) fn coarsest_in_gap(position: u64, gap: &std::ops::Range<u64>) -> MortonKey {
+    (0..=MAX_LEVEL)
+        .map(|level| MortonKey::from_curve(position, level))
+        .find(|k| {
+            let r = k.curve_range();
+            r.start >= gap.start && r.end <= gap.end
+        })
+        .unwrap_or_else(|| MortonKey::from_curve(position, MAX_LEVEL))
+}
+
 /// The end of the root's curve range.
 const CURVE_END: u64 = 1u64 << (3 * MAX_LEVEL as u32);
 
@@ -332,9 +345,7 @@ impl LinearOctree {
     /// Index of the gray leaf whose curve range holds `position`, or the
     /// index where such a leaf would be inserted (as `Err`).
     fn search(&self, position: u64) -> Result<usize, usize> {
-        let i = self
-            .gray
-            .partition_point(|k| k.curve_range().start <= position);
+        let i = self.gray.partition_point(|k| k.curve_start() <= position);
         if i > 0 && position < self.gray[i - 1].curve_range().end {
             Ok(i - 1)
         } else {
@@ -345,11 +356,21 @@ impl LinearOctree {
     /// The leaf holding the deepest-level curve position `position`.
     #[must_use]
     pub fn leaf_at_curve(&self, position: u64) -> Leaf {
+        self.leaf_and_gap(position).0
+    }
+
+    /// The leaf holding `position` and, for an empty leaf, the whole gap
+    /// of the curve between gray leaves that it lies in (empty for a gray
+    /// leaf).
+    pub(crate) fn leaf_and_gap(&self, position: u64) -> (Leaf, std::ops::Range<u64>) {
         match self.search(position) {
-            Ok(i) => Leaf {
-                key: self.gray[i],
-                gray: Some(i as u32),
-            },
+            Ok(i) => (
+                Leaf {
+                    key: self.gray[i],
+                    gray: Some(i as u32),
+                },
+                0..0,
+            ),
             Err(i) => {
                 let lo = if i == 0 {
                     0
@@ -360,15 +381,9 @@ impl LinearOctree {
                     .gray
                     .get(i)
                     .map_or(CURVE_END, |k| k.curve_range().start);
-                // The coarsest cell around `position` inside the gap.
-                let key = (0..=MAX_LEVEL)
-                    .map(|level| MortonKey::from_curve(position, level))
-                    .find(|k| {
-                        let r = k.curve_range();
-                        r.start >= lo && r.end <= hi
-                    })
-                    .unwrap_or_else(|| MortonKey::from_curve(position, MAX_LEVEL));
-                Leaf { key, gray: None }
+                let gap = lo..hi;
+                let key = coarsest_in_gap(position, &gap);
+                (Leaf { key, gray: None }, gap)
             }
         }
     }

@@ -4,7 +4,7 @@
 
 use glam::{DVec3, U64Vec3, Vec3};
 
-use super::{Leaf, LinearOctree, PayloadKind};
+use super::{Leaf, LinearOctree, PayloadKind, coarsest_in_gap};
 use crate::geometry::Aabb;
 use crate::morton::{MAX_LEVEL, MortonKey, encode};
 use crate::predicates::ray_triangle;
@@ -171,6 +171,18 @@ impl LinearOctree {
     /// corner may list a leaf it only touches, with `t_enter == t_exit`.
     #[must_use]
     pub fn segment_leaves(&self, a: Vec3, b: Vec3) -> Vec<Crossing> {
+        let mut out = Vec::new();
+        self.walk_segment(a, b, |c| {
+            out.push(c);
+            true
+        });
+        out
+    }
+
+    /// Visits the leaves of [`LinearOctree::segment_leaves`] in order
+    /// without collecting them, until `visit` returns `false`. Returns
+    /// whether the walk reached the end of the segment.
+    pub fn walk_segment(&self, a: Vec3, b: Vec3, mut visit: impl FnMut(Crossing) -> bool) -> bool {
         let (a, b) = (a.as_dvec3(), b.as_dvec3());
         let d = b - a;
         let rmin = self.root.min.as_dvec3();
@@ -178,17 +190,29 @@ impl LinearOctree {
         let (enter, exit) = slab(a, d, rmin, rmax);
         let (mut t, end) = (enter.max(0.0), exit.min(1.0));
         if t.is_nan() || end.is_nan() || t > end {
-            return Vec::new();
+            return true;
         }
-        let mut out = Vec::new();
+        let scale = f64::from(self.root.size) / (1u64 << MAX_LEVEL) as f64;
         let mut cell = self.directed_cell(a + d * t, d);
+        // The empty gap of the curve the last empty leaf came from: a walk
+        // through open space often stays in one, and needs no search there.
+        let mut gap = 0..0;
         // A segment crosses at most 3 * 2^depth cells of the finest level,
         // and fewer of coarser leaves: a bound that never stops a real walk.
         let limit = 3 * (1usize << self.depth) + 8;
         for _ in 0..limit {
-            let leaf = self.leaf_at_curve(encode(cell.as_uvec3()));
+            let position = encode(cell.as_uvec3());
+            let leaf = if gap.contains(&position) {
+                Leaf {
+                    key: coarsest_in_gap(position, &gap),
+                    gray: None,
+                }
+            } else {
+                let (leaf, found_gap) = self.leaf_and_gap(position);
+                gap = found_gap;
+                leaf
+            };
             let (lo, hi) = deep_range(leaf.key);
-            let scale = f64::from(self.root.size) / (1u64 << MAX_LEVEL) as f64;
             let (bmin, bmax) = (rmin + lo.as_dvec3() * scale, rmin + hi.as_dvec3() * scale);
             // Exit parameter and axis.
             let mut t_exit = f64::INFINITY;
@@ -207,32 +231,35 @@ impl LinearOctree {
                 }
             }
             let t_exit = t_exit.max(t);
-            out.push(Crossing {
+            let crossing = Crossing {
                 leaf,
                 t_enter: t,
                 t_exit: t_exit.min(end),
-            });
+            };
+            if !visit(crossing) {
+                return false;
+            }
             if t_exit >= end {
-                return out;
+                return true;
             }
             // Step across the exit face: the exit axis moves to the next
             // cell exactly; the others follow the exit point.
             let mut next = self.directed_cell(a + d * t_exit, d);
             if d[axis] > 0.0 {
                 if hi[axis] >= 1u64 << MAX_LEVEL {
-                    return out;
+                    return true;
                 }
                 next[axis] = hi[axis];
             } else {
                 if lo[axis] == 0 {
-                    return out;
+                    return true;
                 }
                 next[axis] = lo[axis] - 1;
             }
             cell = next;
             t = t_exit;
         }
-        out
+        true
     }
 
     /// The first triangle the ray `origin + t dir`, `0 <= t <= max_t`,
