@@ -1,21 +1,23 @@
 //! Seeded random flight queries on shared scenes; every returned path is
-//! validated by sweeping the character's box against every triangle (no
-//! octree involved). `scripts/test.sh` runs 100 queries a scene in release;
-//! a debug build runs 10 with a smaller node budget. `FLIGHT_QUERIES=N`
-//! runs more (the 1,000 takes minutes a scene today).
+//! validated by sweeping the character's box against the triangles (an
+//! `obvhs` BVH finds the candidates, no octree involved; every 10th path is
+//! also checked against every triangle). `scripts/test.sh` runs 1,000
+//! queries a scene in release; a debug build runs 10 with a smaller node
+//! budget. `FLIGHT_QUERIES=N` sets the count.
 
 use glam::{DVec3, Vec3};
+use octree_core::octree::Adjacency;
 use octree_core::{LoadOptions, Scene, load};
 use planner::character::{Character, Role};
 use planner::flight::{FlightModel, FlightOptions, Status};
-use planner::validate::first_collision;
+use planner::validate::{TriangleBvh, first_collision};
 use tests::SplitMix64;
 
 fn uniform(rng: &mut SplitMix64) -> f64 {
     (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
 }
 
-fn run(file: &str, size: f32, refine: u8, queries: usize) {
+fn run(file: &str, size: f32, refine: u8, queries: usize, adjacency: Adjacency) {
     let Some(assets) = tests::shared_assets() else {
         return;
     };
@@ -29,6 +31,7 @@ fn run(file: &str, size: f32, refine: u8, queries: usize) {
         clock.elapsed().as_secs_f64() * 1e3,
         model.tree().gray_count()
     );
+    let bvh = TriangleBvh::new(&scene);
     let b = scene.world_bounds();
     let mut rng = SplitMix64(0x5EED ^ queries as u64);
     let mut counts = std::collections::BTreeMap::new();
@@ -45,6 +48,7 @@ fn run(file: &str, size: f32, refine: u8, queries: usize) {
             } else {
                 1_000_000
             },
+            adjacency,
             ..FlightOptions::default()
         };
         let path = model
@@ -62,8 +66,12 @@ fn run(file: &str, size: f32, refine: u8, queries: usize) {
         }
         if matches!(path.status, Status::Found | Status::Partial) {
             assert!(!path.waypoints.is_empty(), "query {q}");
-            let hit = first_collision(&scene, &path.waypoints, character.half_extents());
+            let hit = bvh.first_collision(&path.waypoints, character.half_extents());
             assert_eq!(hit, None, "{file} query {q} {start} -> {goal}: {path:?}");
+            if validated % 10 == 0 {
+                let brute = first_collision(&scene, &path.waypoints, character.half_extents());
+                assert_eq!(brute, None, "{file} query {q}: the BVH missed {brute:?}");
+            }
             assert!((path.waypoints[0].distance(start) - path.start_snap).abs() < 1e-3);
             if path.status == Status::Found {
                 let end = path.waypoints[path.waypoints.len() - 1];
@@ -83,15 +91,20 @@ fn queries() -> usize {
     std::env::var("FLIGHT_QUERIES")
         .ok()
         .and_then(|q| q.parse().ok())
-        .unwrap_or(if cfg!(debug_assertions) { 10 } else { 100 })
+        .unwrap_or(if cfg!(debug_assertions) { 10 } else { 1_000 })
 }
 
 #[test]
 fn dungeon_random_flights_are_collision_free() {
-    run("recast/dungeon.obj", 1.0, 2, queries());
+    run("recast/dungeon.obj", 1.0, 2, queries(), Adjacency::Face);
+}
+
+#[test]
+fn dungeon_flights_across_edges_and_corners_are_collision_free() {
+    run("recast/dungeon.obj", 1.0, 2, queries() / 5, Adjacency::All);
 }
 
 #[test]
 fn munich_random_flights_are_collision_free() {
-    run("cities/munich.glb", 4.0, 1, queries());
+    run("cities/munich.glb", 4.0, 1, queries(), Adjacency::Face);
 }

@@ -3,6 +3,7 @@
 //! and Complex and 20 evenly spread problems of each other map. In a debug
 //! build, smaller spreads of the same files.
 
+use octree_core::octree::Adjacency;
 use planner::movingai::{VoxelMap, grid_astar, load_scenarios, run_octree, spread};
 
 fn check(map: &str, count: Option<usize>) {
@@ -56,10 +57,16 @@ fn octree_mode_paths_are_shorter_and_never_enter_blocked_voxels() {
         let problems = load_scenarios(dir.join("scenarios").join(format!("{map}.3dscen")))
             .unwrap_or_else(|e| panic!("{e}"));
         let count = if release() { count } else { count / 10 };
-        let report = run_octree(&voxels, &spread(&problems, Some(count)), 0.0);
-        assert_eq!(report.solved, count, "{map}: {report:?}");
-        // Unsolved or entering a blocked voxel would count here.
-        assert_eq!(report.mismatches, 0, "{map}: {report:?}");
-        assert!(report.mean_ratio < 1.0, "{map}: {report:?}");
+        let sample = spread(&problems, Some(count));
+        for adjacency in [Adjacency::Face, Adjacency::All] {
+            let report = run_octree(&voxels, &sample, 0.0, adjacency);
+            assert_eq!(report.solved, count, "{map} {adjacency:?}: {report:?}");
+            // Unsolved or entering a blocked voxel would count here.
+            assert_eq!(report.mismatches, 0, "{map} {adjacency:?}: {report:?}");
+            // Any-angle paths beat the 26-connected grid optimum on average
+            // and (after tightening) on every problem of these samples.
+            assert!(report.mean_ratio < 0.95, "{map} {adjacency:?}: {report:?}");
+            assert!(report.max_ratio < 1.0, "{map} {adjacency:?}: {report:?}");
+        }
     }
 }

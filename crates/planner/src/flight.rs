@@ -38,6 +38,10 @@ pub struct FlightOptions {
     /// Report `partial` (the path to the reached point nearest the goal)
     /// when the goal is unreachable, instead of `unreachable`.
     pub partial: bool,
+    /// Which leaves are joined: across faces (the default), or also across
+    /// edges and corners. A step across an edge or corner goes through the
+    /// shared edge or corner point, which lies in both free (closed) leaves.
+    pub adjacency: Adjacency,
 }
 
 impl Default for FlightOptions {
@@ -47,6 +51,7 @@ impl Default for FlightOptions {
             node_budget: 1_000_000,
             snap: None,
             partial: true,
+            adjacency: Adjacency::Face,
         }
     }
 }
@@ -205,12 +210,46 @@ impl FlightModel {
         (b.min.as_dvec3(), b.max.as_dvec3())
     }
 
-    /// Whether the straight segment crosses only free leaves (touching a
-    /// blocked leaf along an edge or corner is allowed).
+    /// Whether the straight segment stays in the closure of the free
+    /// leaves: it may touch a blocked leaf at a point, or run along one of
+    /// its faces or edges where the leaf across is free, but never enter
+    /// its interior.
     #[must_use]
     pub fn line_of_sight(&self, a: Vec3, b: Vec3) -> bool {
-        self.tree
-            .walk_segment(a, b, |c| c.leaf.is_empty() || c.t_exit - c.t_enter <= 1e-9)
+        let (ad, bd) = (a.as_dvec3(), b.as_dvec3());
+        let root = self.tree.root();
+        let finest = root.cell_size(self.tree.depth());
+        self.tree.walk_segment(a, b, |c| {
+            if c.leaf.is_empty() || c.t_exit - c.t_enter <= 1e-9 {
+                return true;
+            }
+            // A stretch inside a blocked leaf's closed cube: allowed only
+            // when it lies on the cube's boundary (its midpoint does, so by
+            // convexity all of it does) and the leaves just outside, along
+            // the same stretch, are free.
+            let (p, q) = (ad.lerp(bd, c.t_enter), ad.lerp(bd, c.t_exit));
+            let m = 0.5 * (p + q);
+            let (lo, hi) = self.bounds(c.leaf.key);
+            let tol = finest * 1e-9;
+            let mut out = DVec3::ZERO;
+            for i in 0..3 {
+                if (m[i] - lo[i]).abs() <= tol {
+                    out[i] = -1.0;
+                } else if (hi[i] - m[i]).abs() <= tol {
+                    out[i] = 1.0;
+                }
+            }
+            if out == DVec3::ZERO {
+                return false;
+            }
+            let nudge = out * (finest * 1e-3);
+            let (p, q) = ((p + nudge).as_vec3(), (q + nudge).as_vec3());
+            root.contains(p)
+                && root.contains(q)
+                && self
+                    .tree
+                    .walk_segment(p, q, |d| d.leaf.is_empty() || d.t_exit - d.t_enter <= 1e-9)
+        })
     }
 
     /// The free point nearest `p` within `snap` metres, with its leaf.
@@ -315,6 +354,80 @@ impl FlightModel {
         out
     }
 
+    /// Local improvement of the waypoints, each accepted move tested:
+    /// for `a, b, c`, `b` first slides towards `c` as far as `a` still sees
+    /// it (and towards `a` as far as `c` does), which keeps the leg it
+    /// slides along free; then a pattern search moves `b` along the axes
+    /// (obstacles in configuration space are unions of axis-aligned cubes,
+    /// so a taut path bends round axis-aligned edges, and `b` must be able
+    /// to slide along them), with steps halving down to a fraction of the
+    /// finest leaf, keeping a move only when both legs stay in sight and
+    /// the path gets shorter.
+    fn tighten(&self, points: &mut [DVec3], los_tests: &mut usize) {
+        const PASSES: usize = 3;
+        const HALVINGS: usize = 10;
+        const STEPS: usize = 48;
+        let finest = self.tree.root().cell_size(self.tree.depth());
+        let legs = |a: DVec3, b: DVec3, c: DVec3| a.distance(b) + b.distance(c);
+        for _ in 0..PASSES {
+            let mut moved = false;
+            for i in 1..points.len().saturating_sub(1) {
+                for (from, to) in [(i - 1, i + 1), (i + 1, i - 1)] {
+                    let (a, b, c) = (points[from], points[i], points[to]);
+                    let (mut lo, mut hi) = (0.0, 1.0);
+                    for _ in 0..HALVINGS {
+                        let t = 0.5 * (lo + hi);
+                        *los_tests += 1;
+                        if self.line_of_sight(a.as_vec3(), b.lerp(c, t).as_vec3()) {
+                            lo = t;
+                        } else {
+                            hi = t;
+                        }
+                    }
+                    let q = b.lerp(c, lo);
+                    if lo > 0.0 && legs(a, q, c) < legs(a, b, c) {
+                        points[i] = q;
+                        moved = true;
+                    }
+                }
+                let (a, c) = (points[i - 1], points[i + 1]);
+                let mut step = 0.25 * a.distance(points[i]).min(points[i].distance(c));
+                let mut tries = 0;
+                while step > finest * 1e-3 && tries < STEPS {
+                    let b = points[i];
+                    let better = [
+                        DVec3::X,
+                        DVec3::NEG_X,
+                        DVec3::Y,
+                        DVec3::NEG_Y,
+                        DVec3::Z,
+                        DVec3::NEG_Z,
+                    ]
+                    .into_iter()
+                    .map(|d| b + d * step)
+                    .filter(|&q| legs(a, q, c) < legs(a, b, c) - 1e-12)
+                    .find(|&q| {
+                        tries += 1;
+                        *los_tests += 2;
+                        self.tree.root().contains(q.as_vec3())
+                            && self.line_of_sight(a.as_vec3(), q.as_vec3())
+                            && self.line_of_sight(q.as_vec3(), c.as_vec3())
+                    });
+                    match better {
+                        Some(q) => {
+                            points[i] = q;
+                            moved = true;
+                        }
+                        None => step *= 0.5,
+                    }
+                }
+            }
+            if !moved {
+                break;
+            }
+        }
+    }
+
     #[allow(clippy::too_many_lines, reason = "one search loop reads best whole")]
     fn search(
         &self,
@@ -386,7 +499,7 @@ impl FlightModel {
                 continue;
             };
             let (lo_a, hi_a) = self.bounds(here_key);
-            for next in self.tree.all_neighbors(here_key, Adjacency::Face) {
+            for next in self.tree.all_neighbors(here_key, options.adjacency) {
                 if !next.is_empty() {
                     continue;
                 }
@@ -395,7 +508,8 @@ impl FlightModel {
                     continue;
                 }
                 let (lo_b, hi_b) = self.bounds(next.key);
-                // The shared face, and its point nearest the current point.
+                // The shared face (edge, corner), and its point nearest the
+                // current point.
                 let (flo, fhi) = (lo_a.max(lo_b), hi_a.min(hi_b));
                 let cross = p_here.clamp(flo, fhi);
                 let mut best = (g_here + p_here.distance(cross), Some(key), cross);
@@ -467,6 +581,8 @@ impl FlightModel {
         points.reverse();
         points.dedup();
         if options.any_angle {
+            points = self.shortcut(points, &mut path.los_tests);
+            self.tighten(&mut points, &mut path.los_tests);
             points = self.shortcut(points, &mut path.los_tests);
         }
         let length = points.windows(2).map(|w| w[0].distance(w[1])).sum();

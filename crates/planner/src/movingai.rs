@@ -9,6 +9,7 @@
 use std::path::{Path, PathBuf};
 
 use glam::{DVec3, UVec3, Vec3};
+use octree_core::octree::Adjacency;
 use octree_core::{LinearOctree, MortonKey, RootCube};
 
 use crate::flight::{FlightModel, FlightOptions, Status};
@@ -535,17 +536,23 @@ pub fn segment_enters_blocked(map: &VoxelMap, a: DVec3, b: DVec3) -> bool {
     })
 }
 
-/// Runs the octree flight planner (any-angle, point character) on
-/// `problems`, paths between voxel centres; a path that enters a blocked
-/// voxel counts as a mismatch.
+/// Runs the octree flight planner (any-angle, point character, leaves
+/// joined by `adjacency`) on `problems`, paths between voxel centres; a
+/// path that enters a blocked voxel counts as a mismatch.
 #[must_use]
-pub fn run_octree(map: &VoxelMap, problems: &[Problem], load_ms: f64) -> Report {
+pub fn run_octree(
+    map: &VoxelMap,
+    problems: &[Problem],
+    load_ms: f64,
+    adjacency: Adjacency,
+) -> Report {
     let clock = std::time::Instant::now();
     let model = FlightModel::from_tree(voxel_octree(map), Vec3::ZERO, 1.0);
     let build_ms = clock.elapsed().as_secs_f64() * 1e3;
     let options = FlightOptions {
         snap: Some(0.0),
         partial: false,
+        adjacency,
         ..FlightOptions::default()
     };
     let centre = |v: [u32; 3]| UVec3::from(v).as_vec3() + 0.5;

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use octree_core::octree::Adjacency;
 use octree_core::{LoadOptions, Marking, OccupancyParams, Resolution, TriangleParams, UpAxis};
 use planner::build::BuildRequest;
 use planner::movingai::{self, VoxelMap};
@@ -61,6 +62,26 @@ enum SearchMode {
     Octree,
 }
 
+#[derive(Clone, Copy, ValueEnum)]
+enum AdjacencyArg {
+    /// Leaves joined across faces.
+    Face,
+    /// Across faces and edges.
+    Edge,
+    /// Across faces, edges and corners.
+    All,
+}
+
+impl From<AdjacencyArg> for Adjacency {
+    fn from(a: AdjacencyArg) -> Self {
+        match a {
+            AdjacencyArg::Face => Self::Face,
+            AdjacencyArg::Edge => Self::FaceEdge,
+            AdjacencyArg::All => Self::All,
+        }
+    }
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Load a scene and report triangles, objects, markers and bounds.
@@ -86,6 +107,9 @@ enum Command {
         /// Take N problems spread evenly over the file (every floor(P/N)-th).
         #[arg(long)]
         limit: Option<usize>,
+        /// Which octree leaves are joined (octree mode).
+        #[arg(long, value_enum, default_value = "face")]
+        adjacency: AdjacencyArg,
         /// Print one JSON object on stdout instead of text.
         #[arg(long)]
         json: bool,
@@ -132,6 +156,7 @@ fn run(cli: Cli) -> Result<(), String> {
             scen,
             mode,
             limit,
+            adjacency,
             json,
         } => {
             let start = Instant::now();
@@ -141,7 +166,9 @@ fn run(cli: Cli) -> Result<(), String> {
             let problems = movingai::spread(&problems, limit);
             let report = match mode {
                 SearchMode::Grid => movingai::run_grid(&voxels, &problems, load_ms),
-                SearchMode::Octree => movingai::run_octree(&voxels, &problems, load_ms),
+                SearchMode::Octree => {
+                    movingai::run_octree(&voxels, &problems, load_ms, adjacency.into())
+                }
             };
             if json {
                 println!(
