@@ -3,8 +3,13 @@
 
 use std::time::Instant;
 
-use octree_core::{LinearOctree, OccupancyParams, OctreeError, Scene, TriangleParams};
+use glam::Vec3;
+use octree_core::{
+    LinearOctree, Marking, OccupancyParams, OctreeError, Resolution, Scene, TriangleParams,
+};
 use serde::Serialize;
+
+use crate::store::BuildKey;
 
 /// Which octree to build.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -13,6 +18,63 @@ pub enum BuildRequest {
     Occupancy(OccupancyParams),
     /// The triangle octree (walking and crawling characters).
     Triangles(TriangleParams),
+    /// A flying character's configuration-space octree: the 2/3 rule on
+    /// the box's largest edge, cells grown by its half extents, `refine`
+    /// levels finer near geometry.
+    Flight {
+        /// The character's box.
+        size: Vec3,
+        /// Levels below the 2/3 rule near geometry.
+        refine: u8,
+    },
+}
+
+impl BuildRequest {
+    /// The occupancy parameters of a flight build.
+    #[must_use]
+    pub fn flight_params(size: Vec3, refine: u8) -> OccupancyParams {
+        let l = size.max_element();
+        OccupancyParams {
+            resolution: Resolution::AgentSize(l),
+            inflate: size * 0.5,
+            refine,
+            ..OccupancyParams::agent(l)
+        }
+    }
+
+    /// What a saved octree of this build records.
+    #[must_use]
+    pub fn key(&self) -> BuildKey {
+        match *self {
+            Self::Occupancy(p) => {
+                let (cell_size, value) = match p.resolution {
+                    Resolution::CellSize(c) => (true, c),
+                    Resolution::AgentSize(l) => (false, l),
+                };
+                BuildKey::Occupancy {
+                    cell_size,
+                    value,
+                    samples: matches!(p.marking, Marking::PaperSamples { .. }),
+                }
+            }
+            Self::Triangles(p) => BuildKey::Triangles {
+                max_per_leaf: u32::try_from(p.max_per_leaf).unwrap_or(u32::MAX),
+                max_depth: p.max_depth,
+            },
+            Self::Flight { size, refine } => BuildKey::Flight {
+                size: size.to_array(),
+                refine,
+            },
+        }
+    }
+
+    fn mode(&self) -> &'static str {
+        match self {
+            Self::Occupancy(_) => "sampled",
+            Self::Triangles(_) => "triangles",
+            Self::Flight { .. } => "flight",
+        }
+    }
 }
 
 /// Why a build could not run.
@@ -63,10 +125,65 @@ pub struct BuildReport {
     pub contacts_ms: Option<f64>,
     /// Worker threads used.
     pub threads: usize,
+    /// Where `--out` wrote the structure, its size and the write time.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub saved: Option<SavedReport>,
+}
+
+/// A saved structure (`planner build --out`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SavedReport {
+    /// The file.
+    pub path: String,
+    /// Its size in bytes.
+    pub file_bytes: u64,
+    /// Encoding and writing time in milliseconds.
+    pub save_ms: f64,
+}
+
+/// A thread pool of `threads` workers (all cores when `None`).
+///
+/// # Errors
+/// [`BuildError::Threads`] when it cannot start.
+pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, BuildError> {
+    let mut pool = rayon::ThreadPoolBuilder::new();
+    if let Some(n) = threads {
+        pool = pool.num_threads(n);
+    }
+    pool.build().map_err(|e| BuildError::Threads {
+        threads: threads.unwrap_or(0),
+        message: e.to_string(),
+    })
+}
+
+/// Builds the requested octree of `scene` in `pool` and returns it with
+/// its build time in milliseconds.
+///
+/// # Errors
+/// Bad parameters.
+pub fn build_tree(
+    scene: &Scene,
+    request: &BuildRequest,
+    pool: &rayon::ThreadPool,
+) -> Result<(LinearOctree, f64), BuildError> {
+    let tree = pool.install(|| {
+        let start = Instant::now();
+        let tree = match request {
+            BuildRequest::Occupancy(p) => LinearOctree::build_occupancy(scene, p),
+            BuildRequest::Triangles(p) => LinearOctree::build_triangles(scene, p),
+            BuildRequest::Flight { size, refine } => {
+                LinearOctree::build_occupancy(scene, &BuildRequest::flight_params(*size, *refine))
+            }
+        };
+        tree.map(|t| (t, start.elapsed().as_secs_f64() * 1e3))
+    })?;
+    debug_assert!(tree.0.validate().is_ok());
+    Ok(tree)
 }
 
 /// Builds the requested octree of `scene` on `threads` worker threads (all
-/// cores when `None`), checks its invariants, and reports.
+/// cores when `None`), checks its invariants, and reports; the tree comes
+/// back too (for `--out`).
 ///
 /// # Errors
 /// Bad parameters or a thread pool that cannot start.
@@ -74,40 +191,22 @@ pub fn run(
     scene: &Scene,
     request: &BuildRequest,
     threads: Option<usize>,
-) -> Result<BuildReport, BuildError> {
-    let mut pool = rayon::ThreadPoolBuilder::new();
-    if let Some(n) = threads {
-        pool = pool.num_threads(n);
-    }
-    let pool = pool.build().map_err(|e| BuildError::Threads {
-        threads: threads.unwrap_or(0),
-        message: e.to_string(),
-    })?;
-    let (tree, build_ms) = pool.install(|| {
-        let start = Instant::now();
-        let tree = match request {
-            BuildRequest::Occupancy(p) => LinearOctree::build_occupancy(scene, p),
-            BuildRequest::Triangles(p) => LinearOctree::build_triangles(scene, p),
-        };
-        tree.map(|t| (t, start.elapsed().as_secs_f64() * 1e3))
-    })?;
-    debug_assert!(tree.validate().is_ok());
+) -> Result<(BuildReport, LinearOctree), BuildError> {
+    let pool = pool(threads)?;
+    let (tree, build_ms) = build_tree(scene, request, &pool)?;
     let (contacts, contacts_ms) = match request {
         BuildRequest::Triangles(_) => pool.install(|| {
             let start = Instant::now();
             let n = octree_core::object_contacts(scene, &tree, scene.eps()).len();
             (Some(n), Some(start.elapsed().as_secs_f64() * 1e3))
         }),
-        BuildRequest::Occupancy(_) => (None, None),
+        BuildRequest::Occupancy(_) | BuildRequest::Flight { .. } => (None, None),
     };
     let (empty, max_depth) = tree.leaf_stats();
     let leaves = tree.gray_count() + empty;
     let bytes = tree.heap_bytes();
-    Ok(BuildReport {
-        mode: match request {
-            BuildRequest::Occupancy(_) => "sampled",
-            BuildRequest::Triangles(_) => "triangles",
-        },
+    let report = BuildReport {
+        mode: request.mode(),
         build_ms,
         leaves,
         empty_leaves: empty,
@@ -123,7 +222,9 @@ pub fn run(
         contacts,
         contacts_ms,
         threads: pool.current_num_threads(),
-    })
+        saved: None,
+    };
+    Ok((report, tree))
 }
 
 impl BuildReport {
@@ -148,6 +249,11 @@ impl BuildReport {
                 (Some(n), Some(ms)) => format!("\ncontacts   {n} between objects ({ms:.1} ms)"),
                 _ => String::new(),
             }
-        )
+        ) + &self.saved.as_ref().map_or_else(String::new, |s| {
+            format!(
+                "\nsaved      {} ({} bytes, {:.1} ms)",
+                s.path, s.file_bytes, s.save_ms
+            )
+        })
     }
 }

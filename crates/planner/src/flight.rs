@@ -19,9 +19,7 @@ use std::time::Instant;
 
 use glam::{DVec3, Vec3};
 use octree_core::octree::Adjacency;
-use octree_core::{
-    Aabb, Leaf, LinearOctree, MortonKey, OccupancyParams, OctreeError, Resolution, Scene,
-};
+use octree_core::{Aabb, Leaf, LinearOctree, MortonKey, OctreeError, Scene};
 
 use crate::character::Character;
 
@@ -168,12 +166,7 @@ impl FlightModel {
     /// # Errors
     /// Bad sizes (see [`Resolution::root_and_depth`]).
     pub fn build(scene: &Scene, character: &Character, refine: u8) -> Result<Self, FlightError> {
-        let params = OccupancyParams {
-            resolution: Resolution::AgentSize(character.largest_edge()),
-            inflate: character.half_extents(),
-            refine,
-            ..OccupancyParams::agent(character.largest_edge())
-        };
+        let params = crate::build::BuildRequest::flight_params(character.size, refine);
         Ok(Self {
             tree: LinearOctree::build_occupancy(scene, &params)?,
             half: character.half_extents(),

@@ -1,17 +1,22 @@
 //! Per-role path planning over octree scene models, and the `planner`
 //! command line.
 //!
-//! This crate will hold the flight and surface planners, collision checks
-//! and path export. Today it holds characters and their TOML profiles, the
-//! paper's forbidden-objects lists, the scene summary that `planner info`
-//! prints and the octree builds `planner build` runs; the planners follow
-//! in their own modules.
+//! Characters and their TOML profiles, the paper's forbidden-objects
+//! lists, the flight planner over configuration-space octrees
+//! ([`flight`]), planning with saved structures and independent path
+//! checks ([`plan`], [`store`], [`validate`]), path export ([`export`]),
+//! the Moving AI benchmark ([`movingai`]), and what `planner info` and
+//! `planner build` report. Surface planning for walkers and crawlers is in
+//! progress.
 
 pub mod build;
 pub mod character;
+pub mod export;
 pub mod flight;
 pub mod forbidden;
 pub mod movingai;
+pub mod plan;
+pub mod store;
 pub mod summary;
 pub mod validate;
 

@@ -116,6 +116,29 @@ pub struct LinearOctree {
     samples: Vec<Vec3>,
 }
 
+/// The arrays of a [`LinearOctree`] as plain numbers, for storing it
+/// (`planner build --out`) and reading it back with
+/// [`LinearOctree::from_raw`], which checks every invariant.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RawOctree {
+    /// The root cube's smallest corner (local frame).
+    pub root_min: [f32; 3],
+    /// The root cube's side.
+    pub root_size: f32,
+    /// Deepest level.
+    pub depth: u8,
+    /// Gray leaves: raw Morton keys, in curve order.
+    pub gray: Vec<u64>,
+    /// 0 none, 1 triangles, 2 samples.
+    pub payload_kind: u8,
+    /// Payload offsets per gray leaf (empty without payload).
+    pub payload_start: Vec<u32>,
+    /// Payload ids.
+    pub payload: Vec<u32>,
+    /// Sample points (paper sampling).
+    pub samples: Vec<[f32; 3]>,
+}
+
 /// An invariant [`LinearOctree::validate`] found broken.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("octree invariant broken: {0}")]
@@ -283,6 +306,70 @@ impl LinearOctree {
     #[must_use]
     pub fn max_leaf_level(&self) -> u8 {
         self.leaf_stats().1
+    }
+
+    /// The octree's arrays as plain numbers.
+    #[must_use]
+    pub fn to_raw(&self) -> RawOctree {
+        RawOctree {
+            root_min: self.root.min.to_array(),
+            root_size: self.root.size,
+            depth: self.depth,
+            gray: self.gray.iter().map(|k| k.raw()).collect(),
+            payload_kind: match self.payload_kind {
+                PayloadKind::None => 0,
+                PayloadKind::Triangles => 1,
+                PayloadKind::Samples => 2,
+            },
+            payload_start: self.payload_start.clone(),
+            payload: self.payload.clone(),
+            samples: self.samples.iter().map(Vec3::to_array).collect(),
+        }
+    }
+
+    /// An octree from stored arrays, after checking them: keys, order,
+    /// depth, payload offsets and ids ([`LinearOctree::validate`]), and, for
+    /// a triangle payload, ids below `triangles` (the scene's count).
+    ///
+    /// # Errors
+    /// [`InvariantError`] naming the first broken invariant.
+    pub fn from_raw(raw: RawOctree, triangles: usize) -> Result<Self, InvariantError> {
+        let gray = raw
+            .gray
+            .iter()
+            .enumerate()
+            .map(|(i, &k)| {
+                MortonKey::from_raw(k)
+                    .ok_or_else(|| InvariantError(format!("gray leaf {i}: {k:#x} is not a key")))
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let payload_kind = match raw.payload_kind {
+            0 => PayloadKind::None,
+            1 => PayloadKind::Triangles,
+            2 => PayloadKind::Samples,
+            k => return Err(InvariantError(format!("unknown payload kind {k}"))),
+        };
+        if payload_kind == PayloadKind::Triangles
+            && let Some(&t) = raw.payload.iter().find(|&&t| t as usize >= triangles)
+        {
+            return Err(InvariantError(format!(
+                "triangle {t} out of range ({triangles} triangles)"
+            )));
+        }
+        let tree = Self::from_parts(
+            RootCube {
+                min: Vec3::from_array(raw.root_min),
+                size: raw.root_size,
+            },
+            raw.depth,
+            gray,
+            payload_kind,
+            raw.payload_start,
+            raw.payload,
+            raw.samples.into_iter().map(Vec3::from_array).collect(),
+        );
+        tree.validate()?;
+        Ok(tree)
     }
 
     /// Heap bytes of the whole structure (every array, by capacity).
