@@ -349,8 +349,8 @@ impl FlightModel {
 
     /// Local improvement of the waypoints, each accepted move tested:
     /// for `a, b, c`, `b` first slides towards `c` as far as `a` still sees
-    /// it (and towards `a` as far as `c` does), which keeps the leg it
-    /// slides along free; then a pattern search moves `b` along the axes
+    /// it (and towards `a` as far as `c` does; the leg it slid along is
+    /// tested again, as the f32 waypoint may round off it); then a pattern search moves `b` along the axes
     /// (obstacles in configuration space are unions of axis-aligned cubes,
     /// so a taut path bends round axis-aligned edges, and `b` must be able
     /// to slide along them), with steps halving down to a fraction of the
@@ -377,8 +377,13 @@ impl FlightModel {
                             hi = t;
                         }
                     }
-                    let q = b.lerp(c, lo);
-                    if lo > 0.0 && legs(a, q, c) < legs(a, b, c) {
+                    // The waypoint is stored in f32: rounded, it may leave
+                    // the leg it slid along, so that leg is tested too.
+                    let q = b.lerp(c, lo).as_vec3().as_dvec3();
+                    if lo > 0.0 && legs(a, q, c) < legs(a, b, c) && {
+                        *los_tests += 1;
+                        self.line_of_sight(q.as_vec3(), c.as_vec3())
+                    } {
                         points[i] = q;
                         moved = true;
                     }
@@ -397,7 +402,7 @@ impl FlightModel {
                         DVec3::NEG_Z,
                     ]
                     .into_iter()
-                    .map(|d| b + d * step)
+                    .map(|d| (b + d * step).as_vec3().as_dvec3())
                     .filter(|&q| legs(a, q, c) < legs(a, b, c) - 1e-12)
                     .find(|&q| {
                         tries += 1;
