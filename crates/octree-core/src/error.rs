@@ -130,4 +130,23 @@ pub enum OctreeError {
         /// The request.
         what: String,
     },
+    /// The build would need more memory than its budget allows.
+    #[error(
+        "{what} needs about {estimate} bytes ({:.2} GiB), above the memory budget of {limit} bytes ({:.2} GiB); use a coarser resolution or raise the budget",
+        *estimate as f64 / GIB,
+        *limit as f64 / GIB
+    )]
+    OverBudget {
+        /// The build.
+        what: String,
+        /// Estimated (or reached) bytes.
+        estimate: u64,
+        /// The budget.
+        limit: u64,
+    },
+    /// The build was cancelled through [`crate::BuildLimits::cancel`].
+    #[error("the build was cancelled")]
+    Cancelled,
 }
+
+const GIB: f64 = (1u64 << 30) as f64;

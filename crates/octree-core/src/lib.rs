@@ -15,8 +15,8 @@ pub use geometry::{Aabb, DAabb};
 pub use import::{Format, load, load_slice};
 pub use morton::{MAX_LEVEL, MortonKey};
 pub use octree::{
-    InvariantError, Leaf, LinearOctree, Marking, OccupancyParams, PayloadKind, RawOctree,
-    Resolution, RootCube, TriangleParams,
+    BuildLimits, DEFAULT_MEMORY_BUDGET, InvariantError, Leaf, LinearOctree, Marking,
+    OccupancyParams, PayloadKind, RawOctree, Resolution, RootCube, TriangleParams,
 };
 pub use scene::{
     DroppedTriangles, LoadOptions, MAX_COORDINATE, Marker, ObjectId, Scene, SceneBuilder,

@@ -458,33 +458,54 @@ impl SceneBuilder {
         };
         // Pass 2: move to the local frame, drop zero-area triangles (in the
         // stored f32 precision), remap used vertices in first-use order.
-        let mut remap = vec![u32::MAX; self.positions.len()];
-        let mut positions = Vec::new();
-        let mut triangles = Vec::with_capacity(finite.len());
-        let mut triangle_objects = Vec::with_capacity(finite.len());
-        let mut kept_world_bounds = DAabb::EMPTY;
-        for t in finite {
-            let tri = self.triangles[t];
-            let local = tri.map(|i| (self.positions[i as usize] - origin).as_vec3());
-            let cross = (local[1] - local[0])
-                .as_dvec3()
-                .cross((local[2] - local[0]).as_dvec3());
-            if cross == DVec3::ZERO {
-                dropped.zero_area += 1;
-                continue;
-            }
-            let mapped = tri.map(|i| {
-                let slot = &mut remap[i as usize];
-                if *slot == u32::MAX {
-                    *slot = positions.len() as u32;
-                    kept_world_bounds.grow(self.positions[i as usize]);
-                    positions.push((self.positions[i as usize] - origin).as_vec3());
+        let local_pass = |origin: DVec3| {
+            let mut zero_area = 0;
+            let mut remap = vec![u32::MAX; self.positions.len()];
+            let mut positions = Vec::new();
+            let mut triangles = Vec::with_capacity(finite.len());
+            let mut triangle_objects = Vec::with_capacity(finite.len());
+            let mut kept_world_bounds = DAabb::EMPTY;
+            for &t in &finite {
+                let tri = self.triangles[t];
+                let local = tri.map(|i| (self.positions[i as usize] - origin).as_vec3());
+                let cross = (local[1] - local[0])
+                    .as_dvec3()
+                    .cross((local[2] - local[0]).as_dvec3());
+                if cross == DVec3::ZERO {
+                    zero_area += 1;
+                    continue;
                 }
-                *slot
-            });
-            triangles.push(mapped);
-            triangle_objects.push(self.triangle_objects[t]);
+                let mapped = tri.map(|i| {
+                    let slot = &mut remap[i as usize];
+                    if *slot == u32::MAX {
+                        *slot = positions.len() as u32;
+                        kept_world_bounds.grow(self.positions[i as usize]);
+                        positions.push((self.positions[i as usize] - origin).as_vec3());
+                    }
+                    *slot
+                });
+                triangles.push(mapped);
+                triangle_objects.push(self.triangle_objects[t]);
+            }
+            (
+                positions,
+                triangles,
+                triangle_objects,
+                kept_world_bounds,
+                zero_area,
+            )
+        };
+        let mut pass = local_pass(origin);
+        // A far triangle that rounds to zero area left the origin behind:
+        // centre the frame on what is kept, or its f32 positions lose their
+        // precision (a fuzzed navmesh flattened 8 m at a time).
+        let mut origin = origin;
+        if !pass.3.is_empty() && pass.3.center() != origin {
+            origin = pass.3.center();
+            pass = local_pass(origin);
         }
+        let (positions, triangles, triangle_objects, kept_world_bounds, zero_area) = pass;
+        dropped.zero_area += zero_area;
         if triangles.is_empty() {
             return Err(SceneError::Empty {
                 path: self.path,

@@ -208,6 +208,7 @@ fn triangle_octree_matches_brute_force() {
             max_per_leaf: 6,
             max_depth: 6,
             parallel_threshold: if seed % 2 == 0 { 0 } else { usize::MAX },
+            max_leaves: None,
         };
         let tree = LinearOctree::build_triangles(&scene, &params).unwrap();
         assert_complete(&tree);

@@ -5,7 +5,8 @@ use std::time::Instant;
 
 use glam::Vec3;
 use octree_core::{
-    LinearOctree, Marking, OccupancyParams, OctreeError, Resolution, Scene, TriangleParams,
+    BuildLimits, LinearOctree, Marking, OccupancyParams, OctreeError, Resolution, Scene,
+    TriangleParams,
 };
 use serde::Serialize;
 
@@ -165,15 +166,18 @@ pub fn build_tree(
     scene: &Scene,
     request: &BuildRequest,
     pool: &rayon::ThreadPool,
+    limits: &BuildLimits,
 ) -> Result<(LinearOctree, f64), BuildError> {
     let tree = pool.install(|| {
         let start = Instant::now();
         let tree = match request {
-            BuildRequest::Occupancy(p) => LinearOctree::build_occupancy(scene, p),
-            BuildRequest::Triangles(p) => LinearOctree::build_triangles(scene, p),
-            BuildRequest::Flight { size, refine } => {
-                LinearOctree::build_occupancy(scene, &BuildRequest::flight_params(*size, *refine))
-            }
+            BuildRequest::Occupancy(p) => LinearOctree::build_occupancy_limited(scene, p, limits),
+            BuildRequest::Triangles(p) => LinearOctree::build_triangles_limited(scene, p, limits),
+            BuildRequest::Flight { size, refine } => LinearOctree::build_occupancy_limited(
+                scene,
+                &BuildRequest::flight_params(*size, *refine),
+                limits,
+            ),
         };
         tree.map(|t| (t, start.elapsed().as_secs_f64() * 1e3))
     })?;
@@ -191,9 +195,10 @@ pub fn run(
     scene: &Scene,
     request: &BuildRequest,
     threads: Option<usize>,
+    limits: &BuildLimits,
 ) -> Result<(BuildReport, LinearOctree), BuildError> {
     let pool = pool(threads)?;
-    let (tree, build_ms) = build_tree(scene, request, &pool)?;
+    let (tree, build_ms) = build_tree(scene, request, &pool, limits)?;
     let (contacts, contacts_ms) = match request {
         BuildRequest::Triangles(_) => pool.install(|| {
             let start = Instant::now();

@@ -8,7 +8,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use glam::DVec3;
-use octree_core::{Scene, UpAxis};
+use octree_core::{BuildLimits, Scene, UpAxis};
 use serde::Serialize;
 
 use crate::build::{BuildError, BuildRequest, build_tree};
@@ -218,7 +218,7 @@ pub struct Planner<'s> {
 }
 
 impl<'s> Planner<'s> {
-    /// Builds the character's structure on `pool`, or reads it from
+    /// Builds the character's structure on `pool` under `limits`, or reads it from
     /// `saved` when that file exists and matches (scene, up axis, mode,
     /// parameters); a stale file is rebuilt and overwritten, a missing one
     /// written, a damaged one refused.
@@ -233,6 +233,7 @@ impl<'s> Planner<'s> {
         refine: u8,
         saved: Option<&Path>,
         pool: &rayon::ThreadPool,
+        limits: &BuildLimits,
     ) -> Result<Self, PlanError> {
         if character.role != Role::Fly {
             return Err(PlanError::Role {
@@ -276,7 +277,7 @@ impl<'s> Planner<'s> {
         let tree = if let Some(t) = tree {
             t
         } else {
-            let (t, ms) = build_tree(scene, &request, pool)?;
+            let (t, ms) = build_tree(scene, &request, pool, limits)?;
             setup.build_ms = ms;
             if let Some(path) = saved {
                 let clock = Instant::now();

@@ -207,3 +207,22 @@ fn movingai_grid_reports_the_summary() {
     assert_eq!(v["solved"], 2);
     assert!(v["max_ratio"].as_f64().unwrap() <= 1.0 + 1e-9, "{v}");
 }
+
+#[test]
+fn a_closed_stdout_is_not_a_panic() {
+    // Found by hand (`planner info scene | head -2`): printing into a closed
+    // pipe panicked. Now the program ends quietly with status 0.
+    let dir = tempfile::tempdir().unwrap();
+    let obj = write(dir.path(), "t.obj", "v 0 0 0\nv 1 0 0\nv 0 0 1\nf 1 2 3\n");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args(["info", &obj])
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take());
+    let out = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8(out.stderr).unwrap();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+}

@@ -20,6 +20,7 @@ pub use triangles::TriangleParams;
 
 use glam::{DVec3, UVec3, Vec3};
 
+use crate::error::OctreeError;
 use crate::geometry::Aabb;
 use crate::morton::{MAX_LEVEL, MortonKey};
 
@@ -137,6 +138,64 @@ pub struct RawOctree {
     pub payload: Vec<u32>,
     /// Sample points (paper sampling).
     pub samples: Vec<[f32; 3]>,
+}
+
+/// Limits every build honours: a memory budget, checked against an
+/// estimate before the big arrays are allocated (and, for the triangle
+/// octree, against the payload as it grows), and a flag another thread can
+/// set to cancel the build.
+#[derive(Clone, Debug)]
+pub struct BuildLimits {
+    /// Bytes a build may use (default 8 GiB).
+    pub memory_budget: u64,
+    /// Set to `true` to stop the build with [`OctreeError::Cancelled`].
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
+}
+
+/// The default memory budget of a build: 8 GiB.
+pub const DEFAULT_MEMORY_BUDGET: u64 = 8 << 30;
+
+impl Default for BuildLimits {
+    fn default() -> Self {
+        Self {
+            memory_budget: DEFAULT_MEMORY_BUDGET,
+            cancel: None,
+        }
+    }
+}
+
+impl BuildLimits {
+    /// [`OctreeError::Cancelled`] once the cancel flag is set.
+    ///
+    /// # Errors
+    /// As said.
+    pub fn check_cancel(&self) -> Result<(), OctreeError> {
+        match &self.cancel {
+            Some(flag) if flag.load(std::sync::atomic::Ordering::Relaxed) => {
+                Err(OctreeError::Cancelled)
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// [`OctreeError::OverBudget`] when `estimate` bytes exceed the budget.
+    ///
+    /// # Errors
+    /// As said.
+    pub fn check_memory(&self, what: &str, estimate: u64) -> Result<(), OctreeError> {
+        if estimate > self.memory_budget {
+            return Err(OctreeError::OverBudget {
+                what: what.to_owned(),
+                estimate,
+                limit: self.memory_budget,
+            });
+        }
+        Ok(())
+    }
+
+    pub(crate) fn cancelled(&self) -> bool {
+        self.check_cancel().is_err()
+    }
 }
 
 /// An invariant [`LinearOctree::validate`] found broken.

@@ -6,7 +6,7 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 use super::voxelize::voxel_keys;
-use super::{LinearOctree, PayloadKind, RootCube};
+use super::{BuildLimits, LinearOctree, PayloadKind, RootCube};
 use crate::error::OctreeError;
 use crate::morton::{MAX_LEVEL, MortonKey, encode};
 use crate::scene::Scene;
@@ -167,14 +167,29 @@ impl LinearOctree {
     /// Deterministic: the same octree for any number of threads.
     ///
     /// # Errors
-    /// Bad parameters (see [`Resolution::root_and_depth`]).
+    /// Bad parameters (see [`Resolution::root_and_depth`]), or a build over
+    /// the default memory budget (8 GiB).
     pub fn build_occupancy(scene: &Scene, params: &OccupancyParams) -> Result<Self, OctreeError> {
+        Self::build_occupancy_limited(scene, params, &BuildLimits::default())
+    }
+
+    /// [`LinearOctree::build_occupancy`] under `limits`: its memory is
+    /// estimated before the big arrays are allocated, and it stops when the
+    /// cancel flag is set.
+    ///
+    /// # Errors
+    /// Bad parameters, [`OctreeError::OverBudget`], [`OctreeError::Cancelled`].
+    pub fn build_occupancy_limited(
+        scene: &Scene,
+        params: &OccupancyParams,
+        limits: &BuildLimits,
+    ) -> Result<Self, OctreeError> {
         let (root, depth) = params.resolution.root_and_depth(scene)?;
         let depth = depth.saturating_add(params.refine).min(MAX_LEVEL);
         let parallel = scene.triangles().len() >= params.parallel_threshold;
         match params.marking {
             Marking::Voxelize => {
-                let keys = voxel_keys(scene, root, depth, params.inflate, parallel);
+                let keys = voxel_keys(scene, root, depth, params.inflate, parallel, limits)?;
                 let mut gray: Vec<MortonKey> = keys.into_iter().map(key_of).collect();
                 gray.shrink_to_fit();
                 Ok(Self::from_parts(
@@ -191,6 +206,21 @@ impl LinearOctree {
                 let cell = root.cell_size(depth);
                 let spacing = spacing.map_or(cell / 2.0, f64::from);
                 check_size("sample spacing", spacing as f32)?;
+                // A sample a spacing squared of area, plus the edges and
+                // corners; 12 bytes kept, 16 a (key, id) pair, 12 sorting.
+                let estimate: f64 = (0..scene.triangles().len())
+                    .map(|t| {
+                        let v = scene.triangle(t).map(glam::Vec3::as_dvec3);
+                        let area = 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).length();
+                        let rim = v[0].distance(v[1]) + v[1].distance(v[2]) + v[2].distance(v[0]);
+                        area / (spacing * spacing) + rim / spacing + 3.0
+                    })
+                    .sum();
+                limits.check_memory(
+                    "the paper's sampling",
+                    (40.0 * estimate).min(u64::MAX as f64) as u64,
+                )?;
+                limits.check_cancel()?;
                 let samples: Vec<DVec3> = collect(scene, parallel, |t, out| {
                     sample_triangle(scene.triangle(t).map(glam::Vec3::as_dvec3), spacing, out);
                 });

@@ -9,7 +9,9 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::{LinearOctree, PayloadKind, RootCube};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use super::{BuildLimits, LinearOctree, PayloadKind, RootCube};
 use crate::error::OctreeError;
 use crate::morton::{MAX_LEVEL, MortonKey};
 use crate::predicates::triangle_box_overlap;
@@ -27,6 +29,14 @@ pub struct TriangleParams {
     /// children were faster on 2 threads for every scene size measured (50
     /// to 8,000 triangles, 1.5 to 1.7 times).
     pub parallel_threshold: usize,
+    /// The most gray leaves the build makes; `None` is 64 a triangle plus
+    /// 2^20.
+    /// The build goes level by level and, when splitting the next level
+    /// would pass the bound, keeps that level's cells as leaves (whatever
+    /// they hold), so a scene whose triangles cannot be separated (stacks
+    /// of overlapping, nearly coplanar triangles) cannot blow up; the result
+    /// is the same for any number of threads.
+    pub max_leaves: Option<usize>,
 }
 
 impl Default for TriangleParams {
@@ -35,6 +45,7 @@ impl Default for TriangleParams {
             max_per_leaf: 8,
             max_depth: MAX_LEVEL,
             parallel_threshold: 64,
+            max_leaves: None,
         }
     }
 }
@@ -52,7 +63,7 @@ impl RootCube {
     }
 }
 
-struct Builder {
+struct Builder<'l> {
     /// Triangle corners in `f64`, with their bounds (min, max) for a quick
     /// rejection before the separating-axis test.
     corners: Vec<[DVec3; 3]>,
@@ -62,11 +73,14 @@ struct Builder {
     /// Growth of every cell, so that triangles touching within the scene's
     /// tolerance land in both cells.
     slack: f64,
+    limits: &'l BuildLimits,
+    /// Bytes held before the levels start (corners and bounds).
+    bytes: AtomicU64,
 }
 
 type Leaves = Vec<(MortonKey, Vec<u32>)>;
 
-impl Builder {
+impl Builder<'_> {
     fn overlaps(&self, t: u32, center: DVec3, half: DVec3) -> bool {
         let (lo, hi) = self.bounds[t as usize];
         if (lo - center).cmpgt(half).any() || (center - hi).cmpgt(half).any() {
@@ -75,62 +89,99 @@ impl Builder {
         triangle_box_overlap(self.corners[t as usize], center, half)
     }
 
-    fn split(&self, key: MortonKey, triangles: Vec<u32>) -> Leaves {
-        if triangles.is_empty() {
-            return Vec::new();
-        }
+    /// One cell's fate: a leaf, or its non-empty children with their
+    /// triangles. The rules: at most `max_per_leaf` triangles, the depth
+    /// limit, cells not below twice the tolerance, and no split when two
+    /// children would each keep every triangle (fans round an edge).
+    fn step(&self, key: MortonKey, triangles: &[u32]) -> Option<Leaves> {
         if triangles.len() <= self.params.max_per_leaf || key.level() >= self.params.max_depth {
-            return vec![(key, triangles)];
+            return None;
         }
-        // Below the tolerance every triangle touches everything near it:
-        // splitting further cannot separate triangles.
         if self.root.cell_size(key.level() + 1) < 2.0 * self.slack {
-            return vec![(key, triangles)];
+            return None;
         }
         let parallel = triangles.len() >= self.params.parallel_threshold;
-        let child_sets: Vec<Vec<u32>> = {
-            let child = |octant: u8| {
-                let child = key.child(octant).unwrap_or(key);
-                let b = self.root.cell_bounds(child);
-                let center = (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5;
-                let half = (b.max.as_dvec3() - b.min.as_dvec3()) * 0.5 + DVec3::splat(self.slack);
-                triangles
-                    .iter()
-                    .copied()
-                    .filter(|&t| self.overlaps(t, center, half))
-                    .collect::<Vec<u32>>()
-            };
-            if parallel {
-                (0..8u8).into_par_iter().map(child).collect()
-            } else {
-                (0..8u8).map(child).collect()
-            }
+        let child = |octant: u8| {
+            let child = key.child(octant).unwrap_or(key);
+            let b = self.root.cell_bounds(child);
+            let center = (b.min.as_dvec3() + b.max.as_dvec3()) * 0.5;
+            let half = (b.max.as_dvec3() - b.min.as_dvec3()) * 0.5 + DVec3::splat(self.slack);
+            let set = triangles
+                .iter()
+                .copied()
+                .filter(|&t| self.overlaps(t, center, half))
+                .collect::<Vec<u32>>();
+            (child, set)
         };
-        // When two children both keep every triangle, the triangles meet
-        // along an edge or at a point on a child boundary: no split can
-        // separate them, and splitting again would only repeat the leaf
-        // along that edge down to the deepest level.
-        if child_sets
-            .iter()
-            .filter(|c| c.len() == triangles.len())
-            .count()
-            >= 2
-        {
-            return vec![(key, triangles)];
-        }
-        let recurse = |(octant, set): (usize, Vec<u32>)| {
-            self.split(key.child(octant as u8).unwrap_or(key), set)
-        };
-        let parts: Vec<Leaves> = if parallel {
-            child_sets
-                .into_par_iter()
-                .enumerate()
-                .map(recurse)
-                .collect()
+        let children: Leaves = if parallel {
+            (0..8u8).into_par_iter().map(child).collect()
         } else {
-            child_sets.into_iter().enumerate().map(recurse).collect()
+            (0..8u8).map(child).collect()
         };
-        parts.concat()
+        let full = children
+            .iter()
+            .filter(|c| c.1.len() == triangles.len())
+            .count();
+        if full >= 2 {
+            return None;
+        }
+        Some(children.into_iter().filter(|c| !c.1.is_empty()).collect())
+    }
+
+    /// The leaves, level by level (see [`TriangleParams::max_leaves`]),
+    /// in curve order.
+    fn build(&self, all: Vec<u32>, max_leaves: usize) -> Result<Leaves, OctreeError> {
+        let mut leaves: Leaves = Vec::new();
+        let mut frontier: Leaves = if all.is_empty() {
+            Vec::new()
+        } else {
+            vec![(MortonKey::ROOT, all)]
+        };
+        let mut kept_bytes = 0u64;
+        while !frontier.is_empty() {
+            self.limits.check_cancel()?;
+            let work: usize = frontier.iter().map(|c| c.1.len()).sum();
+            let steps: Vec<Option<Leaves>> = if work >= self.params.parallel_threshold {
+                frontier.par_iter().map(|(k, t)| self.step(*k, t)).collect()
+            } else {
+                frontier.iter().map(|(k, t)| self.step(*k, t)).collect()
+            };
+            let new_cells: usize = steps.iter().flatten().map(Vec::len).sum();
+            let staying = steps.iter().filter(|s| s.is_none()).count();
+            let level_bytes: u64 = steps
+                .iter()
+                .flatten()
+                .flatten()
+                .map(|c| 4 * c.1.len() as u64)
+                .sum();
+            let frontier_bytes: u64 = frontier.iter().map(|c| 4 * c.1.len() as u64).sum();
+            self.limits.check_memory(
+                "the triangle octree",
+                self.bytes.load(Ordering::Relaxed) + kept_bytes + frontier_bytes + level_bytes,
+            )?;
+            if leaves.len() + staying + new_cells > max_leaves {
+                // Splitting this level would pass the bound: its cells stay.
+                leaves.extend(frontier);
+                break;
+            }
+            let mut next = Vec::with_capacity(new_cells);
+            for (cell, step) in frontier.into_iter().zip(steps) {
+                if let Some(children) = step {
+                    next.extend(children);
+                } else {
+                    kept_bytes += 4 * cell.1.len() as u64;
+                    leaves.push(cell);
+                }
+            }
+            frontier = next;
+        }
+        // Disjoint cells: their curve starts give the curve order.
+        if leaves.len() >= self.params.parallel_threshold {
+            leaves.par_sort_unstable_by_key(|c| c.0.curve_start());
+        } else {
+            leaves.sort_unstable_by_key(|c| c.0.curve_start());
+        }
+        Ok(leaves)
     }
 }
 
@@ -143,6 +194,21 @@ impl LinearOctree {
     /// [`OctreeError::InvalidParameter`] for `max_per_leaf == 0` or a depth
     /// above 21.
     pub fn build_triangles(scene: &Scene, params: &TriangleParams) -> Result<Self, OctreeError> {
+        Self::build_triangles_limited(scene, params, &BuildLimits::default())
+    }
+
+    /// [`LinearOctree::build_triangles`] under `limits`: before each level
+    /// is kept, the triangle lists held (leaves so far, the level, its
+    /// children) are checked against the memory budget, and the cancel flag
+    /// is polled at every level.
+    ///
+    /// # Errors
+    /// Bad parameters, [`OctreeError::OverBudget`], [`OctreeError::Cancelled`].
+    pub fn build_triangles_limited(
+        scene: &Scene,
+        params: &TriangleParams,
+        limits: &BuildLimits,
+    ) -> Result<Self, OctreeError> {
         if params.max_per_leaf == 0 {
             return Err(OctreeError::InvalidParameter {
                 name: "max per leaf".to_owned(),
@@ -156,6 +222,10 @@ impl LinearOctree {
             });
         }
         let root = RootCube::around(scene);
+        // The per-triangle corners and bounds, and the root's list.
+        let upfront = scene.triangles().len() as u64 * (72 + 48 + 4);
+        limits.check_memory("the triangle octree", upfront)?;
+        limits.check_cancel()?;
         let corners: Vec<[DVec3; 3]> = (0..scene.triangles().len())
             .map(|t| scene.triangle(t).map(glam::Vec3::as_dvec3))
             .collect();
@@ -169,9 +239,14 @@ impl LinearOctree {
             root,
             params: *params,
             slack: f64::from(scene.eps()),
+            limits,
+            bytes: AtomicU64::new(upfront),
         };
         let all: Vec<u32> = (0..scene.triangles().len() as u32).collect();
-        let leaves = builder.split(MortonKey::ROOT, all);
+        let max_leaves = params
+            .max_leaves
+            .unwrap_or_else(|| 64usize.saturating_mul(all.len()).saturating_add(1 << 20));
+        let leaves = builder.build(all, max_leaves)?;
         let mut gray = Vec::with_capacity(leaves.len());
         let mut start = Vec::with_capacity(leaves.len() + 1);
         let mut payload = Vec::new();

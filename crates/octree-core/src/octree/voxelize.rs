@@ -11,7 +11,8 @@
 use glam::{DVec2, DVec3, UVec3};
 use rayon::prelude::*;
 
-use super::RootCube;
+use super::{BuildLimits, RootCube};
+use crate::error::OctreeError;
 use crate::morton::encode;
 use crate::scene::Scene;
 
@@ -46,14 +47,16 @@ fn floor_i64(x: f64) -> i64 {
 }
 
 /// Sorted, unique raw keys (level `depth`) of every cell a triangle of
-/// `scene` overlaps.
+/// `scene` overlaps. The memory it needs is estimated first and checked
+/// against `limits`; the cancel flag is polled between buckets.
 pub(super) fn voxel_keys(
     scene: &Scene,
     root: RootCube,
     depth: u8,
     inflate: glam::Vec3,
     parallel: bool,
-) -> Vec<u64> {
+    limits: &BuildLimits,
+) -> Result<Vec<u64>, OctreeError> {
     let sub = depth.min(BUCKET_DEPTH);
     let scale = f64::from(1u32 << depth) / f64::from(root.size);
     let origin = root.min.as_dvec3();
@@ -86,6 +89,11 @@ pub(super) fn voxel_keys(
         out
     };
     let n = scene.triangles().len();
+    limits.check_memory(
+        "the occupancy build",
+        estimate_bytes(scene, root, depth, grow, sub),
+    )?;
+    limits.check_cancel()?;
     let mut pairs: Vec<(u64, u32)> = if parallel {
         (0..n).into_par_iter().flat_map_iter(reach).collect()
     } else {
@@ -108,6 +116,9 @@ pub(super) fn voxel_keys(
     let sentinel = 1u64 << (3 * u32::from(depth));
     let words = (1usize << (3 * u32::from(sub))).div_ceil(64);
     let bucket = |bitmap: &mut Vec<u64>, range: std::ops::Range<usize>| {
+        if limits.cancelled() {
+            return Vec::new();
+        }
         let code = pairs[range.start].0;
         let cell_lo = crate::morton::decode(code) << u32::from(sub);
         let side = (1u32 << sub) - 1;
@@ -140,11 +151,44 @@ pub(super) fn voxel_keys(
         let mut bitmap = vec![0u64; words];
         groups.into_iter().map(|g| bucket(&mut bitmap, g)).collect()
     };
+    limits.check_cancel()?;
     let mut out = Vec::with_capacity(per_bucket.iter().map(Vec::len).sum());
     for keys in per_bucket {
         out.extend(keys);
     }
-    out
+    Ok(out)
+}
+
+/// Bytes [`voxel_keys`] will hold at its peak, estimated from each
+/// triangle's bounds: 16 a (bucket, triangle) pair, and 16 a marked cell
+/// (the per-bucket keys and the final array), the cells of a triangle taken
+/// as the volume of the triangle grown by the cell and the inflation (area
+/// times thickness, plus the rims and corners), at most its grown bounds.
+fn estimate_bytes(scene: &Scene, root: RootCube, depth: u8, grow: DVec3, sub: u8) -> u64 {
+    let scale = f64::from(1u32 << depth) / f64::from(root.size);
+    let origin = root.min.as_dvec3();
+    let cells_per_axis = f64::from(1u32 << depth);
+    let bucket_side = f64::from(1u32 << sub);
+    let w = 2.0 * grow.max_element() + 2.0;
+    let (mut pairs, mut cells) = (0f64, 0f64);
+    for t in 0..scene.triangles().len() {
+        let v = scene.triangle(t).map(|p| (p.as_dvec3() - origin) * scale);
+        let lo = (v[0].min(v[1]).min(v[2]) - grow).floor().max(DVec3::ZERO);
+        let hi = (v[0].max(v[1]).max(v[2]) + grow)
+            .floor()
+            .min(DVec3::splat(cells_per_axis - 1.0));
+        let extent = (hi - lo + 1.0).max(DVec3::ZERO);
+        let buckets =
+            ((hi / bucket_side).floor() - (lo / bucket_side).floor() + 1.0).max(DVec3::ZERO);
+        pairs += buckets.x * buckets.y * buckets.z;
+        let area = 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).length();
+        let rim = (v[1] - v[0]).length() + (v[2] - v[1]).length() + (v[0] - v[2]).length();
+        let volume = area * w + rim * w * w + w * w * w;
+        cells += volume.min(extent.x * extent.y * extent.z);
+    }
+    let threads = rayon::current_num_threads() as f64;
+    let bitmaps = threads * bucket_side.powi(3) / 8.0;
+    (16.0 * pairs + 16.0 * cells + bitmaps).min(u64::MAX as f64) as u64
 }
 
 /// Calls `emit` with every cell in `lo..=hi` (cell units) that the

@@ -1,5 +1,4 @@
 //! The `planner` command line (see the workspace README and DESIGN section 5).
-#![allow(clippy::print_stdout, reason = "a command line prints its results")]
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -9,7 +8,7 @@ use std::time::{Duration, Instant};
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use octree_core::octree::Adjacency;
 use octree_core::{
-    LoadOptions, Marking, OccupancyParams, Resolution, Scene, TriangleParams, UpAxis,
+    BuildLimits, LoadOptions, Marking, OccupancyParams, Resolution, Scene, TriangleParams, UpAxis,
 };
 use planner::build::{BuildRequest, SavedReport};
 use planner::character::{Character, Profiles, Role};
@@ -136,6 +135,9 @@ struct PlanArgs {
     /// Show build progress on stderr even with --json.
     #[arg(long)]
     progress: bool,
+    /// Memory a build may use, in GiB; a build estimated above it is refused.
+    #[arg(long, default_value_t = 8.0)]
+    memory_budget: f64,
     /// Print one JSON object on stdout instead of text.
     #[arg(long)]
     json: bool,
@@ -180,6 +182,9 @@ struct BuildArgs {
     /// Worker threads (default: all cores).
     #[arg(long)]
     threads: Option<usize>,
+    /// Memory the build may use, in GiB; a build estimated above it is refused.
+    #[arg(long, default_value_t = 8.0)]
+    memory_budget: f64,
     /// Which axis of the file points up.
     #[arg(long, value_enum, default_value = "y")]
     up: Up,
@@ -271,12 +276,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 }
             };
             if json {
-                println!(
-                    "{}",
-                    serde_json::to_string(&report).map_err(|e| e.to_string())?
-                );
+                emit(&serde_json::to_string(&report).map_err(|e| e.to_string())?);
             } else {
-                println!("{}", report.to_text());
+                emit(&report.to_text());
             }
             Ok(())
         }
@@ -297,9 +299,9 @@ fn run(cli: Cli) -> Result<(), String> {
                 SceneSummary::new(&loaded, &scene.display().to_string(), options.up, load_ms);
             if json {
                 let text = serde_json::to_string(&summary).map_err(|e| e.to_string())?;
-                println!("{text}");
+                emit(&text);
             } else {
-                println!("{}", summary.to_text());
+                emit(&summary.to_text());
             }
             Ok(())
         }
@@ -320,9 +322,11 @@ fn build_command(args: BuildArgs) -> Result<(), String> {
         max_per_leaf,
         max_depth,
         threads,
+        memory_budget,
         up,
         json,
     } = args;
+    let limits = limits(memory_budget)?;
     let options = LoadOptions { up: up.into() };
     let loaded = octree_core::load(&scene, &options).map_err(|e| e.to_string())?;
     let request = match (character, mode) {
@@ -364,7 +368,7 @@ fn build_command(args: BuildArgs) -> Result<(), String> {
     };
     let show = !json;
     let (mut report, tree) = with_progress(show, "building the octree", || {
-        planner::build::run(&loaded, &request, threads)
+        planner::build::run(&loaded, &request, threads, &limits)
     })
     .map_err(|e| e.to_string())?;
     if let Some(path) = out {
@@ -379,9 +383,9 @@ fn build_command(args: BuildArgs) -> Result<(), String> {
     }
     if json {
         let text = serde_json::to_string(&report).map_err(|e| e.to_string())?;
-        println!("{text}");
+        emit(&text);
     } else {
-        println!("{}", report.to_text());
+        emit(&report.to_text());
     }
     Ok(())
 }
@@ -414,12 +418,9 @@ fn plan_command(args: &PlanArgs, from: &str, to: &str, out: Option<&Path>) -> Re
             .map_err(|e| e.to_string())?;
     }
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string(&report).map_err(|e| e.to_string())?
-        );
+        emit(&serde_json::to_string(&report).map_err(|e| e.to_string())?);
     } else {
-        println!("{}", report.to_text());
+        emit(&report.to_text());
     }
     Ok(())
 }
@@ -452,13 +453,10 @@ fn batch_command(args: &PlanArgs, queries: &Path) -> Result<(), String> {
         results,
     };
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string(&report).map_err(|e| e.to_string())?
-        );
+        emit(&serde_json::to_string(&report).map_err(|e| e.to_string())?);
     } else {
         let s = &report.summary;
-        println!(
+        emit(&format!(
             "{} queries: {} found, {} partial, {} failed; plan p50 {:.3} ms, p95 {:.3} ms, max {:.3} ms\nsetup: {}",
             s.queries,
             s.found,
@@ -468,9 +466,23 @@ fn batch_command(args: &PlanArgs, queries: &Path) -> Result<(), String> {
             s.p95_ms,
             s.max_ms,
             setup_text(&report.setup)
-        );
+        ));
     }
     Ok(())
+}
+
+/// Prints a line on stdout; a closed pipe (`planner ... | head`) ends the
+/// program quietly instead of panicking.
+fn emit(text: &str) {
+    use std::io::Write as _;
+    let mut out = std::io::stdout().lock();
+    if let Err(e) = writeln!(out, "{text}").and_then(|()| out.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("error: cannot write the output: {e}");
+        std::process::exit(2);
+    }
 }
 
 /// Runs `work`, showing a spinner on stderr when `show` and it takes over
@@ -493,6 +505,18 @@ fn with_progress<T: Send>(show: bool, label: &'static str, work: impl FnOnce() -
         let out = work();
         let _ = done.send(());
         out
+    })
+}
+
+fn limits(gib: f64) -> Result<BuildLimits, String> {
+    if !(gib.is_finite() && gib > 0.0) {
+        return Err(format!(
+            "--memory-budget: {gib} is not a positive number of GiB"
+        ));
+    }
+    Ok(BuildLimits {
+        memory_budget: (gib * (1u64 << 30) as f64).min(u64::MAX as f64) as u64,
+        cancel: None,
     })
 }
 
@@ -531,6 +555,7 @@ struct Session {
     character: Character,
     load_ms: f64,
     pool: rayon::ThreadPool,
+    limits: BuildLimits,
 }
 
 impl Session {
@@ -553,6 +578,7 @@ impl Session {
             character,
             load_ms,
             pool,
+            limits: limits(args.memory_budget)?,
         })
     }
 
@@ -566,6 +592,7 @@ impl Session {
                 args.refine,
                 args.octree.as_deref(),
                 &self.pool,
+                &self.limits,
             )
         })
         .map_err(|e| e.to_string())
