@@ -9,14 +9,15 @@
 //! | 8 | magic number [`MAGIC`] |
 //! | 4 | format version [`FORMAT_VERSION`] |
 //! | 8 | body length `n` |
-//! | `n` | body: postcard of the [`StoreHeader`], then of the octree's arrays |
-//! | 8 | FNV-1a 64 of everything before |
+//! | `n` | body: postcard of the [`StoreHeader`] and of the octree's shape (root, depth, payload kind, array lengths), then the arrays as raw little-endian numbers |
+//! | 8 | FNV-1a 64 of everything before, taken a 64-bit word at a time |
 //!
-//! The checksum catches any single flipped byte (every FNV-1a step is a
-//! bijection of its state, so a changed byte changes the result); the
-//! decoded octree is checked again by [`LinearOctree::from_raw`]. Files are
-//! written to a temporary file beside the target and renamed into place, so
-//! a reader never sees half a file.
+//! The checksum catches any single changed word, so any flipped byte
+//! (every FNV-1a step is a bijection of its state, so a changed word changes
+//! the result); the decoded octree is checked again by
+//! [`LinearOctree::from_raw`]. The arrays are raw so that reading them is a
+//! copy, not a decode. Files are written to a temporary file beside the
+//! target and renamed into place, so a reader never sees half a file.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -114,14 +115,31 @@ pub enum StoreError {
 struct Fnv(u64);
 
 impl Fnv {
+    const PRIME: u64 = 0x0000_0100_0000_01b3;
+
     const fn new() -> Self {
         Self(0xcbf2_9ce4_8422_2325)
     }
 
     fn bytes(&mut self, data: &[u8]) {
         for &b in data {
-            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3);
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(Self::PRIME);
         }
+    }
+
+    /// FNV-1a over little-endian 64-bit words (the tail zero-padded), with
+    /// the length last: eight times fewer steps than byte by byte.
+    fn words(mut self, data: &[u8]) -> u64 {
+        let mut chunks = data.chunks_exact(8);
+        for c in &mut chunks {
+            let w = u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]);
+            self.0 = (self.0 ^ w).wrapping_mul(Self::PRIME);
+        }
+        let mut tail = [0u8; 8];
+        tail[..chunks.remainder().len()].copy_from_slice(chunks.remainder());
+        self.0 = (self.0 ^ u64::from_le_bytes(tail)).wrapping_mul(Self::PRIME);
+        self.0 = (self.0 ^ data.len() as u64).wrapping_mul(Self::PRIME);
+        self.0
     }
 }
 
@@ -151,16 +169,17 @@ pub fn scene_hash(scene: &Scene) -> u64 {
     h.0
 }
 
+/// The octree's shape; its arrays follow as raw numbers.
 #[derive(Serialize, Deserialize)]
-struct StoredOctree {
+struct Shape {
     root_min: [f32; 3],
     root_size: f32,
     depth: u8,
-    gray: Vec<u64>,
     payload_kind: u8,
-    payload_start: Vec<u32>,
-    payload: Vec<u32>,
-    samples: Vec<[f32; 3]>,
+    gray: u64,
+    payload_start: u64,
+    payload: u64,
+    samples: u64,
 }
 
 /// The bytes of a saved octree.
@@ -169,26 +188,34 @@ struct StoredOctree {
 /// Never in practice (postcard into a vector).
 pub fn encode(header: &StoreHeader, tree: &LinearOctree) -> Result<Vec<u8>, postcard::Error> {
     let raw = tree.to_raw();
-    let stored = StoredOctree {
+    let shape = Shape {
         root_min: raw.root_min,
         root_size: raw.root_size,
         depth: raw.depth,
-        gray: raw.gray,
         payload_kind: raw.payload_kind,
-        payload_start: raw.payload_start,
-        payload: raw.payload,
-        samples: raw.samples,
+        gray: raw.gray.len() as u64,
+        payload_start: raw.payload_start.len() as u64,
+        payload: raw.payload.len() as u64,
+        samples: raw.samples.len() as u64,
     };
     let mut body = postcard::to_stdvec(header)?;
-    body.extend(postcard::to_stdvec(&stored)?);
+    body.extend(postcard::to_stdvec(&shape)?);
+    body.reserve(
+        8 * raw.gray.len()
+            + 4 * (raw.payload_start.len() + raw.payload.len())
+            + 12 * raw.samples.len(),
+    );
+    body.extend(raw.gray.iter().flat_map(|k| k.to_le_bytes()));
+    body.extend(raw.payload_start.iter().flat_map(|k| k.to_le_bytes()));
+    body.extend(raw.payload.iter().flat_map(|k| k.to_le_bytes()));
+    body.extend(raw.samples.iter().flatten().flat_map(|c| c.to_le_bytes()));
     let mut out = Vec::with_capacity(PREFIX + body.len() + 8);
     out.extend(MAGIC);
     out.extend(FORMAT_VERSION.to_le_bytes());
     out.extend((body.len() as u64).to_le_bytes());
     out.extend(body);
-    let mut h = Fnv::new();
-    h.bytes(&out);
-    out.extend(h.0.to_le_bytes());
+    let sum = Fnv::new().words(&out);
+    out.extend(sum.to_le_bytes());
     Ok(out)
 }
 
@@ -224,7 +251,8 @@ pub fn save(path: &Path, header: &StoreHeader, tree: &LinearOctree) -> Result<()
 pub struct Stored {
     /// What it was built for.
     pub header: StoreHeader,
-    body: Vec<u8>,
+    bytes: Vec<u8>,
+    /// Where the octree's shape starts in the body.
     octree_at: usize,
     path: PathBuf,
 }
@@ -240,21 +268,51 @@ impl Stored {
             path: self.path.clone(),
             message,
         };
-        let (s, rest): (StoredOctree, &[u8]) =
-            postcard::take_from_bytes(&self.body[self.octree_at..])
-                .map_err(|e| bad(format!("cannot decode the octree: {e}")))?;
-        if !rest.is_empty() {
-            return Err(bad(format!("{} stray bytes after the octree", rest.len())));
+        let body = &self.bytes[PREFIX..self.bytes.len() - 8];
+        let (shape, rest): (Shape, &[u8]) = postcard::take_from_bytes(&body[self.octree_at..])
+            .map_err(|e| bad(format!("cannot decode the octree: {e}")))?;
+        let sizes = [
+            (shape.gray, 8u64),
+            (shape.payload_start, 4),
+            (shape.payload, 4),
+            (shape.samples, 12),
+        ];
+        let need = sizes.iter().try_fold(0u64, |acc, &(n, w)| {
+            n.checked_mul(w).and_then(|b| acc.checked_add(b))
+        });
+        if need != Some(rest.len() as u64) {
+            return Err(bad(format!(
+                "the arrays take {} bytes, the shape says {}",
+                rest.len(),
+                need.map_or_else(|| "more than can exist".to_owned(), |n| n.to_string())
+            )));
         }
+        let (gray, rest) = rest.split_at(8 * shape.gray as usize);
+        let (starts, rest) = rest.split_at(4 * shape.payload_start as usize);
+        let (payload, samples) = rest.split_at(4 * shape.payload as usize);
+        let u32s = |b: &[u8]| {
+            b.chunks_exact(4)
+                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+                .collect::<Vec<u32>>()
+        };
         let raw = RawOctree {
-            root_min: s.root_min,
-            root_size: s.root_size,
-            depth: s.depth,
-            gray: s.gray,
-            payload_kind: s.payload_kind,
-            payload_start: s.payload_start,
-            payload: s.payload,
-            samples: s.samples,
+            root_min: shape.root_min,
+            root_size: shape.root_size,
+            depth: shape.depth,
+            gray: gray
+                .chunks_exact(8)
+                .map(|c| u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+                .collect(),
+            payload_kind: shape.payload_kind,
+            payload_start: u32s(starts),
+            payload: u32s(payload),
+            samples: samples
+                .chunks_exact(12)
+                .map(|c| {
+                    let f = |i: usize| f32::from_le_bytes([c[i], c[i + 1], c[i + 2], c[i + 3]]);
+                    [f(0), f(4), f(8)]
+                })
+                .collect(),
         };
         LinearOctree::from_raw(raw, triangles).map_err(|e| bad(e.to_string()))
     }
@@ -306,22 +364,18 @@ pub fn decode(path: &Path, bytes: Vec<u8>) -> Result<Stored, StoreError> {
         )));
     }
     let end = bytes.len() - 8;
-    let mut h = Fnv::new();
-    h.bytes(&bytes[..end]);
-    if h.0 != word(end, 8) {
+    if Fnv::new().words(&bytes[..end]) != word(end, 8) {
         return Err(bad(
             "checksum mismatch: the file is damaged (rebuild it)".to_owned()
         ));
     }
-    let mut body = bytes;
-    body.truncate(end);
-    body.drain(..PREFIX);
-    let (header, rest): (StoreHeader, &[u8]) = postcard::take_from_bytes(&body)
+    let body = &bytes[PREFIX..end];
+    let (header, rest): (StoreHeader, &[u8]) = postcard::take_from_bytes(body)
         .map_err(|e| bad(format!("cannot decode the header: {e}")))?;
     let octree_at = body.len() - rest.len();
     Ok(Stored {
         header,
-        body,
+        bytes,
         octree_at,
         path: path.to_path_buf(),
     })

@@ -393,15 +393,22 @@ impl LinearOctree {
     /// # Errors
     /// [`InvariantError`] naming the first broken invariant.
     pub fn from_raw(raw: RawOctree, triangles: usize) -> Result<Self, InvariantError> {
-        let gray = raw
+        if let Some((i, k)) = raw
             .gray
             .iter()
             .enumerate()
-            .map(|(i, &k)| {
-                MortonKey::from_raw(k)
-                    .ok_or_else(|| InvariantError(format!("gray leaf {i}: {k:#x} is not a key")))
-            })
-            .collect::<Result<Vec<_>, _>>()?;
+            .find(|(_, k)| MortonKey::from_raw(**k).is_none())
+        {
+            return Err(InvariantError(format!(
+                "gray leaf {i}: {k:#x} is not a key"
+            )));
+        }
+        // Checked above; a plain map collects in place (no second array).
+        let gray: Vec<MortonKey> = raw
+            .gray
+            .into_iter()
+            .map(|k| MortonKey::from_raw(k).unwrap_or(MortonKey::ROOT))
+            .collect();
         let payload_kind = match raw.payload_kind {
             0 => PayloadKind::None,
             1 => PayloadKind::Triangles,
@@ -588,18 +595,20 @@ impl LinearOctree {
         if self.depth > MAX_LEVEL {
             return fail(format!("depth {} > {MAX_LEVEL}", self.depth));
         }
+        let mut previous_end = 0u64;
         for (i, key) in self.gray.iter().enumerate() {
-            if key.level() > self.depth {
+            let level = key.level();
+            if level > self.depth {
                 return fail(format!("gray leaf {i} {key:?} deeper than {}", self.depth));
             }
-            if let Some(next) = self.gray.get(i + 1)
-                && key.curve_range().end > next.curve_range().start
-            {
+            let start = key.curve_start();
+            if i > 0 && start < previous_end {
                 return fail(format!(
-                    "gray leaves {i} and {} overlap or are unsorted",
-                    i + 1
+                    "gray leaves {} and {i} overlap or are unsorted",
+                    i - 1
                 ));
             }
+            previous_end = start + (1u64 << (3 * u32::from(MAX_LEVEL - level)));
         }
         match self.payload_kind {
             PayloadKind::None => {
