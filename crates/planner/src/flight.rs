@@ -154,6 +154,22 @@ pub enum FlightError {
     },
 }
 
+/// A character's box must be finite and positive on every axis.
+///
+/// # Errors
+/// [`FlightError::Octree`] with the character's name and size.
+pub fn check_character_size(character: &Character) -> Result<(), FlightError> {
+    let s = character.size;
+    if s.is_finite() && s.min_element() > 0.0 {
+        return Ok(());
+    }
+    Err(OctreeError::InvalidParameter {
+        name: format!("size of character {:?}", character.name),
+        message: format!("must be finite and positive on every axis, not {s}"),
+    }
+    .into())
+}
+
 /// Levels below the 2/3 rule that the configuration-space octree refines to
 /// near geometry by default.
 pub const DEFAULT_REFINE: u8 = 2;
@@ -166,6 +182,7 @@ impl FlightModel {
     /// # Errors
     /// Bad sizes (see [`Resolution::root_and_depth`]).
     pub fn build(scene: &Scene, character: &Character, refine: u8) -> Result<Self, FlightError> {
+        check_character_size(character)?;
         let params = crate::build::BuildRequest::flight_params(character.size, refine);
         Ok(Self {
             tree: LinearOctree::build_occupancy(scene, &params)?,

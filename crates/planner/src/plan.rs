@@ -245,6 +245,7 @@ impl<'s> Planner<'s> {
                 },
             });
         }
+        crate::flight::check_character_size(character)?;
         let request = BuildRequest::Flight {
             size: character.size,
             refine,
