@@ -128,3 +128,36 @@ fn level_glb_is_nav_test_scaled_and_moved() {
     );
     assert!(worst < 1e-4, "largest vertex difference {worst}");
 }
+
+#[test]
+fn surface_pieces_of_the_shared_scenes() {
+    // Recast's dungeon is one object made of many separate pieces (DESIGN
+    // section 6): welding within the tolerance joins split vertices but
+    // not the pieces. CornellBox's walls are separate objects, each closed
+    // or open by itself.
+    let Some(assets) = tests::shared_assets() else {
+        return;
+    };
+    // Counts as measured (the welding itself is checked against brute force
+    // in the planner's unit tests).
+    for (file, pieces, welded) in [
+        ("recast/dungeon.obj", 9, 5101),
+        ("bevy/CornellBox/CornellBox.glb", 4, 28),
+    ] {
+        let scene = load(assets.join(file), &LoadOptions::default()).unwrap();
+        let mesh = planner::surface::SurfaceMesh::new(&scene);
+        let (border, non_manifold) = mesh.edge_stats();
+        eprintln!(
+            "{file}: {} triangles, {} positions welded to {}, {} pieces, {border} border and {non_manifold} non-manifold edge sides",
+            scene.triangles().len(),
+            scene.positions().len(),
+            mesh.vertex_count(),
+            mesh.piece_count()
+        );
+        assert_eq!(
+            (mesh.piece_count(), mesh.vertex_count()),
+            (pieces, welded),
+            "{file}"
+        );
+    }
+}

@@ -18,6 +18,7 @@ pub mod movingai;
 pub mod plan;
 pub mod store;
 pub mod summary;
+pub mod surface;
 pub mod validate;
 
 pub use octree_core;
