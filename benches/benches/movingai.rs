@@ -1,11 +1,14 @@
-//! Moving AI 3D benchmark: grid A* over a fixed spread of problems.
+//! Moving AI 3D benchmark: grid A* and the octree flight planner over a
+//! fixed spread of problems (50 a map, every floor(P/50)-th).
 #![allow(
     missing_docs,
     reason = "criterion's macros generate undocumented items"
 )]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use planner::movingai::{VoxelMap, grid_astar, load_scenarios, spread};
+use glam::{UVec3, Vec3};
+use planner::flight::{FlightModel, FlightOptions};
+use planner::movingai::{VoxelMap, grid_astar, load_scenarios, spread, voxel_octree};
 
 fn grid(c: &mut Criterion) {
     let dir = benches::shared_assets().join("movingai");
@@ -33,5 +36,44 @@ fn grid(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, grid);
+/// The octree planner (any-angle, point character, between voxel centres)
+/// on the same problems; the octree is built once, outside the timing.
+fn octree(c: &mut Criterion) {
+    let dir = benches::shared_assets().join("movingai");
+    let mut group = c.benchmark_group("movingai/octree");
+    group.sample_size(10);
+    for map in ["Simple.3dmap", "Complex.3dmap"] {
+        let map_path = dir.join("maps").join(map);
+        if !map_path.exists() {
+            eprintln!("skipping {map}: not found");
+            continue;
+        }
+        let voxels = VoxelMap::load(&map_path).expect("map loads");
+        let problems = load_scenarios(dir.join("scenarios").join(format!("{map}.3dscen")))
+            .expect("scenarios load");
+        let sample = spread(&problems, Some(50));
+        let model = FlightModel::from_tree(voxel_octree(&voxels), Vec3::ZERO, 1.0);
+        let options = FlightOptions {
+            snap: Some(0.0),
+            partial: false,
+            ..FlightOptions::default()
+        };
+        let centre = |v: [u32; 3]| UVec3::from(v).as_vec3() + 0.5;
+        group.bench_function(format!("{map}/50-problems"), |b| {
+            b.iter(|| {
+                sample
+                    .iter()
+                    .map(|p| {
+                        model
+                            .plan(centre(p.start), centre(p.goal), &options)
+                            .map(|path| path.length)
+                    })
+                    .collect::<Vec<_>>()
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, grid, octree);
 criterion_main!(benches);
