@@ -159,5 +159,25 @@ fn surface_pieces_of_the_shared_scenes() {
             (pieces, welded),
             "{file}"
         );
+        // Where the pieces (and objects) meet: the doorways of the surface
+        // graph. Each contact joins two different pieces or objects.
+        let tree = octree_core::LinearOctree::build_triangles(
+            &scene,
+            &octree_core::TriangleParams::default(),
+        )
+        .unwrap();
+        let groups = mesh.contact_groups(&scene);
+        let contacts =
+            octree_core::contacts::contacts_between_groups(&scene, &tree, &groups, scene.eps());
+        eprintln!(
+            "{file}: {} contacts between pieces or objects",
+            contacts.len()
+        );
+        assert!(!contacts.is_empty(), "{file}");
+        assert!(
+            contacts
+                .iter()
+                .all(|c| groups[c.a as usize] != groups[c.b as usize])
+        );
     }
 }

@@ -197,6 +197,25 @@ impl SurfaceMesh {
         self.piece_count
     }
 
+    /// The grouping under which the intersection pass
+    /// ([`octree_core::contacts::contacts_between_groups`]) finds the
+    /// doorways between faces: faces of one object and one piece share a
+    /// group (they meet through their edges), every other pair is tested,
+    /// so pieces of one object meet like different objects do.
+    #[must_use]
+    pub fn contact_groups(&self, scene: &Scene) -> Vec<u32> {
+        let mut ids: HashMap<(u32, u32), u32> = HashMap::new();
+        scene
+            .triangle_objects()
+            .iter()
+            .zip(&self.piece)
+            .map(|(o, &p)| {
+                let next = ids.len() as u32;
+                *ids.entry((o.index() as u32, p)).or_insert(next)
+            })
+            .collect()
+    }
+
     /// Border edges (no face across) and non-manifold edges (more than one
     /// face across), each edge counted once per face side.
     #[must_use]
@@ -304,6 +323,91 @@ mod tests {
             }
         }
         b.build().unwrap()
+    }
+
+    #[test]
+    fn pieces_of_one_object_meet_through_contacts() {
+        // Two cubes of one object, the second moved to touch the first
+        // face to face: one object, two pieces, coplanar contacts between
+        // them and none within a piece.
+        let mut b = SceneBuilder::new("touching", UpAxis::Y);
+        let o = b.add_object("cubes");
+        for offset in [0.0, 1.0] {
+            let base = b
+                .add_vertices((0..8).map(|i| {
+                    DVec3::new(
+                        f64::from(i & 1) + offset,
+                        f64::from((i >> 1) & 1),
+                        f64::from((i >> 2) & 1),
+                    )
+                }))
+                .unwrap();
+            for [p, q, r, s] in [
+                [0, 1, 3, 2],
+                [4, 6, 7, 5],
+                [0, 4, 5, 1],
+                [2, 3, 7, 6],
+                [0, 2, 6, 4],
+                [1, 5, 7, 3],
+            ] {
+                b.add_triangle(o, [base + p, base + q, base + r]);
+                b.add_triangle(o, [base + p, base + r, base + s]);
+            }
+        }
+        let scene = b.build().unwrap();
+        let mesh = SurfaceMesh::new(&scene);
+        // The cubes share the four corners of the touching face, so welding
+        // joins them into one piece through those edges...
+        assert_eq!(mesh.piece_count(), 1);
+        // ...but a cube beside another without shared corners stays apart.
+        let mut b = SceneBuilder::new("apart", UpAxis::Y);
+        let o = b.add_object("cubes");
+        for (offset, size) in [(0.0, 1.0), (1.0, 0.5)] {
+            let base = b
+                .add_vertices((0..8).map(|i| {
+                    DVec3::new(
+                        f64::from(i & 1) * size + offset,
+                        f64::from((i >> 1) & 1) * size + 0.25,
+                        f64::from((i >> 2) & 1) * size + 0.25,
+                    )
+                }))
+                .unwrap();
+            for [p, q, r, s] in [
+                [0, 1, 3, 2],
+                [4, 6, 7, 5],
+                [0, 4, 5, 1],
+                [2, 3, 7, 6],
+                [0, 2, 6, 4],
+                [1, 5, 7, 3],
+            ] {
+                b.add_triangle(o, [base + p, base + q, base + r]);
+                b.add_triangle(o, [base + p, base + r, base + s]);
+            }
+        }
+        let scene = b.build().unwrap();
+        let mesh = SurfaceMesh::new(&scene);
+        assert_eq!(mesh.piece_count(), 2);
+        let groups = mesh.contact_groups(&scene);
+        let tree = octree_core::LinearOctree::build_triangles(
+            &scene,
+            &octree_core::TriangleParams::default(),
+        )
+        .unwrap();
+        let contacts =
+            octree_core::contacts::contacts_between_groups(&scene, &tree, &groups, scene.eps());
+        assert!(!contacts.is_empty());
+        assert!(
+            contacts
+                .iter()
+                .all(|c| mesh.piece(c.a as usize) != mesh.piece(c.b as usize))
+        );
+        // The small cube's -x face lies on the big cube's +x face.
+        assert!(contacts.iter().any(|c| matches!(
+            c.shape,
+            octree_core::predicates::TriangleContact::Coplanar(_)
+        )));
+        // As objects they are one: the object pass finds nothing.
+        assert!(octree_core::object_contacts(&scene, &tree, scene.eps()).is_empty());
     }
 
     #[test]
