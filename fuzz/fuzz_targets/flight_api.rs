@@ -4,7 +4,7 @@
 
 use glam::{DVec3, Vec3};
 use libfuzzer_sys::fuzz_target;
-use octree_core::{SceneBuilder, UpAxis};
+use octree_core::{BuildLimits, SceneBuilder, UpAxis};
 use planner::character::{Character, Role};
 use planner::flight::{FlightModel, FlightOptions};
 
@@ -33,7 +33,13 @@ fuzz_target!(|data: &[u8]| {
     let size = Vec3::new(f32_at(data, 0), f32_at(data, 1), f32_at(data, 2));
     let refine = data.get(40).copied().unwrap_or(0) % 4;
     let character = Character::new("c", Role::Fly, size);
-    let Ok(model) = FlightModel::build(&scene, &character, refine) else {
+    // A small memory budget: tiny characters in this 10 m scene are legal
+    // but slow to build; the fuzzer exercises the refusal instead.
+    let limits = BuildLimits {
+        memory_budget: 64 << 20,
+        cancel: None,
+    };
+    let Ok(model) = FlightModel::build_limited(&scene, &character, refine, &limits) else {
         return;
     };
     let start = Vec3::new(f32_at(data, 3), f32_at(data, 4), f32_at(data, 5));

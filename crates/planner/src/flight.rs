@@ -19,7 +19,7 @@ use std::time::Instant;
 
 use glam::{DVec3, Vec3};
 use octree_core::octree::Adjacency;
-use octree_core::{Aabb, Leaf, LinearOctree, MortonKey, OctreeError, Scene};
+use octree_core::{Aabb, BuildLimits, Leaf, LinearOctree, MortonKey, OctreeError, Scene};
 
 use crate::character::Character;
 
@@ -182,10 +182,23 @@ impl FlightModel {
     /// # Errors
     /// Bad sizes (see [`Resolution::root_and_depth`]).
     pub fn build(scene: &Scene, character: &Character, refine: u8) -> Result<Self, FlightError> {
+        Self::build_limited(scene, character, refine, &BuildLimits::default())
+    }
+
+    /// [`FlightModel::build`] under `limits` (memory budget, cancel flag).
+    ///
+    /// # Errors
+    /// Bad sizes, or a build over the budget or cancelled.
+    pub fn build_limited(
+        scene: &Scene,
+        character: &Character,
+        refine: u8,
+        limits: &BuildLimits,
+    ) -> Result<Self, FlightError> {
         check_character_size(character)?;
         let params = crate::build::BuildRequest::flight_params(character.size, refine);
         Ok(Self {
-            tree: LinearOctree::build_occupancy(scene, &params)?,
+            tree: LinearOctree::build_occupancy_limited(scene, &params, limits)?,
             half: character.half_extents(),
             largest_edge: character.largest_edge(),
         })

@@ -378,3 +378,23 @@ fn paths_are_identical_with_one_and_two_threads_and_across_runs() {
         assert_eq!(runs[0], runs[2]);
     }
 }
+
+#[test]
+fn a_tiny_character_in_a_big_scene_meets_the_memory_budget() {
+    // Found by fuzzing the flight API: a 1 mm character in a 10 m scene is
+    // a legal request whose build takes long; under a budget it is refused
+    // at once with the estimate.
+    let scene = floor_and_post(DVec3::ZERO, 10.0);
+    let c = Character::new("mite", Role::Fly, Vec3::new(0.000_93, 1e-19, 2e-43));
+    let limits = BuildLimits {
+        memory_budget: 64 << 20,
+        cancel: None,
+    };
+    let e = FlightModel::build_limited(&scene, &c, 0, &limits)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("needs about") && e.contains("memory budget of 67108864 bytes"),
+        "{e}"
+    );
+}
