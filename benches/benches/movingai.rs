@@ -8,22 +8,30 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::{UVec3, Vec3};
 use planner::flight::{FlightModel, FlightOptions};
-use planner::movingai::{VoxelMap, grid_astar, load_scenarios, spread, voxel_octree};
+use planner::movingai::{Problem, VoxelMap, grid_astar, load_scenarios, spread, voxel_octree};
+
+/// A map and its fixed sample of 50 problems, `None` (with a note) when
+/// the shared data is missing.
+fn fixed_sample(map: &str) -> Option<(VoxelMap, Vec<Problem>)> {
+    let dir = benches::shared_assets().join("movingai");
+    let map_path = dir.join("maps").join(map);
+    if !map_path.exists() {
+        eprintln!("skipping {map}: not found");
+        return None;
+    }
+    let voxels = VoxelMap::load(&map_path).expect("map loads");
+    let problems = load_scenarios(dir.join("scenarios").join(format!("{map}.3dscen")))
+        .expect("scenarios load");
+    Some((voxels, spread(&problems, Some(50))))
+}
 
 fn grid(c: &mut Criterion) {
-    let dir = benches::shared_assets().join("movingai");
     let mut group = c.benchmark_group("movingai/grid");
     group.sample_size(10);
     for map in ["Simple.3dmap", "Complex.3dmap"] {
-        let map_path = dir.join("maps").join(map);
-        if !map_path.exists() {
-            eprintln!("skipping {map}: not found");
+        let Some((voxels, sample)) = fixed_sample(map) else {
             continue;
-        }
-        let voxels = VoxelMap::load(&map_path).expect("map loads");
-        let problems = load_scenarios(dir.join("scenarios").join(format!("{map}.3dscen")))
-            .expect("scenarios load");
-        let sample = spread(&problems, Some(50));
+        };
         group.bench_function(format!("{map}/50-problems"), |b| {
             b.iter(|| {
                 sample
@@ -39,19 +47,12 @@ fn grid(c: &mut Criterion) {
 /// The octree planner (any-angle, point character, between voxel centres)
 /// on the same problems; the octree is built once, outside the timing.
 fn octree(c: &mut Criterion) {
-    let dir = benches::shared_assets().join("movingai");
     let mut group = c.benchmark_group("movingai/octree");
     group.sample_size(10);
     for map in ["Simple.3dmap", "Complex.3dmap"] {
-        let map_path = dir.join("maps").join(map);
-        if !map_path.exists() {
-            eprintln!("skipping {map}: not found");
+        let Some((voxels, sample)) = fixed_sample(map) else {
             continue;
-        }
-        let voxels = VoxelMap::load(&map_path).expect("map loads");
-        let problems = load_scenarios(dir.join("scenarios").join(format!("{map}.3dscen")))
-            .expect("scenarios load");
-        let sample = spread(&problems, Some(50));
+        };
         let model = FlightModel::from_tree(voxel_octree(&voxels), Vec3::ZERO, 1.0);
         let options = FlightOptions {
             snap: Some(0.0),

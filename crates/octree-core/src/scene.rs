@@ -406,6 +406,50 @@ impl SceneBuilder {
         self.positions.len()
     }
 
+    /// Adds an axis-aligned box from `min` to `max` (world coordinates, file
+    /// frame) as a new object of 12 triangles, for generated scenes.
+    ///
+    /// # Errors
+    /// [`SceneError::TooLarge`] when the scene would exceed `u32` indices.
+    pub fn add_box(&mut self, name: &str, min: DVec3, max: DVec3) -> Result<ObjectId, SceneError> {
+        let object = self.add_object(name);
+        self.add_box_to(object, min, max)?;
+        Ok(object)
+    }
+
+    /// Adds an axis-aligned box to an existing `object` (12 triangles,
+    /// outward-facing, 8 vertices of its own).
+    ///
+    /// # Errors
+    /// [`SceneError::TooLarge`] when the scene would exceed `u32` indices.
+    pub fn add_box_to(
+        &mut self,
+        object: ObjectId,
+        min: DVec3,
+        max: DVec3,
+    ) -> Result<(), SceneError> {
+        let corner = |i: usize| {
+            DVec3::new(
+                if i & 1 == 0 { min.x } else { max.x },
+                if i & 2 == 0 { min.y } else { max.y },
+                if i & 4 == 0 { min.z } else { max.z },
+            )
+        };
+        let base = self.add_vertices((0..8).map(corner))?;
+        for [p, q, r, s] in [
+            [0, 1, 3, 2],
+            [4, 6, 7, 5],
+            [0, 4, 5, 1],
+            [2, 3, 7, 6],
+            [0, 2, 6, 4],
+            [1, 5, 7, 3],
+        ] {
+            self.add_triangle(object, [base + p, base + q, base + r]);
+            self.add_triangle(object, [base + p, base + r, base + s]);
+        }
+        Ok(())
+    }
+
     /// Adds a triangle of `object` by absolute vertex indices. Returns `false`
     /// (and adds nothing) when an index is out of range or the object does not
     /// exist; importers check their indices first and name the element.

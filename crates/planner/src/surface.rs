@@ -333,26 +333,8 @@ mod tests {
         let mut b = SceneBuilder::new("touching", UpAxis::Y);
         let o = b.add_object("cubes");
         for offset in [0.0, 1.0] {
-            let base = b
-                .add_vertices((0..8).map(|i| {
-                    DVec3::new(
-                        f64::from(i & 1) + offset,
-                        f64::from((i >> 1) & 1),
-                        f64::from((i >> 2) & 1),
-                    )
-                }))
+            b.add_box_to(o, DVec3::X * offset, DVec3::ONE + DVec3::X * offset)
                 .unwrap();
-            for [p, q, r, s] in [
-                [0, 1, 3, 2],
-                [4, 6, 7, 5],
-                [0, 4, 5, 1],
-                [2, 3, 7, 6],
-                [0, 2, 6, 4],
-                [1, 5, 7, 3],
-            ] {
-                b.add_triangle(o, [base + p, base + q, base + r]);
-                b.add_triangle(o, [base + p, base + r, base + s]);
-            }
         }
         let scene = b.build().unwrap();
         let mesh = SurfaceMesh::new(&scene);
@@ -363,26 +345,8 @@ mod tests {
         let mut b = SceneBuilder::new("apart", UpAxis::Y);
         let o = b.add_object("cubes");
         for (offset, size) in [(0.0, 1.0), (1.0, 0.5)] {
-            let base = b
-                .add_vertices((0..8).map(|i| {
-                    DVec3::new(
-                        f64::from(i & 1) * size + offset,
-                        f64::from((i >> 1) & 1) * size + 0.25,
-                        f64::from((i >> 2) & 1) * size + 0.25,
-                    )
-                }))
-                .unwrap();
-            for [p, q, r, s] in [
-                [0, 1, 3, 2],
-                [4, 6, 7, 5],
-                [0, 4, 5, 1],
-                [2, 3, 7, 6],
-                [0, 2, 6, 4],
-                [1, 5, 7, 3],
-            ] {
-                b.add_triangle(o, [base + p, base + q, base + r]);
-                b.add_triangle(o, [base + p, base + r, base + s]);
-            }
+            let min = DVec3::new(offset, 0.25, 0.25);
+            b.add_box_to(o, min, min + DVec3::splat(size)).unwrap();
         }
         let scene = b.build().unwrap();
         let mesh = SurfaceMesh::new(&scene);

@@ -14,28 +14,9 @@ use planner::flight::{FlightError, FlightModel, FlightOptions, Reason, Status};
 use planner::plan::{PlanOptions, Planner};
 use planner::validate::first_collision;
 
-/// An axis-aligned box as 12 triangles, offset by `at`.
+/// Adds an axis-aligned box as its own object.
 fn add_box(b: &mut SceneBuilder, name: &str, min: DVec3, max: DVec3) {
-    let o = b.add_object(name);
-    let c = |i: usize| {
-        DVec3::new(
-            if i & 1 == 0 { min.x } else { max.x },
-            if i & 2 == 0 { min.y } else { max.y },
-            if i & 4 == 0 { min.z } else { max.z },
-        )
-    };
-    let base = b.add_vertices((0..8).map(c)).unwrap();
-    for [p, q, r, s] in [
-        [0, 1, 3, 2],
-        [4, 6, 7, 5],
-        [0, 4, 5, 1],
-        [2, 3, 7, 6],
-        [0, 2, 6, 4],
-        [1, 5, 7, 3],
-    ] {
-        b.add_triangle(o, [base + p, base + q, base + r]);
-        b.add_triangle(o, [base + p, base + r, base + s]);
-    }
+    b.add_box(name, min, max).unwrap();
 }
 
 /// A floor of `side` with a post in the middle, offset by `at`.

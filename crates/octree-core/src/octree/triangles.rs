@@ -9,8 +9,6 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use std::sync::atomic::{AtomicU64, Ordering};
-
 use super::{BuildLimits, LinearOctree, PayloadKind, RootCube};
 use crate::error::OctreeError;
 use crate::morton::{MAX_LEVEL, MortonKey};
@@ -75,7 +73,7 @@ struct Builder<'l> {
     slack: f64,
     limits: &'l BuildLimits,
     /// Bytes held before the levels start (corners and bounds).
-    bytes: AtomicU64,
+    upfront_bytes: u64,
 }
 
 type Leaves = Vec<(MortonKey, Vec<u32>)>;
@@ -157,7 +155,7 @@ impl Builder<'_> {
             let frontier_bytes: u64 = frontier.iter().map(|c| 4 * c.1.len() as u64).sum();
             self.limits.check_memory(
                 "the triangle octree",
-                self.bytes.load(Ordering::Relaxed) + kept_bytes + frontier_bytes + level_bytes,
+                self.upfront_bytes + kept_bytes + frontier_bytes + level_bytes,
             )?;
             if leaves.len() + staying + new_cells > max_leaves {
                 // Splitting this level would pass the bound: its cells stay.
@@ -240,7 +238,7 @@ impl LinearOctree {
             params: *params,
             slack: f64::from(scene.eps()),
             limits,
-            bytes: AtomicU64::new(upfront),
+            upfront_bytes: upfront,
         };
         let all: Vec<u32> = (0..scene.triangles().len() as u32).collect();
         let max_leaves = params
