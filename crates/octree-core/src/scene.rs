@@ -444,8 +444,9 @@ impl SceneBuilder {
             [0, 2, 6, 4],
             [1, 5, 7, 3],
         ] {
-            self.add_triangle(object, [base + p, base + q, base + r]);
-            self.add_triangle(object, [base + p, base + r, base + s]);
+            // Counter-clockwise seen from outside.
+            self.add_triangle(object, [base + p, base + r, base + q]);
+            self.add_triangle(object, [base + p, base + s, base + r]);
         }
         Ok(())
     }

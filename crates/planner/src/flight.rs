@@ -93,6 +93,11 @@ pub enum Reason {
     OutsideScene,
     /// Inside geometry (for the character's size), beyond the snap distance.
     InsideGeometry,
+    /// No surface the character may stand on within the snap distance
+    /// (walkers and crawlers).
+    OffSurface,
+    /// The nearest surface belongs to a forbidden object.
+    Forbidden,
 }
 
 impl Reason {
@@ -102,6 +107,8 @@ impl Reason {
         match self {
             Self::OutsideScene => "outside_scene",
             Self::InsideGeometry => "inside_geometry",
+            Self::OffSurface => "off_surface",
+            Self::Forbidden => "forbidden",
         }
     }
 }

@@ -19,6 +19,7 @@ pub mod plan;
 pub mod store;
 pub mod summary;
 pub mod surface;
+pub mod surface_plan;
 pub mod validate;
 
 pub use octree_core;

@@ -144,6 +144,47 @@ impl<'a> TriangleBvh<'a> {
     }
 }
 
+impl TriangleBvh<'_> {
+    /// Whether `test` holds for some triangle whose (tolerance-grown)
+    /// bounds meet the box `lo..hi` (local frame); stops at the first.
+    /// Triangles are tried in no fixed order, each at most once.
+    pub fn any_in_box(&self, lo: Vec3, hi: Vec3, mut test: impl FnMut(u32) -> bool) -> bool {
+        let query = BvhAabb::new(Vec3A::from(lo), Vec3A::from(hi));
+        let mut found = false;
+        self.bvh.aabb_traverse(query, |bvh, node| {
+            let node = &bvh.nodes[node as usize];
+            let first = node.first_index as usize;
+            for &t in &bvh.primitive_indices[first..first + node.prim_count as usize] {
+                if test(t) {
+                    found = true;
+                    return false;
+                }
+            }
+            true
+        });
+        found
+    }
+
+    /// Whether the box of half extents `half`, shrunk by the scene's
+    /// tolerance, swept from `a` to `b` (local frame) meets any triangle.
+    #[must_use]
+    pub fn sweep_hits(&self, a: Vec3, b: Vec3, half: Vec3) -> bool {
+        let scene = self.scene;
+        let eps = scene.eps();
+        let half = (half - eps).max(Vec3::ZERO);
+        let (da, db, dh) = (a.as_dvec3(), b.as_dvec3(), half.as_dvec3());
+        self.any_in_box(a.min(b) - half - eps, a.max(b) + half + eps, |t| {
+            swept_box_meets_triangle(da, db, dh, scene.triangle(t as usize).map(Vec3::as_dvec3))
+        })
+    }
+
+    /// The scene the hierarchy was built over.
+    #[must_use]
+    pub fn scene(&self) -> &Scene {
+        self.scene
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
