@@ -14,8 +14,11 @@ use serde::Serialize;
 use crate::build::{BuildError, BuildRequest, build_tree};
 use crate::character::{Character, Role};
 use crate::flight::{FlightError, FlightModel, FlightOptions, Status};
+use crate::forbidden::ForbiddenSet;
 use crate::store::{self, StoreError, StoreHeader};
+use crate::surface_plan::{DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions, SurfaceStats};
 use crate::validate::TriangleBvh;
+use octree_core::{LinearOctree, OctreeError, TriangleParams};
 
 /// Why planning could not run (answers such as `start_blocked` are not
 /// errors; these are).
@@ -38,16 +41,9 @@ pub enum PlanError {
         /// What is wrong.
         message: String,
     },
-    /// A role without a planner yet.
-    #[error(
-        "character {name:?} {role}s: only flying characters can be planned so far (walking and crawling are in progress)"
-    )]
-    Role {
-        /// The character.
-        name: String,
-        /// `walk` or `crawl`.
-        role: &'static str,
-    },
+    /// The surface graph could not be built.
+    #[error("surface graph: {0}")]
+    Surface(OctreeError),
     /// The independent check found a collision: a bug in the planner,
     /// reported instead of handing out the path.
     #[error(
@@ -153,13 +149,19 @@ pub struct Setup {
     pub cache: CacheUse,
     /// Worker threads of the build.
     pub threads: usize,
+    /// Walkers and crawlers: the surface graph.
+    pub surface: Option<SurfaceStats>,
+    /// Forbidden patterns that match no object, with the closest names.
+    pub warnings: Vec<String>,
 }
 
 /// Search settings for one plan.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PlanOptions {
-    /// The flight search's options.
+    /// The flight search's options (flyers).
     pub flight: FlightOptions,
+    /// The surface search's options (walkers and crawlers).
+    pub surface: SurfaceOptions,
 }
 
 /// One planned path, as `planner plan --json` prints it (DESIGN section 5)
@@ -183,7 +185,7 @@ pub struct PlanOutput {
     pub validate_ms: f64,
     /// Nodes expanded.
     pub expanded: usize,
-    /// Line-of-sight tests.
+    /// Line-of-sight tests (flyers) or move tests (walkers, crawlers).
     pub los_tests: usize,
     /// The start as asked.
     pub start: [f64; 3],
@@ -207,11 +209,19 @@ pub struct PlanOutput {
     pub validated: bool,
 }
 
+/// A role's search structure.
+enum Model<'s> {
+    /// Flyers: the configuration-space octree.
+    Flight(FlightModel),
+    /// Walkers and crawlers: the triangle octree and the surface graph.
+    Surface(LinearOctree, Box<SurfaceModel<'s>>),
+}
+
 /// A character's planner over one scene.
 pub struct Planner<'s> {
     scene: &'s Scene,
     character: Character,
-    model: FlightModel,
+    model: Model<'s>,
     bvh: TriangleBvh<'s>,
     /// How it was set up.
     pub setup: Setup,
@@ -223,9 +233,13 @@ impl<'s> Planner<'s> {
     /// parameters); a stale file is rebuilt and overwritten, a missing one
     /// written, a damaged one refused.
     ///
+    /// Walkers and crawlers get the triangle octree (the one saved) and the
+    /// surface graph built over it, with the character's forbidden objects
+    /// closed.
+    ///
     /// # Errors
-    /// A walking or crawling character (not yet), bad sizes, a damaged
-    /// saved octree, or one that cannot be written.
+    /// Bad sizes, a damaged saved octree, one that cannot be written, or a
+    /// build over the memory budget.
     pub fn new(
         scene: &'s Scene,
         up: UpAxis,
@@ -235,20 +249,14 @@ impl<'s> Planner<'s> {
         pool: &rayon::ThreadPool,
         limits: &BuildLimits,
     ) -> Result<Self, PlanError> {
-        if character.role != Role::Fly {
-            return Err(PlanError::Role {
-                name: character.name.clone(),
-                role: if character.role == Role::Walk {
-                    "walk"
-                } else {
-                    "crawl"
-                },
-            });
-        }
         crate::flight::check_character_size(character)?;
-        let request = BuildRequest::Flight {
-            size: character.size,
-            refine,
+        let request = if character.role == Role::Fly {
+            BuildRequest::Flight {
+                size: character.size,
+                refine,
+            }
+        } else {
+            BuildRequest::Triangles(TriangleParams::default())
         };
         let header = StoreHeader::new(scene, up, request.key());
         let mut setup = Setup {
@@ -258,6 +266,8 @@ impl<'s> Planner<'s> {
             bvh_ms: 0.0,
             cache: CacheUse::Built,
             threads: pool.current_num_threads(),
+            surface: None,
+            warnings: Vec::new(),
         };
         let mut tree = None;
         if let Some(path) = saved
@@ -290,10 +300,35 @@ impl<'s> Planner<'s> {
         let clock = Instant::now();
         let bvh = TriangleBvh::new(scene);
         setup.bvh_ms = clock.elapsed().as_secs_f64() * 1e3;
+        let model = if character.role == Role::Fly {
+            Model::Flight(FlightModel::from_tree(
+                tree,
+                character.half_extents(),
+                character.largest_edge(),
+            ))
+        } else {
+            let forbidden = ForbiddenSet::resolve(scene, &character.forbidden);
+            setup.warnings.clone_from(&forbidden.warnings);
+            let surface = pool
+                .install(|| {
+                    SurfaceModel::build(
+                        scene,
+                        &tree,
+                        character,
+                        &forbidden,
+                        DEFAULT_MAX_NODES,
+                        limits,
+                    )
+                })
+                .map_err(PlanError::Surface)?;
+            setup.build_ms += surface.stats.build_ms;
+            setup.surface = Some(surface.stats);
+            Model::Surface(tree, Box::new(surface))
+        };
         Ok(Self {
             scene,
             character: character.clone(),
-            model: FlightModel::from_tree(tree, character.half_extents(), character.largest_edge()),
+            model,
             bvh,
             setup,
         })
@@ -305,10 +340,32 @@ impl<'s> Planner<'s> {
         &self.character
     }
 
-    /// The flight model (its octree).
+    /// The flight model (flyers only).
     #[must_use]
-    pub fn model(&self) -> &FlightModel {
-        &self.model
+    pub fn flight_model(&self) -> Option<&FlightModel> {
+        match &self.model {
+            Model::Flight(m) => Some(m),
+            Model::Surface(..) => None,
+        }
+    }
+
+    /// The surface graph (walkers and crawlers only).
+    #[must_use]
+    pub fn surface_model(&self) -> Option<&SurfaceModel<'s>> {
+        match &self.model {
+            Model::Flight(_) => None,
+            Model::Surface(_, m) => Some(m),
+        }
+    }
+
+    /// The octree: a flyer's configuration-space octree, or the triangle
+    /// octree of walkers and crawlers.
+    #[must_use]
+    pub fn tree(&self) -> &LinearOctree {
+        match &self.model {
+            Model::Flight(m) => m.tree(),
+            Model::Surface(t, _) => t,
+        }
     }
 
     /// Plans from `start` to `goal` (scene frame) and checks the path.
@@ -332,9 +389,13 @@ impl<'s> Planner<'s> {
             }
         }
         let scene = self.scene;
-        let path = self
-            .model
-            .plan(scene.to_local(start), scene.to_local(goal), &options.flight)?;
+        let model = match &self.model {
+            Model::Flight(m) => m,
+            Model::Surface(tree, m) => {
+                return self.plan_surface(tree, m, start, goal, &options.surface);
+            }
+        };
+        let path = model.plan(scene.to_local(start), scene.to_local(goal), &options.flight)?;
         let clock = Instant::now();
         let has_path = matches!(path.status, Status::Found | Status::Partial);
         if has_path
@@ -345,7 +406,7 @@ impl<'s> Planner<'s> {
             return Err(PlanError::Collision { segment, triangle });
         }
         let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
-        let tree = self.model.tree();
+        let tree = model.tree();
         Ok(PlanOutput {
             character: self.character.name.clone(),
             role: "fly",
@@ -367,6 +428,62 @@ impl<'s> Planner<'s> {
                 .map(|&p| scene.to_world(p).to_array())
                 .collect(),
             waypoint_objects: vec![None; path.waypoints.len()],
+            waypoint_leaves: path
+                .waypoints
+                .iter()
+                .map(|&p| tree.locate(p).key.octal_code())
+                .collect(),
+            validated: has_path,
+        })
+    }
+
+    /// A walker's or crawler's plan, checked independently of the search.
+    fn plan_surface(
+        &self,
+        tree: &LinearOctree,
+        model: &SurfaceModel<'s>,
+        start: DVec3,
+        goal: DVec3,
+        options: &SurfaceOptions,
+    ) -> Result<PlanOutput, PlanError> {
+        let scene = self.scene;
+        let path = model.plan(scene.to_local(start), scene.to_local(goal), options);
+        let clock = Instant::now();
+        let has_path = matches!(path.status, Status::Found | Status::Partial);
+        if has_path && let Err((segment, triangle)) = model.check_path(&path) {
+            return Err(PlanError::Collision { segment, triangle });
+        }
+        let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
+        let objects = scene.triangle_objects();
+        Ok(PlanOutput {
+            character: self.character.name.clone(),
+            role: if self.character.role == Role::Walk {
+                "walk"
+            } else {
+                "crawl"
+            },
+            status: path.status.as_str(),
+            reason: path.reason.map(super::flight::Reason::as_str),
+            length: path.length,
+            plan_ms: path.plan_ms,
+            validate_ms,
+            expanded: path.expanded,
+            los_tests: path.move_tests,
+            start: start.to_array(),
+            goal: goal.to_array(),
+            start_snapped: path.start_snap > 0.0,
+            goal_snapped: path.goal_snap > 0.0,
+            snap_distance: f64::from(path.start_snap.max(path.goal_snap)),
+            waypoints: path
+                .waypoints
+                .iter()
+                .map(|&p| scene.to_world(p).to_array())
+                .collect(),
+            waypoint_objects: path
+                .faces
+                .iter()
+                .map(|&f| Some(scene.objects()[objects[f as usize].index()].name.clone()))
+                .collect(),
             waypoint_leaves: path
                 .waypoints
                 .iter()

@@ -81,6 +81,9 @@ pub struct SurfacePath {
     /// The face each waypoint lies on (the face of the move into it; the
     /// start's own face for the first).
     pub faces: Vec<u32>,
+    /// Whether each waypoint was reached by a step or gap link (not a
+    /// move on a face).
+    pub links: Vec<bool>,
     /// Metres, `None` without a path.
     pub length: Option<f64>,
     /// How far the start moved onto the surface.
@@ -667,26 +670,47 @@ impl<'s> SurfaceModel<'s> {
         });
         near.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
         let mut reason = Reason::OffSurface;
+        // The nearest fitting point: each nearby allowed face's closest
+        // point, else points round it on the face (rings out to the snap
+        // distance), since the closest point may be against a wall.
+        let mut best: Option<(f32, u32, Vec3)> = None;
         for &(d, t, q) in &near {
+            if best.is_some_and(|b| b.0 <= d) {
+                break;
+            }
             if self.forbidden_face[t as usize] {
                 if reason == Reason::OffSurface {
                     reason = Reason::Forbidden;
                 }
                 continue;
             }
-            if !self.allowed[t as usize] {
-                continue;
-            }
+            let n = self.normal[t as usize];
             // A walker stands on a floor's front, above it.
-            if !self.body.crawl && (p - q).dot(self.normal[t as usize]) < -self.eps {
+            if !self.allowed[t as usize] || (!self.body.crawl && (p - q).dot(n) < -self.eps) {
                 continue;
             }
             if self.fits(q, t) {
-                return Ok((q, t, d));
+                best = Some((d, t, q));
+                continue;
             }
             reason = Reason::InsideGeometry;
+            let tri = self.scene.triangle(t as usize).map(Vec3::as_dvec3);
+            let u = n.any_orthonormal_vector();
+            let v = n.cross(u);
+            for ring in 1..=8 {
+                let r = snap * ring as f32 / 8.0;
+                for k in 0..16 {
+                    let a = std::f32::consts::TAU * k as f32 / 16.0;
+                    let c = q + (u * a.cos() + v * a.sin()) * r;
+                    let c = closest_on_triangle(c.as_dvec3(), tri).as_vec3();
+                    let dc = c.distance(p);
+                    if dc <= snap && best.is_none_or(|b| dc < b.0) && self.fits(c, t) {
+                        best = Some((dc, t, c));
+                    }
+                }
+            }
         }
-        Err(reason)
+        best.map(|(d, t, q)| (q, t, d)).ok_or(reason)
     }
 
     /// Plans a path on the surface from `start` to `goal` (local frame).
@@ -706,6 +730,7 @@ impl<'s> SurfaceModel<'s> {
             reason: None,
             waypoints: Vec::new(),
             faces: Vec::new(),
+            links: Vec::new(),
             length: None,
             start_snap: 0.0,
             goal_snap: 0.0,
@@ -749,6 +774,11 @@ impl<'s> SurfaceModel<'s> {
                 .iter()
                 .map(|w| if w.face == NONE { NONE } else { w.face })
                 .collect();
+            out.links = ways
+                .iter()
+                .enumerate()
+                .map(|(i, w)| i > 0 && w.face == NONE)
+                .collect();
             // A waypoint reached by a link lies on its node's face.
             for (i, w) in ways.iter().enumerate() {
                 if w.face == NONE && w.node != NONE {
@@ -758,6 +788,85 @@ impl<'s> SurfaceModel<'s> {
             out.waypoints = ways.iter().map(|w| w.pos).collect();
         }
         finish(out)
+    }
+
+    /// Checks a planned path without the search's structures: every
+    /// waypoint on an allowed face (within 1e-4 of the scene's size); each
+    /// move between two points of one face, or a link within the step (or
+    /// gap) reach; a walker's lifted box swept along the path meets no
+    /// triangle (the same test as [`TriangleBvh::first_collision`]); a
+    /// crawler's feet, just above each face, cross no triangle. The error
+    /// names the segment (or waypoint) and the triangle.
+    ///
+    /// # Errors
+    /// The first failure as (segment, triangle).
+    pub fn check_path(&self, path: &SurfacePath) -> Result<(), (usize, u32)> {
+        let scene = self.scene;
+        let tol = 1e-4 * f64::from(scene.bounds().diagonal());
+        let on = |p: Vec3, f: u32| {
+            let tri = scene.triangle(f as usize).map(Vec3::as_dvec3);
+            closest_on_triangle(p.as_dvec3(), tri).distance(p.as_dvec3()) <= tol
+        };
+        let w = &path.waypoints;
+        for (i, (&p, &f)) in w.iter().zip(&path.faces).enumerate() {
+            if !self.allowed[f as usize] || !on(p, f) {
+                return Err((i.saturating_sub(1), f));
+            }
+        }
+        for i in 1..w.len() {
+            let (a, b, f) = (w[i - 1], w[i], path.faces[i]);
+            if path.links.get(i).copied().unwrap_or(false) {
+                let d = b - a;
+                let reach = f64::from(self.body.reach) + tol;
+                let ok = if self.body.crawl {
+                    f64::from(d.length()) <= reach
+                } else {
+                    f64::from(d.y.abs()) <= f64::from(self.body.max_step) + tol
+                        && f64::from(d.x.hypot(d.z)) <= reach
+                };
+                if !ok {
+                    return Err((i - 1, f));
+                }
+                continue;
+            }
+            if !on(a, f) {
+                return Err((i - 1, f));
+            }
+            if self.body.crawl {
+                let n = self.normal[f as usize] * self.body.heights[0];
+                let (pa, pb) = ((a + n).as_dvec3(), (b + n).as_dvec3());
+                let e = f64::from(self.eps);
+                let mut hit = None;
+                self.bvh.any_in_box(
+                    (a + n).min(b + n) - self.eps,
+                    (a + n).max(b + n) + self.eps,
+                    |t| {
+                        let crosses = segment_crosses(
+                            pa,
+                            pb,
+                            scene.triangle(t as usize).map(Vec3::as_dvec3),
+                            e,
+                            e,
+                        );
+                        if crosses {
+                            hit = Some(t);
+                        }
+                        crosses
+                    },
+                );
+                if let Some(t) = hit {
+                    return Err((i - 1, t));
+                }
+            }
+        }
+        if !self.body.crawl {
+            let up = Vec3::Y * self.body.lift_centre;
+            let lifted: Vec<Vec3> = w.iter().map(|&p| p + up).collect();
+            if let Some(hit) = self.bvh.first_collision(&lifted, self.body.half) {
+                return Err(hit);
+            }
+        }
+        Ok(())
     }
 
     /// Lazy A* over the graph from `s` on face `sf` to `g` on `gf`: a move
@@ -849,6 +958,9 @@ impl<'s> SurfaceModel<'s> {
             }
             let gv = f32::from_bits(gbits);
             if parent != NONE {
+                if failed.contains(&(parent, v)) {
+                    continue;
+                }
                 tests += 1;
                 if !self.move_ok(
                     position(parent),
@@ -858,6 +970,9 @@ impl<'s> SurfaceModel<'s> {
                     node_id(v),
                 ) {
                     failed.insert((parent, v));
+                    if v == goal {
+                        continue;
+                    }
                     // Reopen `v` from its closed neighbours.
                     st.g[vi] = f32::INFINITY;
                     moves(v, &mut buf);
@@ -906,8 +1021,10 @@ impl<'s> SurfaceModel<'s> {
                     continue;
                 }
                 let ng = gv + pv.distance(position(w));
-                if ng < st.g[wi] {
-                    st.g[wi] = ng;
+                // The goal takes an entry from every node of its face (it
+                // is never reopened: that would cost its whole face).
+                if ng < st.g[wi] || w == goal {
+                    st.g[wi] = st.g[wi].min(ng);
                     heap.push(Reverse(((ng + h(w)).to_bits(), w, v, f, ng.to_bits())));
                 }
             }

@@ -333,7 +333,7 @@ fn paths_are_identical_with_one_and_two_threads_and_across_runs() {
             .unwrap()
         })
         .collect();
-    assert_eq!(planners[0].model().tree(), planners[1].model().tree());
+    assert_eq!(planners[0].tree(), planners[1].tree());
     let mut state = 5u64;
     let mut r = move || {
         state = state

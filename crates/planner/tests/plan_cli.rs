@@ -563,7 +563,6 @@ fn plan_errors_and_answers() {
     assert!(
         err(&["--character", "owl", "--from", "S", "--to", "T"]).contains("no character \"owl\"")
     );
-    assert!(err(&["--character", "mole", "--from", "S", "--to", "T"]).contains("walks"));
     assert!(
         err(&["--character", "bird", "--from", "Q", "--to", "T"])
             .contains("no marker \"Q\"; markers: S, T")

@@ -320,7 +320,10 @@ fn forbidden_objects_are_never_touched() {
     // A start on the river itself is refused, with the reason.
     let on_river = plan(&m, &scene, [0.0, 0.0, 0.0], g, false);
     assert_eq!(on_river.status, Status::StartBlocked);
-    assert_eq!(on_river.reason.map(planner::flight::Reason::as_str), Some("forbidden"));
+    assert_eq!(
+        on_river.reason.map(planner::flight::Reason::as_str),
+        Some("forbidden")
+    );
     let m = model(&scene, &crawler(), &["river", "bridge"]);
     let path = plan(&m, &scene, s, g, false);
     assert_eq!(path.status, Status::Unreachable);
@@ -372,8 +375,14 @@ fn starts_off_the_surface_are_snapped_or_refused() {
     within(path.length.unwrap(), 6.0, 1e-3);
     let path = plan(&m, &scene, [-3.0, 2.0, 0.0], [3.0, 0.0, 0.0], false);
     assert_eq!(path.status, Status::StartBlocked);
-    assert_eq!(path.reason.map(planner::flight::Reason::as_str), Some("off_surface"));
+    assert_eq!(
+        path.reason.map(planner::flight::Reason::as_str),
+        Some("off_surface")
+    );
     let path = plan(&m, &scene, [-3.0, 0.0, 0.0], [30.0, 0.0, 0.0], false);
     assert_eq!(path.status, Status::GoalBlocked);
-    assert_eq!(path.reason.map(planner::flight::Reason::as_str), Some("outside_scene"));
+    assert_eq!(
+        path.reason.map(planner::flight::Reason::as_str),
+        Some("outside_scene")
+    );
 }

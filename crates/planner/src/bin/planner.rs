@@ -18,6 +18,7 @@ use planner::plan::{
     BatchResult, BatchSummary, Endpoint, PlanOptions, PlanOutput, Planner, Setup, parse_queries,
 };
 use planner::summary::SceneSummary;
+use planner::surface_plan::SurfaceOptions;
 use serde::Serialize;
 
 #[derive(Parser)]
@@ -332,14 +333,16 @@ fn build_command(args: BuildArgs) -> Result<(), String> {
     let request = match (character, mode) {
         (Some(name), _) => {
             let c = character_named(&profiles, &name)?;
-            if c.role != Role::Fly {
-                return Err(format!(
-                    "character {name:?} does not fly: only flying characters have a saved structure so far"
-                ));
-            }
-            BuildRequest::Flight {
-                size: c.size,
-                refine,
+            if c.role == Role::Fly {
+                BuildRequest::Flight {
+                    size: c.size,
+                    refine,
+                }
+            } else {
+                // Walkers and crawlers plan over the triangle octree (the
+                // surface graph is rebuilt from it, with their forbidden
+                // objects).
+                BuildRequest::Triangles(TriangleParams::default())
             }
         }
         (None, Some(Mode::Sampled) | None) => {
@@ -546,6 +549,11 @@ fn plan_options(args: &PlanArgs) -> PlanOptions {
             partial: !args.no_partial,
             adjacency: args.adjacency.into(),
         },
+        surface: SurfaceOptions {
+            node_budget: args.budget,
+            snap: args.snap,
+            partial: !args.no_partial,
+        },
     }
 }
 
@@ -596,6 +604,11 @@ impl Session {
             )
         })
         .map_err(|e| e.to_string())
+        .inspect(|p| {
+            for w in &p.setup.warnings {
+                eprintln!("warning: {w}");
+            }
+        })
     }
 }
 
@@ -625,7 +638,7 @@ impl PlanReport {
         }
         let _ = write!(
             out,
-            "\nsearch {:.2} ms, {} expanded, {} line-of-sight tests; check {:.2} ms",
+            "\nsearch {:.2} ms, {} expanded, {} line-of-sight or move tests; check {:.2} ms",
             p.plan_ms, p.expanded, p.los_tests, p.validate_ms
         );
         if p.start_snapped || p.goal_snapped {
@@ -657,6 +670,22 @@ fn setup_text(s: &Setup) -> String {
         let _ = write!(out, ", write {ms:.1} ms");
     }
     let _ = write!(out, ", check BVH {:.1} ms", s.bvh_ms);
+    if let Some(g) = &s.surface {
+        let _ = write!(
+            out,
+            "\nsurface graph: {} faces allowed ({} forbidden), {} nodes ({} blocked), {} moves, {} links, {} contacts, spacing {:.3} m, {:.1} MB, {:.1} ms",
+            g.allowed_faces,
+            g.forbidden_faces,
+            g.nodes,
+            g.blocked_nodes,
+            g.arcs,
+            g.links,
+            g.contacts,
+            g.spacing,
+            g.bytes as f64 / 1e6,
+            g.build_ms
+        );
+    }
     out
 }
 
