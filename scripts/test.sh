@@ -8,5 +8,6 @@ cargo test --workspace --all-targets --locked
 cargo test --workspace --doc --locked
 # The benchmark-scale checks run optimised: every Moving AI problem of two
 # maps and spread problems of the other four; 1,000 random flights a scene
-# (dungeon and munich), each path checked against the triangles.
-cargo test --release --locked -p tests --test movingai --test flight_queries
+# (dungeon and munich), each path checked against the triangles; 1,000
+# walks on Recast's dungeon compared with Detour's answers.
+cargo test --release --locked -p tests --test movingai --test flight_queries --test surface_queries

@@ -1,0 +1,203 @@
+//! Walking and crawling on the shared scenes: Recast's dungeon against
+//! Detour's own answers, query by query, and a crawler in the Cornell box
+//! from the floor to the ceiling by a wall. Every returned path is checked
+//! by the planner itself (allowed faces, moves on faces, the body's
+//! clearance) before it is handed out. `scripts/test.sh` runs 1,000
+//! Detour rows in release; a debug build runs 100. `DETOUR_ROWS=N` sets
+//! the count (every `10000 / N`-th row).
+
+use glam::DVec3;
+use octree_core::{BuildLimits, LoadOptions, Scene, UpAxis, load};
+use planner::character::Profiles;
+use planner::plan::{PlanOptions, Planner};
+use planner::surface_plan::SurfaceOptions;
+
+fn profiles() -> Profiles {
+    Profiles::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../assets/characters.toml"
+    ))
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+/// One row of `detour_dungeon.csv`: start, goal, status, length.
+struct Row {
+    start: DVec3,
+    goal: DVec3,
+    complete: bool,
+    length: f64,
+}
+
+fn rows(text: &str) -> Vec<Row> {
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.trim().is_empty())
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let n = |i: usize| f[i].parse::<f64>().unwrap_or_else(|e| panic!("{l}: {e}"));
+            Row {
+                start: DVec3::new(n(0), n(1), n(2)),
+                goal: DVec3::new(n(3), n(4), n(5)),
+                complete: match f[6] {
+                    "complete" => true,
+                    "partial" => false,
+                    other => panic!("status {other}"),
+                },
+                length: n(7),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn dungeon_walks_match_detour() {
+    let Some(assets) = tests::shared_assets() else {
+        return;
+    };
+    let scene: Scene = load(
+        assets.join("recast/dungeon.obj"),
+        &LoadOptions { up: UpAxis::Y },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let text = std::fs::read_to_string(assets.join("recast/detour_dungeon.csv"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let all = rows(&text);
+    assert_eq!(all.len(), 10_000);
+    let wanted: usize = std::env::var("DETOUR_ROWS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(if cfg!(debug_assertions) { 100 } else { 1_000 });
+    let step = (all.len() / wanted.clamp(1, all.len())).max(1);
+    let agent = profiles();
+    let agent = agent.get("recast-agent").expect("recast-agent profile");
+    let pool = planner::build::pool(None).unwrap_or_else(|e| panic!("{e}"));
+    let planner = Planner::new(
+        &scene,
+        UpAxis::Y,
+        agent,
+        0,
+        None,
+        &pool,
+        &BuildLimits::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let graph = planner.setup.surface.expect("surface graph");
+    // Detour's query points lie on its detail mesh, within its sample
+    // error and half a stair riser of the triangles: snap up to 1 m.
+    let options = PlanOptions {
+        surface: SurfaceOptions {
+            snap: Some(1.0),
+            ..SurfaceOptions::default()
+        },
+        ..PlanOptions::default()
+    };
+    let (mut complete, mut found, mut partial_found) = (0, 0, 0);
+    let mut ratios = Vec::new();
+    let mut times = Vec::new();
+    for (i, row) in all.iter().enumerate().step_by(step) {
+        let out = planner
+            .plan(row.start, row.goal, &options)
+            .unwrap_or_else(|e| panic!("row {i}: {e}"));
+        times.push(out.plan_ms);
+        let ours = out.status == "found";
+        if row.complete {
+            complete += 1;
+            if ours {
+                found += 1;
+                ratios.push(out.length.unwrap_or(f64::NAN) / row.length);
+            } else {
+                eprintln!(
+                    "row {i}: Detour complete, ours {} {:?}",
+                    out.status, out.reason
+                );
+            }
+        } else if ours {
+            partial_found += 1;
+        }
+        if out.status == "found" || out.status == "partial" {
+            assert!(out.validated, "row {i}");
+        }
+    }
+    ratios.sort_by(f64::total_cmp);
+    times.sort_by(f64::total_cmp);
+    let share = f64::from(found) / f64::from(complete);
+    let (p50, p95) = (percentile(&ratios, 0.5), percentile(&ratios, 0.95));
+    eprintln!(
+        "dungeon, recast-agent, {} rows: graph {} nodes in {:.0} ms; Detour complete {complete}, \
+         ours found {found} ({:.1}%); length / Detour p50 {p50:.4} p95 {p95:.4} min {:.4} max {:.4}; \
+         Detour partial but ours found {partial_found}; plan p50 {:.2} ms p95 {:.2} ms",
+        times.len(),
+        graph.nodes,
+        graph.build_ms,
+        100.0 * share,
+        ratios[0],
+        ratios[ratios.len() - 1],
+        percentile(&times, 0.5),
+        percentile(&times, 0.95),
+    );
+    assert!(share >= 0.98, "found {found} of {complete}");
+    assert!(p50 <= 1.01 && p95 <= 1.05, "p50 {p50}, p95 {p95}");
+}
+
+#[test]
+fn cornell_box_crawl_from_floor_to_ceiling_by_a_wall() {
+    let Some(assets) = tests::shared_assets() else {
+        return;
+    };
+    let scene: Scene = load(
+        assets.join("bevy/CornellBox/CornellBox.glb"),
+        &LoadOptions { up: UpAxis::Y },
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    // The box is 556 units wide: a gecko of 20.
+    let profile = Profiles::from_toml(
+        "[characters.gecko]\nrole = \"crawl\"\nsize = [20.0, 20.0, 20.0]\n",
+        std::path::Path::new("gecko.toml"),
+        None,
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let gecko = profile.get("gecko").expect("gecko");
+    let pool = planner::build::pool(Some(1)).unwrap_or_else(|e| panic!("{e}"));
+    let planner = Planner::new(
+        &scene,
+        UpAxis::Y,
+        gecko,
+        0,
+        None,
+        &pool,
+        &BuildLimits::default(),
+    )
+    .unwrap_or_else(|e| panic!("{e}"));
+    let (start, goal) = (
+        DVec3::new(-278.0, 0.0, -280.0),
+        DVec3::new(-100.0, 548.8, -100.0),
+    );
+    let out = planner
+        .plan(start, goal, &PlanOptions::default())
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(out.status, "found");
+    assert!(out.validated);
+    // Up a wall: some waypoint halfway up, on the box's own faces.
+    assert!(
+        out.waypoints
+            .iter()
+            .zip(&out.waypoint_objects)
+            .any(|(p, o)| p[1] > 100.0 && p[1] < 450.0 && o.as_deref() == Some("cornell.box"))
+    );
+    // Unfolded over the floor, the right wall (x = 0) and the ceiling the
+    // ends are 278 + 548.8 + 100 apart along the strip and 180 across: no
+    // surface path is shorter; the small box on the floor costs a little.
+    let unfolded = (278.0f64 + 548.8 + 100.0).hypot(180.0);
+    let length = out.length.unwrap_or(f64::NAN);
+    eprintln!(
+        "CornellBox gecko: {length:.2} (unfolded {unfolded:.2}), {:.1} ms",
+        out.plan_ms
+    );
+    assert!(
+        length >= unfolded * (1.0 - 1e-4) && length <= unfolded * 1.02,
+        "{length}"
+    );
+}
