@@ -905,19 +905,44 @@ impl<'s> SurfaceModel<'s> {
         };
         let node_id = |v: u32| if v >= start { NONE } else { v };
         // Moves out of `v`: (target, face).
+        // The start and goal join the nodes of their face within three
+        // spacings (the nearest eight when none is that near); shortening
+        // straightens what this costs.
+        let near = |p: Vec3, f: u32| -> Vec<u32> {
+            let nodes = self.face_nodes.get(f as usize);
+            let r = 3.0 * self.stats.spacing;
+            let mut within: Vec<u32> = nodes
+                .iter()
+                .copied()
+                .filter(|&w| self.pos[w as usize].distance(p) <= r)
+                .collect();
+            if within.is_empty() {
+                within = nodes.to_vec();
+                within.sort_by(|&a, &b| {
+                    self.pos[a as usize]
+                        .distance(p)
+                        .total_cmp(&self.pos[b as usize].distance(p))
+                        .then(a.cmp(&b))
+                });
+                within.truncate(8);
+            }
+            within.sort_unstable();
+            within
+        };
+        let (start_near, goal_near) = (near(s, sf), near(g, gf));
+        let direct = gf == sf;
+        // Moves out of `v`: (target, face).
         let moves = |v: u32, out: &mut Vec<(u32, u32)>| {
             out.clear();
-            if v == start {
-                out.extend(self.face_nodes.get(sf as usize).iter().map(|&w| (w, sf)));
-                if gf == sf {
-                    out.push((goal, sf));
-                }
-                return;
-            }
-            if v == goal {
-                out.extend(self.face_nodes.get(gf as usize).iter().map(|&w| (w, gf)));
-                if gf == sf {
-                    out.push((start, sf));
+            if v == start || v == goal {
+                let (list, f, other) = if v == start {
+                    (&start_near, sf, goal)
+                } else {
+                    (&goal_near, gf, start)
+                };
+                out.extend(list.iter().map(|&w| (w, f)));
+                if direct {
+                    out.push((other, f));
                 }
                 return;
             }
@@ -929,11 +954,10 @@ impl<'s> SurfaceModel<'s> {
                     .copied()
                     .zip(self.arc_face[row].iter().copied()),
             );
-            let fs = self.faces_of(v);
-            if fs.contains(&gf) {
+            if goal_near.binary_search(&v).is_ok() {
                 out.push((goal, gf));
             }
-            if fs.contains(&sf) {
+            if start_near.binary_search(&v).is_ok() {
                 out.push((start, sf));
             }
         };
