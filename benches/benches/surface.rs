@@ -1,0 +1,122 @@
+//! Surface planning: the contact pass and the surface graph on dungeon.obj
+//! (Recast's agent) and munich.glb (the rabbit), and walk and crawl
+//! queries on dungeon between points of Detour's query file.
+#![allow(
+    missing_docs,
+    reason = "criterion's macros generate undocumented items"
+)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use glam::Vec3;
+use octree_core::contacts::contacts_between_groups;
+use octree_core::{BuildLimits, LinearOctree, LoadOptions, Scene, TriangleParams};
+use planner::character::{Character, Profiles, Role};
+use planner::forbidden::ForbiddenSet;
+use planner::surface::SurfaceMesh;
+use planner::surface_plan::{DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions};
+
+fn profiles() -> Profiles {
+    Profiles::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../assets/characters.toml"
+    ))
+    .expect("profiles load")
+}
+
+fn scene(file: &str) -> Option<Scene> {
+    let path = benches::shared_assets().join(file);
+    if !path.exists() {
+        eprintln!("skipping {file}: {} not found", path.display());
+        return None;
+    }
+    Some(octree_core::load(&path, &LoadOptions::default()).expect("asset loads"))
+}
+
+fn graph<'s>(scene: &'s Scene, tree: &LinearOctree, who: &Character) -> SurfaceModel<'s> {
+    SurfaceModel::build(
+        scene,
+        tree,
+        who,
+        &ForbiddenSet::resolve(scene, &[]),
+        DEFAULT_MAX_NODES,
+        &BuildLimits::default(),
+    )
+    .expect("graph builds")
+}
+
+fn build(c: &mut Criterion) {
+    let all = profiles();
+    let mut group = c.benchmark_group("surface");
+    group.sample_size(10);
+    for (file, who) in [
+        ("recast/dungeon.obj", "recast-agent"),
+        ("cities/munich.glb", "rabbit"),
+    ] {
+        let Some(scene) = scene(file) else { continue };
+        let tree = LinearOctree::build_triangles(&scene, &TriangleParams::default())
+            .expect("triangle octree builds");
+        let mesh = SurfaceMesh::new(&scene);
+        let groups = mesh.contact_groups(&scene);
+        group.bench_function(format!("contacts/{file}"), |b| {
+            b.iter(|| contacts_between_groups(&scene, &tree, &groups, scene.eps()));
+        });
+        let who = all.get(who).expect("profile");
+        group.bench_function(format!("graph/{file}/{}", who.name), |b| {
+            b.iter(|| graph(&scene, &tree, who));
+        });
+    }
+    group.finish();
+}
+
+fn queries(c: &mut Criterion) {
+    let Some(scene) = scene("recast/dungeon.obj") else {
+        return;
+    };
+    let csv = benches::shared_assets().join("recast/detour_dungeon.csv");
+    let text = std::fs::read_to_string(csv).expect("Detour's query file");
+    let pairs: Vec<(Vec3, Vec3)> = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .step_by(200)
+        .map(|l| {
+            let f: Vec<f64> = l
+                .split(',')
+                .take(6)
+                .map(|x| x.parse().expect("number"))
+                .collect();
+            (
+                scene.to_local(glam::DVec3::new(f[0], f[1], f[2])),
+                scene.to_local(glam::DVec3::new(f[3], f[4], f[5])),
+            )
+        })
+        .collect();
+    let tree = LinearOctree::build_triangles(&scene, &TriangleParams::default())
+        .expect("triangle octree builds");
+    let all = profiles();
+    let mut gecko = Character::new("gecko", Role::Crawl, Vec3::splat(0.5));
+    gecko.max_step = 0.1;
+    let options = SurfaceOptions {
+        snap: Some(1.0),
+        ..SurfaceOptions::default()
+    };
+    let mut group = c.benchmark_group("surface-query");
+    group.sample_size(10);
+    for who in [all.get("recast-agent").expect("profile").clone(), gecko] {
+        let model = graph(&scene, &tree, &who);
+        group.bench_function(
+            format!("dungeon/{}/{}-queries", who.name, pairs.len()),
+            |b| {
+                b.iter(|| {
+                    pairs
+                        .iter()
+                        .map(|&(s, g)| model.plan(s, g, &options).expanded)
+                        .sum::<usize>()
+                });
+            },
+        );
+    }
+    group.finish();
+}
+
+criterion_group!(benches, build, queries);
+criterion_main!(benches);
