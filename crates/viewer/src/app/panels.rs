@@ -1,0 +1,429 @@
+//! The panels around the 3D view: the menu bar, the status bar with
+//! progress and cancel, the left panel (scene, character, forbidden
+//! objects) and the right panel (layers, octree filter, statistics). They
+//! read the app and push [`Command`]s; only settings that need no work
+//! (layer switches, the fly height) are written directly.
+
+use planner::character::Role;
+use planner::forbidden::ForbiddenSet;
+
+use super::worker::SceneSource;
+use super::{Command, PickTarget, ViewerApp};
+
+/// File menu and open field.
+pub fn top_bar(app: &mut ViewerApp, ui: &mut egui::Ui) {
+    egui::Panel::top("menu").show(ui, |ui| {
+        ui.horizontal(|ui| {
+            let label = ui.label("Scene file:");
+            let field = ui
+                .add(
+                    egui::TextEdit::singleline(&mut app.open_path)
+                        .hint_text(".glb, .gltf or .obj (or drop a file on the window)")
+                        .desired_width(360.0),
+                )
+                .labelled_by(label.id);
+            ui.checkbox(&mut app.settings.z_up, "Z up");
+            let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+            if (ui.button("Open").clicked() || enter) && !app.open_path.trim().is_empty() {
+                let up = if app.settings.z_up {
+                    octree_core::UpAxis::Z
+                } else {
+                    octree_core::UpAxis::Y
+                };
+                let path = std::path::PathBuf::from(app.open_path.trim());
+                app.push(Command::Open(SceneSource::File(path, up)));
+            }
+            if ui.button("Demo scene").clicked() {
+                app.push(Command::Open(SceneSource::Demo));
+            }
+            if let Some(last) = app.settings.last_scene.clone()
+                && ui
+                    .button("Reopen last")
+                    .on_hover_text(last.display().to_string())
+                    .clicked()
+            {
+                app.open_path = last.display().to_string();
+                let up = if app.settings.z_up {
+                    octree_core::UpAxis::Z
+                } else {
+                    octree_core::UpAxis::Y
+                };
+                app.push(Command::Open(SceneSource::File(last, up)));
+            }
+            if ui.button("Frame all (F)").clicked() {
+                app.push(Command::FrameAll);
+            }
+        });
+    });
+}
+
+/// Progress, cancel and the status line.
+pub fn status_bar(app: &mut ViewerApp, ui: &mut egui::Ui) {
+    egui::Panel::bottom("status").show(ui, |ui| {
+        ui.horizontal(|ui| {
+            if let Some(busy) = &app.busy {
+                ui.add(
+                    egui::ProgressBar::new(busy.fraction)
+                        .desired_width(180.0)
+                        .animate(true)
+                        .text(format!(
+                            "{} ({:.1} s)",
+                            busy.stage,
+                            busy.since.elapsed().as_secs_f32()
+                        )),
+                );
+                if ui.button("Cancel").clicked() {
+                    app.push(Command::Cancel);
+                }
+            }
+            ui.label(&app.status);
+        });
+    });
+}
+
+/// Scene, character, endpoints and forbidden objects.
+pub fn left_panel(app: &mut ViewerApp, ui: &mut egui::Ui) {
+    egui::Panel::left("left")
+        .resizable(true)
+        .default_size(280.0)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                scene_section(app, ui);
+                ui.separator();
+                character_section(app, ui);
+                ui.separator();
+                endpoints_section(app, ui);
+                ui.separator();
+                forbidden_section(app, ui);
+            });
+        });
+}
+
+fn scene_section(app: &ViewerApp, ui: &mut egui::Ui) {
+    ui.heading("Scene");
+    match &app.scene {
+        Some(s) => {
+            ui.label(&s.name);
+            ui.label(format!(
+                "{} triangles, {} objects, {} markers",
+                s.scene.triangles().len(),
+                s.scene.objects().len(),
+                s.scene.markers().len()
+            ));
+        }
+        None => {
+            ui.label("loading...");
+        }
+    }
+}
+
+fn character_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
+    ui.heading("Character");
+    let names: Vec<String> = app.profiles.names().map(str::to_owned).collect();
+    let current = app.settings.character.clone().unwrap_or_default();
+    let label = ui.label("profile");
+    egui::ComboBox::from_id_salt("character")
+        .selected_text(&current)
+        .show_ui(ui, |ui| {
+            for name in &names {
+                if ui.selectable_label(*name == current, name).clicked() && *name != current {
+                    app.push(Command::SelectCharacter(name.clone()));
+                }
+            }
+        })
+        .response
+        .labelled_by(label.id);
+    let file = app
+        .profiles_path
+        .file_name()
+        .map_or_else(String::new, |f| f.to_string_lossy().into_owned());
+    ui.small(format!("from {file}"))
+        .on_hover_text(app.profiles_path.display().to_string());
+    let Some(c) = app.character() else {
+        ui.label("no character profiles");
+        return;
+    };
+    let role = match c.role {
+        Role::Fly => "fly",
+        Role::Walk => "walk",
+        Role::Crawl => "crawl",
+    };
+    egui::Grid::new("character-grid")
+        .num_columns(2)
+        .show(ui, |ui| {
+            ui.label("role");
+            ui.label(role);
+            ui.end_row();
+            ui.label("box (w x h x l)");
+            ui.label(format!(
+                "{:.2} x {:.2} x {:.2} m",
+                c.size.x, c.size.y, c.size.z
+            ));
+            ui.end_row();
+            if let Some(r) = c.radius {
+                ui.label("radius");
+                ui.label(format!("{r:.2} m"));
+                ui.end_row();
+            }
+            if c.role == Role::Walk {
+                ui.label("max slope");
+                ui.label(format!("{:.0} deg", c.max_slope_rad.to_degrees()));
+                ui.end_row();
+                ui.label("max step");
+                ui.label(format!("{:.2} m", c.max_step));
+                ui.end_row();
+            }
+            ui.label("speed");
+            ui.label(format!("{:.1} m/s", c.speed));
+            ui.end_row();
+        });
+}
+
+fn endpoints_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
+    ui.heading("Start and goal");
+    ui.horizontal(|ui| {
+        ui.label("next click sets:");
+        ui.radio_value(&mut app.pick, PickTarget::Start, "start");
+        ui.radio_value(&mut app.pick, PickTarget::Goal, "goal");
+    });
+    if app.role() == Some(Role::Fly) {
+        ui.horizontal(|ui| {
+            let label = ui.label("fly height");
+            ui.add(
+                egui::DragValue::new(&mut app.settings.fly_height_m)
+                    .speed(0.1)
+                    .suffix(" m")
+                    .range(0.0..=10_000.0),
+            )
+            .labelled_by(label.id);
+        })
+        .response
+        .on_hover_text("Flyers' clicks pick the point at this height above the scene's floor");
+    } else {
+        ui.small("clicks pick a point on the surface");
+    }
+    let show = |p: Option<glam::DVec3>| {
+        p.map_or_else(
+            || "-".to_owned(),
+            |p| format!("{:.2}, {:.2}, {:.2}", p.x, p.y, p.z),
+        )
+    };
+    ui.label(format!("start: {}", show(app.start)));
+    ui.label(format!("goal:  {}", show(app.goal)));
+    if ui.button("Clear").clicked() {
+        app.push(Command::SetEndpoints(None, None));
+    }
+}
+
+fn forbidden_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
+    ui.heading("Forbidden objects");
+    let (Some(character), Some(scene)) = (app.character(), app.scene.as_ref()) else {
+        return;
+    };
+    let scene = std::sync::Arc::clone(&scene.scene);
+    let mut patterns = character.forbidden.clone();
+    let set = ForbiddenSet::resolve(&scene, &patterns);
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        let label = ui.label("pattern");
+        ui.add(
+            egui::TextEdit::singleline(&mut app.new_pattern)
+                .hint_text("name or glob: river*, tree-??")
+                .desired_width(150.0),
+        )
+        .labelled_by(label.id);
+        if ui.button("Add").clicked() && !app.new_pattern.trim().is_empty() {
+            let p = app.new_pattern.trim().to_owned();
+            if !patterns.contains(&p) {
+                patterns.push(p);
+                changed = true;
+            }
+            app.new_pattern.clear();
+        }
+    });
+    let mut remove = None;
+    for (i, p) in patterns.iter().enumerate() {
+        ui.horizontal(|ui| {
+            ui.monospace(p);
+            if ui.small_button("x").on_hover_text("remove").clicked() {
+                remove = Some(i);
+            }
+        });
+    }
+    if let Some(i) = remove {
+        patterns.remove(i);
+        changed = true;
+    }
+    for w in &set.warnings {
+        ui.colored_label(ui.visuals().warn_fg_color, w);
+    }
+    ui.horizontal(|ui| {
+        let label = ui.label("search");
+        ui.text_edit_singleline(&mut app.object_filter)
+            .labelled_by(label.id);
+    });
+    let filter = app.object_filter.trim();
+    let shown: Vec<usize> = scene
+        .objects()
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| {
+            filter.is_empty()
+                || if filter.contains(['*', '?']) {
+                    planner::forbidden::glob_match(filter, &o.name)
+                } else {
+                    o.name.to_lowercase().contains(&filter.to_lowercase())
+                }
+        })
+        .map(|(i, _)| i)
+        .collect();
+    ui.small(format!(
+        "{} of {} objects, {} forbidden",
+        shown.len(),
+        scene.objects().len(),
+        set.objects.iter().filter(|&&f| f).count()
+    ));
+    let row = ui.text_style_height(&egui::TextStyle::Body) + 4.0;
+    egui::ScrollArea::vertical()
+        .id_salt("objects")
+        .max_height(240.0)
+        .show_rows(ui, row, shown.len(), |ui, range| {
+            for &i in &shown[range] {
+                let name = &scene.objects()[i].name;
+                let mut on = set.contains(i);
+                if ui.checkbox(&mut on, name).changed() {
+                    if on {
+                        patterns.push(name.clone());
+                    } else {
+                        patterns.retain(|p| p != name);
+                    }
+                    changed = true;
+                }
+            }
+        });
+    if changed {
+        app.push(Command::SetForbidden(patterns));
+    }
+    if app.forbidden_dirty && ui.button("Apply (rebuild)").clicked() {
+        app.push(Command::Rebuild);
+    }
+}
+
+/// Layers, octree filter, build settings and statistics.
+pub fn right_panel(app: &mut ViewerApp, ui: &mut egui::Ui) {
+    egui::Panel::right("right")
+        .resizable(true)
+        .default_size(250.0)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                layers_section(app, ui);
+                ui.separator();
+                stats_section(app, ui);
+            });
+        });
+}
+
+fn layers_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
+    ui.heading("Layers");
+    let layers = &mut app.settings.layers;
+    let mut changed = false;
+    changed |= ui.checkbox(&mut layers.mesh, "scene").changed();
+    changed |= ui.checkbox(&mut layers.grid, "ground grid").changed();
+    changed |= ui.checkbox(&mut layers.boxes, "octree leaves").changed();
+    changed |= ui.checkbox(&mut layers.contacts, "contacts").changed();
+    changed |= ui.checkbox(&mut layers.paths, "paths").changed();
+    if changed {
+        app.push(Command::LayersChanged);
+    }
+    ui.separator();
+    ui.heading("Octree leaves");
+    let filter = &mut app.settings.boxes;
+    let before = *filter;
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut filter.gray, "gray");
+        ui.checkbox(&mut filter.empty, "empty");
+    });
+    ui.horizontal(|ui| {
+        let label = ui.label("levels");
+        ui.add(egui::DragValue::new(&mut filter.min_level).range(0..=octree_core::MAX_LEVEL))
+            .labelled_by(label.id);
+        let label = ui.label("to");
+        ui.add(egui::DragValue::new(&mut filter.max_level).range(0..=octree_core::MAX_LEVEL))
+            .labelled_by(label.id);
+    });
+    ui.horizontal(|ui| {
+        let label = ui.label("at most");
+        ui.add(
+            egui::DragValue::new(&mut filter.cap)
+                .range(1..=1_000_000)
+                .speed(1000.0),
+        )
+        .labelled_by(label.id);
+        ui.label("boxes");
+    });
+    if filter.min_level > filter.max_level {
+        filter.max_level = filter.min_level;
+    }
+    if *filter != before {
+        app.push(Command::BoxFilterChanged);
+    }
+    ui.separator();
+    ui.heading("Build");
+    ui.small(
+        "Flyers: configuration-space octree from the character's box (DESIGN 6); \
+         walkers and crawlers: triangle octree, at most 8 triangles a leaf.",
+    );
+    if ui.button("Rebuild").clicked() {
+        app.push(Command::Rebuild);
+    }
+}
+
+fn stats_section(app: &ViewerApp, ui: &mut egui::Ui) {
+    ui.heading("Statistics");
+    let s = &app.stats;
+    let plan = app.current_plan();
+    let ms = |v: Option<f64>| v.map_or_else(|| "-".to_owned(), |v| format!("{v:.1} ms"));
+    let rows: Vec<(&str, String)> = vec![
+        (
+            "triangles",
+            app.scene.as_ref().map_or_else(
+                || "-".to_owned(),
+                |sc| sc.scene.triangles().len().to_string(),
+            ),
+        ),
+        ("load", ms(app.scene.as_ref().map(|sc| sc.load_ms))),
+        ("leaves", format!("{} ({} gray)", s.leaves, s.gray)),
+        ("deepest level", s.depth.to_string()),
+        ("build", ms(s.build_ms)),
+        (
+            "boxes drawn",
+            format!("{} of {}", s.boxes_drawn, s.boxes_matching),
+        ),
+        (
+            "contacts",
+            s.contact_lines
+                .map_or_else(|| "-".to_owned(), |c| format!("{c} lines")),
+        ),
+        ("plan", ms(plan.map(|p| p.plan_ms))),
+        (
+            "expanded",
+            plan.map_or_else(|| "-".to_owned(), |p| p.expanded.to_string()),
+        ),
+        (
+            "path length",
+            plan.and_then(|p| p.length)
+                .map_or_else(|| "-".to_owned(), |l| format!("{l:.2} m")),
+        ),
+        (
+            "status",
+            plan.map_or_else(|| "-".to_owned(), |p| p.status.to_owned()),
+        ),
+    ];
+    egui::Grid::new("stats").num_columns(2).show(ui, |ui| {
+        for (k, v) in rows {
+            ui.label(k);
+            ui.monospace(v);
+            ui.end_row();
+        }
+    });
+}

@@ -1,0 +1,397 @@
+//! The named worker thread that loads scenes, builds a character's
+//! structures and plans, off the UI thread. The UI sends [`Job`]s and reads
+//! [`Report`]s; a job superseded by a later one of the same kind (or by a
+//! later scene) is dropped unrun. Builds stop early when the shared cancel
+//! flag is raised (octree-core's `BuildLimits`); a scene load runs to its
+//! end.
+
+use std::collections::VecDeque;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{Receiver, Sender, TryRecvError};
+use std::time::Instant;
+
+use glam::DVec3;
+use octree_core::{BuildLimits, Scene, UpAxis};
+use planner::character::Character;
+use planner::plan::PlanOutput;
+
+use crate::draw_data::{self, BoxFilter, BoxSelection, ColorVertex, WideLine};
+use crate::session;
+
+/// Where a scene comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SceneSource {
+    /// A file.
+    File(PathBuf, UpAxis),
+    /// The generated demo scene.
+    Demo,
+}
+
+/// Work for the worker.
+#[derive(Clone, Debug)]
+pub enum Job {
+    /// Load a scene (drops the character's structures).
+    Load(SceneSource),
+    /// Build a character's structures over the scene.
+    Character(Box<Character>),
+    /// Select octree boxes of the character's tree.
+    Boxes(BoxFilter),
+    /// Find the triangle-intersection contacts.
+    Contacts,
+    /// Plan from start to goal (scene frame).
+    Plan {
+        /// Start.
+        start: DVec3,
+        /// Goal.
+        goal: DVec3,
+    },
+}
+
+impl Job {
+    fn kind(&self) -> u8 {
+        match self {
+            Self::Load(_) => 0,
+            Self::Character(_) => 1,
+            Self::Boxes(_) => 2,
+            Self::Contacts => 3,
+            Self::Plan { .. } => 4,
+        }
+    }
+}
+
+/// What the worker says back.
+#[derive(Clone, Debug)]
+pub enum Report {
+    /// A job started.
+    Started {
+        /// What it does, for the progress line.
+        stage: String,
+        /// How far along the usual load-build-plan chain it is (0..1).
+        fraction: f32,
+    },
+    /// A scene is loaded.
+    Loaded {
+        /// The scene.
+        scene: Arc<Scene>,
+        /// Its name (file path or the demo's name).
+        name: String,
+        /// Load time, milliseconds.
+        load_ms: f64,
+        /// Its shaded triangles.
+        mesh: Vec<ColorVertex>,
+        /// Its ground grid.
+        grid: Vec<ColorVertex>,
+    },
+    /// A character's structures are built.
+    Built {
+        /// The character.
+        character: String,
+        /// Build time, milliseconds.
+        build_ms: f64,
+        /// Leaves of the drawn tree.
+        leaves: usize,
+        /// Gray leaves.
+        gray: usize,
+        /// Deepest leaf level.
+        depth: u8,
+        /// Why it cannot be planned for, if so.
+        note: Option<String>,
+    },
+    /// Boxes selected.
+    Boxes(BoxSelection),
+    /// Contacts found.
+    Contacts {
+        /// Lines to draw.
+        lines: Vec<WideLine>,
+        /// Time, milliseconds.
+        ms: f64,
+    },
+    /// A plan finished.
+    Planned {
+        /// The character.
+        character: String,
+        /// The planner's answer.
+        output: Box<PlanOutput>,
+    },
+    /// A job failed (or was cancelled).
+    Failed {
+        /// Which job.
+        stage: String,
+        /// Why.
+        message: String,
+    },
+    /// Nothing left to do after this many jobs received in all.
+    Idle(u64),
+}
+
+/// The UI's handle on the worker thread.
+pub struct Worker {
+    jobs: Sender<Job>,
+    reports: Receiver<Report>,
+    cancel: Arc<AtomicBool>,
+}
+
+impl Worker {
+    /// Starts the thread `viewer-worker`; `wake` is called after each
+    /// report (the UI asks for a repaint there).
+    ///
+    /// # Panics
+    /// When the thread cannot be started.
+    #[must_use]
+    pub fn start(wake: impl Fn() + Send + 'static) -> Self {
+        let (jobs, job_rx) = std::sync::mpsc::channel();
+        let (report_tx, reports) = std::sync::mpsc::channel();
+        let cancel = Arc::new(AtomicBool::new(false));
+        let flag = Arc::clone(&cancel);
+        std::thread::Builder::new()
+            .name("viewer-worker".to_owned())
+            .spawn(move || {
+                let send = |r: Report| {
+                    let _ = report_tx.send(r);
+                    wake();
+                };
+                run(&job_rx, &send, &flag);
+            })
+            .unwrap_or_else(|e| panic!("cannot start the viewer's worker thread: {e}"));
+        Self {
+            jobs,
+            reports,
+            cancel,
+        }
+    }
+
+    /// Queues a job.
+    pub fn send(&self, job: Job) {
+        let _ = self.jobs.send(job);
+    }
+
+    /// Asks the running build to stop.
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// The next report, if any.
+    #[must_use]
+    pub fn try_recv(&self) -> Option<Report> {
+        self.reports.try_recv().ok()
+    }
+}
+
+/// Takes the next job: drains the channel into `queue` and drops jobs that
+/// a later one supersedes. `None` when the UI is gone.
+fn next(
+    jobs: &Receiver<Job>,
+    queue: &mut VecDeque<Job>,
+    received: &mut u64,
+    send: &dyn Fn(Report),
+) -> Option<Job> {
+    loop {
+        loop {
+            match jobs.try_recv() {
+                Ok(j) => {
+                    *received += 1;
+                    queue.push_back(j);
+                }
+                Err(TryRecvError::Empty) => break,
+                Err(TryRecvError::Disconnected) => {
+                    if queue.is_empty() {
+                        return None;
+                    }
+                    break;
+                }
+            }
+        }
+        if let Some(last_load) = queue.iter().rposition(|j| j.kind() == 0) {
+            queue.drain(..last_load);
+        }
+        let mut kept = VecDeque::with_capacity(queue.len());
+        while let Some(j) = queue.pop_front() {
+            if !queue.iter().any(|later| later.kind() == j.kind()) {
+                kept.push_back(j);
+            }
+        }
+        *queue = kept;
+        if let Some(j) = queue.pop_front() {
+            return Some(j);
+        }
+        send(Report::Idle(*received));
+        match jobs.recv() {
+            Ok(j) => {
+                *received += 1;
+                queue.push_back(j);
+            }
+            Err(_) => return None,
+        }
+    }
+}
+
+fn ms_since(clock: Instant) -> f64 {
+    clock.elapsed().as_secs_f64() * 1e3
+}
+
+#[allow(clippy::too_many_lines, reason = "one match over the job kinds")]
+fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
+    let pool = match planner::build::pool(None) {
+        Ok(p) => p,
+        Err(e) => {
+            send(Report::Failed {
+                stage: "start".to_owned(),
+                message: e.to_string(),
+            });
+            return;
+        }
+    };
+    let limits = BuildLimits {
+        cancel: Some(Arc::clone(cancel)),
+        ..BuildLimits::default()
+    };
+    let mut queue = VecDeque::new();
+    let mut received = 0;
+    let mut pending_load = None;
+    'scenes: loop {
+        let source = match pending_load.take() {
+            Some(s) => s,
+            None => match next(jobs, &mut queue, &mut received, send) {
+                None => return,
+                Some(Job::Load(s)) => s,
+                Some(_) => {
+                    send(Report::Failed {
+                        stage: "no scene".to_owned(),
+                        message: "open a scene first".to_owned(),
+                    });
+                    continue;
+                }
+            },
+        };
+        send(Report::Started {
+            stage: "loading the scene".to_owned(),
+            fraction: 0.1,
+        });
+        let clock = Instant::now();
+        let (loaded, name) = match &source {
+            SceneSource::File(path, up) => {
+                (session::load_scene(path, *up), path.display().to_string())
+            }
+            SceneSource::Demo => (
+                Ok(crate::demo::demo_scene()),
+                crate::demo::DEMO_NAME.to_owned(),
+            ),
+        };
+        let scene = match loaded {
+            Ok(s) => Arc::new(s),
+            Err(message) => {
+                send(Report::Failed {
+                    stage: "load".to_owned(),
+                    message,
+                });
+                continue;
+            }
+        };
+        let up = match source {
+            SceneSource::File(_, up) => up,
+            SceneSource::Demo => UpAxis::Y,
+        };
+        let bounds = scene.bounds();
+        send(Report::Loaded {
+            scene: Arc::clone(&scene),
+            name,
+            load_ms: ms_since(clock),
+            mesh: draw_data::mesh_vertices(&scene),
+            grid: draw_data::grid_lines(&bounds),
+        });
+        let mut model: Option<session::CharacterModel<'_>> = None;
+        let mut character_name = String::new();
+        loop {
+            let Some(job) = next(jobs, &mut queue, &mut received, send) else {
+                return;
+            };
+            cancel.store(false, Ordering::Relaxed);
+            match job {
+                Job::Load(s) => {
+                    pending_load = Some(s);
+                    continue 'scenes;
+                }
+                Job::Character(character) => {
+                    model = None;
+                    send(Report::Started {
+                        stage: format!("building {}'s octree", character.name),
+                        fraction: 0.4,
+                    });
+                    let built = session::build_character(&scene, up, &character, &pool, &limits);
+                    match built {
+                        Ok(m) => {
+                            let t = m.tree();
+                            let (leaves, gray, depth) =
+                                (t.leaf_count(), t.gray_count(), t.max_leaf_level());
+                            send(Report::Built {
+                                character: character.name.clone(),
+                                build_ms: m.build_ms,
+                                leaves,
+                                gray,
+                                depth,
+                                note: m.note.clone(),
+                            });
+                            character_name.clone_from(&character.name);
+                            model = Some(m);
+                        }
+                        Err(message) => send(Report::Failed {
+                            stage: format!("build for {}", character.name),
+                            message,
+                        }),
+                    }
+                }
+                Job::Boxes(filter) => {
+                    if let Some(tree) = model.as_ref().map(session::CharacterModel::tree) {
+                        send(Report::Started {
+                            stage: "selecting octree boxes".to_owned(),
+                            fraction: 0.7,
+                        });
+                        send(Report::Boxes(draw_data::select_boxes(tree, &filter)));
+                    }
+                }
+                Job::Contacts => {
+                    send(Report::Started {
+                        stage: "finding contacts".to_owned(),
+                        fraction: 0.7,
+                    });
+                    let clock = Instant::now();
+                    match crate::screenshot::contacts(&scene, &pool, &limits) {
+                        Ok(lines) => send(Report::Contacts {
+                            lines,
+                            ms: ms_since(clock),
+                        }),
+                        Err(message) => send(Report::Failed {
+                            stage: "contacts".to_owned(),
+                            message,
+                        }),
+                    }
+                }
+                Job::Plan { start, goal } => {
+                    let Some(m) = &model else {
+                        send(Report::Failed {
+                            stage: "plan".to_owned(),
+                            message: "no character built yet".to_owned(),
+                        });
+                        continue;
+                    };
+                    send(Report::Started {
+                        stage: format!("planning for {character_name}"),
+                        fraction: 0.9,
+                    });
+                    match m.plan(start, goal) {
+                        Ok(output) => send(Report::Planned {
+                            character: character_name.clone(),
+                            output: Box::new(output),
+                        }),
+                        Err(message) => send(Report::Failed {
+                            stage: format!("plan for {character_name}"),
+                            message,
+                        }),
+                    }
+                }
+            }
+        }
+    }
+}

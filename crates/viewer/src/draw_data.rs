@@ -1,0 +1,420 @@
+//! What the 3D view draws, as plain CPU-side arrays in the scene's local
+//! frame: the shaded triangles, the ground grid, octree leaves as boxes,
+//! contact lines, and paths with their start and goal markers. Built from
+//! the scene, an octree and plan outputs; the renderer uploads them as they
+//! are and knows nothing of where they came from.
+
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+use octree_core::octree::LinearOctree;
+use octree_core::predicates::TriangleContact;
+use octree_core::{Aabb, Contact, MortonKey, Scene};
+
+use crate::palette::{self, Rgba};
+
+/// Boxes drawn at most, whatever the filter lets through: beyond it every
+/// k-th matching leaf (in Morton order) is drawn, k = ceil(matching / cap),
+/// so the picture stays spread over the whole tree. 100,000 boxes keep a
+/// 1280x720 frame of munich.glb on lavapipe within the viewer issue's
+/// 100 ms (docs/viewer.md has the figure).
+pub const MAX_BOXES: usize = 100_000;
+/// Width of paths on screen, pixels (DESIGN section 6).
+pub const PATH_WIDTH_PX: f32 = 3.0;
+/// Width of contact lines, pixels.
+pub const CONTACT_WIDTH_PX: f32 = 2.0;
+/// Side of the start and goal markers, pixels.
+pub const MARKER_PX: f32 = 11.0;
+
+/// A vertex of the shaded mesh or of a thin line.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct ColorVertex {
+    /// Local frame, metres.
+    pub position: [f32; 3],
+    /// RGBA.
+    pub color: Rgba,
+}
+
+/// One wireframe box (an octree leaf), drawn as 12 one-pixel edges.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct BoxInstance {
+    /// Lowest corner, local frame.
+    pub min: [f32; 3],
+    /// RGBA.
+    pub color: Rgba,
+    /// Edge lengths, metres.
+    pub size: [f32; 3],
+    /// Padding to 32 bytes.
+    pub pad: u32,
+}
+
+/// A segment drawn `width_px` wide in screen space (a zero-length one is a
+/// square marker).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct WideLine {
+    /// One end, local frame.
+    pub a: [f32; 3],
+    /// Width on screen, pixels.
+    pub width_px: f32,
+    /// The other end, local frame.
+    pub b: [f32; 3],
+    /// RGBA.
+    pub color: Rgba,
+}
+
+impl WideLine {
+    /// A segment from `a` to `b`.
+    #[must_use]
+    pub fn new(a: Vec3, b: Vec3, width_px: f32, color: Rgba) -> Self {
+        Self {
+            a: a.to_array(),
+            width_px,
+            b: b.to_array(),
+            color,
+        }
+    }
+}
+
+/// Three vertices a triangle, coloured by object
+/// ([`palette::object_color`]); normals come from screen derivatives in
+/// the shader, so no vertex is shared.
+#[must_use]
+pub fn mesh_vertices(scene: &Scene) -> Vec<ColorVertex> {
+    let positions = scene.positions();
+    let objects = scene.triangle_objects();
+    let mut out = Vec::with_capacity(scene.triangles().len() * 3);
+    for (t, tri) in scene.triangles().iter().enumerate() {
+        let color = palette::object_color(objects[t].index());
+        for &v in tri {
+            out.push(ColorVertex {
+                position: positions[v as usize].to_array(),
+                color,
+            });
+        }
+    }
+    out
+}
+
+/// A ground grid under `bounds` (at its lowest y), about 20 lines across
+/// the larger horizontal extent, spaced 1, 2 or 5 times a power of ten
+/// metres, one step beyond the bounds on every side. Line-list vertices.
+#[must_use]
+pub fn grid_lines(bounds: &Aabb) -> Vec<ColorVertex> {
+    if bounds.is_empty() {
+        return Vec::new();
+    }
+    let extent = bounds.extent();
+    let step = nice_step(extent.x.max(extent.z).max(1e-3) / 20.0);
+    let lo = (
+        (bounds.min.x / step).floor() - 1.0,
+        (bounds.min.z / step).floor() - 1.0,
+    );
+    let hi = (
+        (bounds.max.x / step).ceil() + 1.0,
+        (bounds.max.z / step).ceil() + 1.0,
+    );
+    let y = bounds.min.y;
+    let mut out = Vec::new();
+    let mut push = |a: Vec3, b: Vec3| {
+        for p in [a, b] {
+            out.push(ColorVertex {
+                position: p.to_array(),
+                color: palette::GRID,
+            });
+        }
+    };
+    let (x0, x1, z0, z1) = (lo.0 * step, hi.0 * step, lo.1 * step, hi.1 * step);
+    for i in lo.0 as i64..=hi.0 as i64 {
+        let x = i as f32 * step;
+        push(Vec3::new(x, y, z0), Vec3::new(x, y, z1));
+    }
+    for k in lo.1 as i64..=hi.1 as i64 {
+        let z = k as f32 * step;
+        push(Vec3::new(x0, y, z), Vec3::new(x1, y, z));
+    }
+    out
+}
+
+/// The smallest of 1, 2, 5 times a power of ten that is at least `raw`.
+fn nice_step(raw: f32) -> f32 {
+    let power = 10f32.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * power)
+        .find(|&s| s >= raw)
+        .unwrap_or(10.0 * power)
+}
+
+/// Which octree leaves to draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct BoxFilter {
+    /// Draw empty leaves.
+    pub empty: bool,
+    /// Draw gray leaves.
+    pub gray: bool,
+    /// Shallowest level drawn (0 is the root).
+    pub min_level: u8,
+    /// Deepest level drawn.
+    pub max_level: u8,
+    /// Boxes drawn at most (see [`MAX_BOXES`]).
+    pub cap: usize,
+}
+
+impl Default for BoxFilter {
+    fn default() -> Self {
+        Self {
+            empty: false,
+            gray: true,
+            min_level: 0,
+            max_level: octree_core::MAX_LEVEL,
+            cap: MAX_BOXES,
+        }
+    }
+}
+
+/// The boxes a filter selected.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BoxSelection {
+    /// What to draw.
+    pub boxes: Vec<BoxInstance>,
+    /// Leaves that passed the filter (drawn or not).
+    pub matching: usize,
+}
+
+/// Leaves of `tree` passing `filter`, thinned to its cap (see
+/// [`MAX_BOXES`]); empty leaves [`palette::EMPTY_LEAF`], gray ones
+/// [`palette::GRAY_LEAF`].
+#[must_use]
+pub fn select_boxes(tree: &LinearOctree, filter: &BoxFilter) -> BoxSelection {
+    let levels = filter.min_level..=filter.max_level;
+    let gray_keys = || {
+        tree.gray_keys()
+            .iter()
+            .copied()
+            .filter(|k| filter.gray && levels.contains(&k.level()))
+    };
+    let empty_keys = || {
+        tree.leaves()
+            .filter(|l| filter.empty && l.is_empty() && levels.contains(&l.key.level()))
+            .map(|l| l.key)
+    };
+    let gray = if filter.gray { gray_keys().count() } else { 0 };
+    let empty = if filter.empty {
+        empty_keys().count()
+    } else {
+        0
+    };
+    let matching = gray + empty;
+    let stride = matching.div_ceil(filter.cap.max(1)).max(1);
+    let root = tree.root();
+    let make = |key: MortonKey, color: Rgba| {
+        let b = root.cell_bounds(key);
+        BoxInstance {
+            min: b.min.to_array(),
+            color,
+            size: (b.max - b.min).to_array(),
+            pad: 0,
+        }
+    };
+    let mut boxes = Vec::with_capacity(matching.min(filter.cap));
+    if filter.gray {
+        boxes.extend(
+            gray_keys()
+                .step_by(stride)
+                .map(|k| make(k, palette::GRAY_LEAF)),
+        );
+    }
+    if filter.empty {
+        boxes.extend(
+            empty_keys()
+                .step_by(stride)
+                .map(|k| make(k, palette::EMPTY_LEAF)),
+        );
+    }
+    boxes.truncate(filter.cap);
+    BoxSelection { boxes, matching }
+}
+
+/// Contact segments (coplanar overlaps as their outlines),
+/// [`CONTACT_WIDTH_PX`] wide.
+#[must_use]
+pub fn contact_lines(contacts: &[Contact]) -> Vec<WideLine> {
+    let mut out = Vec::new();
+    for c in contacts {
+        match &c.shape {
+            TriangleContact::Segment([a, b]) => out.push(WideLine::new(
+                a.as_vec3(),
+                b.as_vec3(),
+                CONTACT_WIDTH_PX,
+                palette::CONTACT,
+            )),
+            TriangleContact::Coplanar(polygon) => {
+                for (i, a) in polygon.iter().enumerate() {
+                    let b = polygon[(i + 1) % polygon.len()];
+                    out.push(WideLine::new(
+                        a.as_vec3(),
+                        b.as_vec3(),
+                        CONTACT_WIDTH_PX,
+                        palette::CONTACT,
+                    ));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A path to draw: waypoints and the asked start and goal, local frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PathDraw {
+    /// The path (may be empty: no path, markers only).
+    pub waypoints: Vec<Vec3>,
+    /// The start as asked.
+    pub start: Option<Vec3>,
+    /// The goal as asked.
+    pub goal: Option<Vec3>,
+    /// The character's path colour.
+    pub color: Rgba,
+}
+
+/// Markers first, then the path segments over them, all unlit and drawn
+/// without depth test.
+#[must_use]
+pub fn path_lines(paths: &[PathDraw]) -> Vec<WideLine> {
+    let mut out = Vec::new();
+    for p in paths {
+        for (at, color) in [(p.start, palette::START), (p.goal, palette::GOAL)] {
+            if let Some(at) = at {
+                out.push(WideLine::new(at, at, MARKER_PX, color));
+            }
+        }
+    }
+    for p in paths {
+        for w in p.waypoints.windows(2) {
+            out.push(WideLine::new(w[0], w[1], PATH_WIDTH_PX, p.color));
+        }
+    }
+    out
+}
+
+/// Everything one frame draws, CPU side.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameData {
+    /// The scene's bounds (local frame): what the screenshot camera frames.
+    pub bounds: Aabb,
+    /// Shaded triangles.
+    pub mesh: Vec<ColorVertex>,
+    /// Ground grid.
+    pub grid: Vec<ColorVertex>,
+    /// Octree boxes.
+    pub boxes: Vec<BoxInstance>,
+    /// Contact lines.
+    pub contacts: Vec<WideLine>,
+    /// Paths and markers.
+    pub paths: Vec<WideLine>,
+}
+
+impl FrameData {
+    /// The mesh and grid of `scene`, with no overlay yet.
+    #[must_use]
+    pub fn of_scene(scene: &Scene) -> Self {
+        let bounds = scene.bounds();
+        Self {
+            bounds,
+            mesh: mesh_vertices(scene),
+            grid: grid_lines(&bounds),
+            boxes: Vec::new(),
+            contacts: Vec::new(),
+            paths: Vec::new(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+    use octree_core::{OccupancyParams, SceneBuilder, UpAxis};
+
+    fn two_boxes() -> Scene {
+        let mut b = SceneBuilder::new("two-boxes", UpAxis::Y);
+        b.add_box("a", DVec3::ZERO, DVec3::ONE).unwrap();
+        b.add_box("b", DVec3::new(2.0, 0.0, 0.0), DVec3::new(3.0, 1.0, 1.0))
+            .unwrap();
+        b.build().unwrap()
+    }
+
+    #[test]
+    fn mesh_has_three_vertices_a_triangle_coloured_by_object() {
+        let scene = two_boxes();
+        let v = mesh_vertices(&scene);
+        assert_eq!(v.len(), scene.triangles().len() * 3);
+        assert_eq!(v[0].color, palette::object_color(0));
+        assert_eq!(v.last().unwrap().color, palette::object_color(1));
+    }
+
+    #[test]
+    fn grid_covers_the_bounds_at_the_floor() {
+        let scene = two_boxes();
+        let b = scene.bounds();
+        let g = grid_lines(&b);
+        assert!(g.len() >= 40 && g.len().is_multiple_of(2));
+        assert!(g.iter().all(|v| v.position[1] == b.min.y));
+        let xmin = g.iter().map(|v| v.position[0]).fold(f32::MAX, f32::min);
+        assert!(xmin < b.min.x);
+        assert_eq!(nice_step(0.13), 0.2);
+        assert_eq!(nice_step(3.0), 5.0);
+    }
+
+    #[test]
+    fn box_selection_filters_and_caps() {
+        let scene = two_boxes();
+        let tree = LinearOctree::build_occupancy(&scene, &OccupancyParams::cell(0.25)).unwrap();
+        let gray = tree.gray_count();
+        let all = select_boxes(&tree, &BoxFilter::default());
+        assert_eq!((all.matching, all.boxes.len()), (gray, gray));
+        assert!(all.boxes.iter().all(|b| b.color == palette::GRAY_LEAF));
+        let capped = select_boxes(
+            &tree,
+            &BoxFilter {
+                cap: 10,
+                ..BoxFilter::default()
+            },
+        );
+        assert_eq!(capped.matching, gray);
+        assert!(capped.boxes.len() <= 10 && capped.boxes.len() >= 5);
+        let both = select_boxes(
+            &tree,
+            &BoxFilter {
+                empty: true,
+                ..BoxFilter::default()
+            },
+        );
+        assert_eq!(both.matching, tree.leaf_count());
+        let none = select_boxes(
+            &tree,
+            &BoxFilter {
+                min_level: 30,
+                ..BoxFilter::default()
+            },
+        );
+        assert!(none.boxes.is_empty() && none.matching == 0);
+    }
+
+    #[test]
+    fn paths_are_drawn_over_their_markers() {
+        let p = PathDraw {
+            waypoints: vec![Vec3::ZERO, Vec3::X, Vec3::ONE],
+            start: Some(Vec3::ZERO),
+            goal: Some(Vec3::ONE),
+            color: palette::PATHS[0],
+        };
+        let lines = path_lines(&[p]);
+        assert_eq!(lines.len(), 4);
+        assert_eq!(lines[0].color, palette::START);
+        assert_eq!(lines[3].color, palette::PATHS[0]);
+        assert_eq!(lines[3].width_px, PATH_WIDTH_PX);
+    }
+}

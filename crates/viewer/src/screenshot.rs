@@ -1,0 +1,322 @@
+//! `viewer SCENE --screenshot OUT.png`: one frame rendered off screen, no
+//! window and no display. It ignores persisted settings, waits for build
+//! and plan (giving up after a timeout), and frames the whole scene with
+//! the camera of DESIGN section 6 ([`OrbitCamera::screenshot`]).
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use egui_wgpu::wgpu;
+use octree_core::{BuildLimits, Scene, TriangleParams, UpAxis};
+use planner::build::{BuildRequest, build_tree};
+use planner::plan::{Endpoint, PlanOutput};
+
+use crate::camera::OrbitCamera;
+use crate::draw_data::{self, BoxFilter, FrameData};
+use crate::gpu::{AdapterChoice, Gpu};
+use crate::render::{Layers, Renderer, Target, View};
+use crate::session;
+
+/// What to render.
+#[derive(Clone, Debug)]
+pub struct ScreenshotOptions {
+    /// The scene file; `None` is the generated demo scene.
+    pub scene: Option<PathBuf>,
+    /// Which axis of the file points up.
+    pub up: UpAxis,
+    /// The PNG to write.
+    pub out: PathBuf,
+    /// Image width, pixels.
+    pub width: u32,
+    /// Image height, pixels.
+    pub height: u32,
+    /// The character to plan for.
+    pub character: Option<String>,
+    /// Start (with `character`).
+    pub from: Option<Endpoint>,
+    /// Goal (with `character`).
+    pub to: Option<Endpoint>,
+    /// Character profiles.
+    pub profiles: PathBuf,
+    /// Draw the character's octree leaves (gray ones; see
+    /// [`draw_data::MAX_BOXES`] for the cap).
+    pub octree_layer: bool,
+    /// Draw the triangle-intersection contacts.
+    pub contacts_layer: bool,
+    /// Render this many more frames and report their median time.
+    pub bench_frames: usize,
+    /// How long loading, building and planning may take.
+    pub timeout: Duration,
+    /// Which GPU adapter to use.
+    pub adapter: AdapterChoice,
+}
+
+/// The CPU side of a screenshot: what to draw and what the plan said.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    /// The arrays to draw.
+    pub frame: FrameData,
+    /// Which layers to draw.
+    pub layers: Layers,
+    /// The plan, when one ran.
+    pub plan: Option<PlanOutput>,
+    /// Notes for the user (e.g. a role the planner cannot plan yet).
+    pub notes: Vec<String>,
+    /// Leaves that passed the box filter (drawn or not).
+    pub boxes_matching: usize,
+}
+
+/// What a screenshot run reports.
+#[derive(Clone, Debug)]
+pub struct ScreenshotReport {
+    /// The CPU side.
+    pub prepared: Prepared,
+    /// The adapter that rendered.
+    pub adapter: String,
+    /// Median frame time of the bench frames, milliseconds.
+    pub median_frame_ms: Option<f64>,
+}
+
+/// Loads, builds and plans as `options` asks.
+///
+/// # Errors
+/// Bad files, profiles, characters or endpoints, and failed builds: one
+/// message each.
+pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
+    let scene = match &options.scene {
+        Some(path) => session::load_scene(path, options.up)?,
+        None => crate::demo::demo_scene(),
+    };
+    let mut frame = FrameData::of_scene(&scene);
+    let mut layers = Layers {
+        boxes: options.octree_layer,
+        contacts: options.contacts_layer,
+        ..Layers::default()
+    };
+    let mut notes = Vec::new();
+    let mut plan = None;
+    let mut boxes_matching = 0;
+    let pool = planner::build::pool(None).map_err(|e| e.to_string())?;
+    let limits = BuildLimits::default();
+    if let Some(name) = &options.character {
+        let profiles = session::load_profiles(&options.profiles)?;
+        let character = profiles.get(name).ok_or_else(|| {
+            let names: Vec<&str> = profiles.names().collect();
+            format!(
+                "no character {name:?} in {}; characters: {}",
+                options.profiles.display(),
+                names.join(", ")
+            )
+        })?;
+        let endpoints = match (&options.from, &options.to) {
+            (Some(f), Some(t)) => Some((f.resolve("--from", &scene), t.resolve("--to", &scene))),
+            (None, None) => None,
+            _ => return Err("--from and --to go together".to_owned()),
+        };
+        let endpoints = match endpoints {
+            Some((f, t)) => Some((f.map_err(|e| e.to_string())?, t.map_err(|e| e.to_string())?)),
+            None => None,
+        };
+        let model = session::build_character(&scene, options.up, character, &pool, &limits)?;
+        if let Some(note) = &model.note {
+            notes.push(note.clone());
+        }
+        if options.octree_layer {
+            let selection = draw_data::select_boxes(model.tree(), &BoxFilter::default());
+            boxes_matching = selection.matching;
+            frame.boxes = selection.boxes;
+        }
+        let color = session::path_color_of(&profiles, name);
+        if let Some((start, goal)) = endpoints {
+            let output = model.plan(start, goal)?;
+            if output.waypoints.is_empty() {
+                notes.push(format!(
+                    "no path: {}{}",
+                    output.status,
+                    output.reason.map(|r| format!(" ({r})")).unwrap_or_default()
+                ));
+            }
+            frame.paths = draw_data::path_lines(&[session::path_draw(&scene, &output, color)]);
+            plan = Some(output);
+        }
+    } else if options.from.is_some() || options.to.is_some() {
+        return Err("--from and --to need --character".to_owned());
+    } else if options.octree_layer {
+        return Err("--octree-layer needs --character (whose octree to draw)".to_owned());
+    }
+    if options.contacts_layer {
+        frame.contacts = contacts(&scene, &pool, &limits)?;
+    }
+    if frame.paths.is_empty() {
+        layers.paths = false;
+    }
+    Ok(Prepared {
+        frame,
+        layers,
+        plan,
+        notes,
+        boxes_matching,
+    })
+}
+
+/// The contact lines of `scene` (through a triangle octree).
+///
+/// # Errors
+/// A failed build.
+pub fn contacts(
+    scene: &Scene,
+    pool: &rayon::ThreadPool,
+    limits: &BuildLimits,
+) -> Result<Vec<draw_data::WideLine>, String> {
+    let request = BuildRequest::Triangles(TriangleParams::default());
+    let (tree, _) = build_tree(scene, &request, pool, limits).map_err(|e| e.to_string())?;
+    let found = pool.install(|| octree_core::object_contacts(scene, &tree, scene.eps()));
+    Ok(draw_data::contact_lines(&found))
+}
+
+/// [`prepare`] on a worker thread, given up after `options.timeout`.
+///
+/// # Errors
+/// As [`prepare`], or the timeout.
+pub fn prepare_in_time(options: &ScreenshotOptions) -> Result<Prepared, String> {
+    let (sender, receiver) = std::sync::mpsc::channel();
+    let job = options.clone();
+    std::thread::Builder::new()
+        .name("viewer-screenshot".to_owned())
+        .spawn(move || drop(sender.send(prepare(&job))))
+        .map_err(|e| format!("cannot start the worker thread: {e}"))?;
+    receiver.recv_timeout(options.timeout).map_err(|_| {
+        format!(
+            "loading, building and planning took longer than {} s (--timeout)",
+            options.timeout.as_secs()
+        )
+    })?
+}
+
+/// The screenshot camera's view of `frame` for a `width` x `height` image.
+#[must_use]
+pub fn screenshot_view(frame: &FrameData, width: u32, height: u32) -> View {
+    let aspect = width as f32 / height.max(1) as f32;
+    let camera = OrbitCamera::screenshot(&frame.bounds, aspect);
+    View {
+        clip_from_world: camera.clip_from_world(aspect),
+        eye: camera.eye(),
+    }
+}
+
+/// Renders `frame` once and reads it back.
+///
+/// # Errors
+/// When the GPU does not finish or the image cannot be read back.
+pub fn render_image(
+    gpu: &Gpu,
+    frame: &FrameData,
+    layers: &Layers,
+    width: u32,
+    height: u32,
+) -> Result<image::RgbaImage, String> {
+    let mut renderer = Renderer::new(&gpu.device);
+    renderer.upload(&gpu.device, frame);
+    let target = Target::new(&gpu.device, width, height);
+    draw_once(
+        gpu,
+        &renderer,
+        &target,
+        &screenshot_view(frame, width, height),
+        *layers,
+    )?;
+    target.read_rgba(&gpu.device, &gpu.queue, Duration::from_mins(1))
+}
+
+fn draw_once(
+    gpu: &Gpu,
+    renderer: &Renderer,
+    target: &Target,
+    view: &View,
+    layers: Layers,
+) -> Result<(), String> {
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        });
+    renderer.draw(&gpu.queue, &mut encoder, target, view, &layers);
+    let submission = gpu.queue.submit(std::iter::once(encoder.finish()));
+    gpu.device
+        .poll(wgpu::PollType::Wait {
+            submission_index: Some(submission),
+            timeout: Some(Duration::from_mins(1)),
+        })
+        .map(|_| ())
+        .map_err(|e| format!("the GPU did not finish the frame: {e}"))
+}
+
+/// Median time of `frames` frames of `frame`, milliseconds, each from
+/// recording to the GPU's finish (after one warm-up frame).
+///
+/// # Errors
+/// When the GPU does not finish a frame.
+pub fn bench(
+    gpu: &Gpu,
+    frame: &FrameData,
+    layers: &Layers,
+    width: u32,
+    height: u32,
+    frames: usize,
+) -> Result<f64, String> {
+    let mut renderer = Renderer::new(&gpu.device);
+    renderer.upload(&gpu.device, frame);
+    let target = Target::new(&gpu.device, width, height);
+    let view = screenshot_view(frame, width, height);
+    draw_once(gpu, &renderer, &target, &view, *layers)?;
+    let mut times = Vec::with_capacity(frames);
+    for _ in 0..frames.max(1) {
+        let clock = Instant::now();
+        draw_once(gpu, &renderer, &target, &view, *layers)?;
+        times.push(clock.elapsed().as_secs_f64() * 1e3);
+    }
+    times.sort_by(f64::total_cmp);
+    Ok(times[times.len() / 2])
+}
+
+/// The whole screenshot: prepare, render, write the PNG, bench if asked.
+///
+/// # Errors
+/// One message for anything that went wrong.
+pub fn run(options: &ScreenshotOptions) -> Result<ScreenshotReport, String> {
+    if options.width == 0 || options.height == 0 || options.width > 8192 || options.height > 8192 {
+        return Err(format!(
+            "--size {}x{}: each side must be 1 to 8192 pixels",
+            options.width, options.height
+        ));
+    }
+    let prepared = prepare_in_time(options)?;
+    let gpu = Gpu::headless(options.adapter)?;
+    let image = render_image(
+        &gpu,
+        &prepared.frame,
+        &prepared.layers,
+        options.width,
+        options.height,
+    )?;
+    image
+        .save_with_format(&options.out, image::ImageFormat::Png)
+        .map_err(|e| format!("{}: cannot write: {e}", options.out.display()))?;
+    let median_frame_ms = if options.bench_frames > 0 {
+        Some(bench(
+            &gpu,
+            &prepared.frame,
+            &prepared.layers,
+            options.width,
+            options.height,
+            options.bench_frames,
+        )?)
+    } else {
+        None
+    };
+    Ok(ScreenshotReport {
+        prepared,
+        adapter: format!("{} ({:?})", gpu.info.name, gpu.info.backend),
+        median_frame_ms,
+    })
+}

@@ -1,0 +1,139 @@
+//! The viewer's work on a scene, as plain functions that the window's
+//! worker thread and the headless screenshot both call: load, build a
+//! character's structure, plan, and turn the results into draw arrays.
+//! The algorithms are the planner's and octree-core's; this module only
+//! strings them together.
+
+use std::path::Path;
+
+use glam::{DVec3, Vec3};
+use octree_core::octree::LinearOctree;
+use octree_core::{BuildLimits, LoadOptions, Scene, UpAxis};
+use planner::character::{Character, Profiles};
+use planner::flight::DEFAULT_REFINE;
+use planner::plan::{PlanOptions, PlanOutput, Planner};
+
+use crate::draw_data::PathDraw;
+use crate::palette::Rgba;
+
+/// Loads a scene file.
+///
+/// # Errors
+/// The importer's error, naming the file.
+pub fn load_scene(path: &Path, up: UpAxis) -> Result<Scene, String> {
+    octree_core::load(path, &LoadOptions { up }).map_err(|e| e.to_string())
+}
+
+/// The profile file the viewer reads when none is named:
+/// `assets/characters.toml` under the current folder, else the one of the
+/// workspace the viewer was built from.
+#[must_use]
+pub fn default_profiles_path() -> std::path::PathBuf {
+    let here = Path::new("assets/characters.toml");
+    if here.exists() {
+        here.to_path_buf()
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/characters.toml")
+    }
+}
+
+/// Reads character profiles.
+///
+/// # Errors
+/// The profile error, naming the file and key.
+pub fn load_profiles(path: &Path) -> Result<Profiles, String> {
+    Profiles::load(path).map_err(|e| e.to_string())
+}
+
+/// Where a character's path is drawn in: its place among the profile names.
+#[must_use]
+pub fn path_color_of(profiles: &Profiles, name: &str) -> Rgba {
+    let index = profiles.names().position(|n| n == name).unwrap_or(0);
+    crate::palette::path_color(index)
+}
+
+/// A character's structures over one scene: the planner (a flyer's
+/// configuration-space octree, or a walker's or crawler's triangle octree
+/// and surface graph).
+pub struct CharacterModel<'s> {
+    /// The planner.
+    pub planner: Planner<'s>,
+    /// Notes for the status line (forbidden patterns that match nothing).
+    pub note: Option<String>,
+    /// Build time, milliseconds.
+    pub build_ms: f64,
+}
+
+impl CharacterModel<'_> {
+    /// The octree to draw.
+    #[must_use]
+    pub fn tree(&self) -> &LinearOctree {
+        self.planner.tree()
+    }
+
+    /// Plans from `start` to `goal` (scene frame).
+    ///
+    /// # Errors
+    /// The planner's error.
+    pub fn plan(&self, start: DVec3, goal: DVec3) -> Result<PlanOutput, String> {
+        self.planner
+            .plan(start, goal, &PlanOptions::default())
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// Builds what `character` needs over `scene` on `pool` under `limits`.
+///
+/// # Errors
+/// A failed or cancelled build, or a character the planner refuses.
+pub fn build_character<'s>(
+    scene: &'s Scene,
+    up: UpAxis,
+    character: &Character,
+    pool: &rayon::ThreadPool,
+    limits: &BuildLimits,
+) -> Result<CharacterModel<'s>, String> {
+    let planner = Planner::new(scene, up, character, DEFAULT_REFINE, None, pool, limits)
+        .map_err(|e| e.to_string())?;
+    let note = (!planner.setup.warnings.is_empty()).then(|| planner.setup.warnings.join("; "));
+    Ok(CharacterModel {
+        build_ms: planner.setup.build_ms,
+        note,
+        planner,
+    })
+}
+
+/// A plan's path and endpoints in the scene's local frame, to draw.
+#[must_use]
+pub fn path_draw(scene: &Scene, plan: &PlanOutput, color: Rgba) -> PathDraw {
+    let local = |p: [f64; 3]| scene.to_local(DVec3::from(p));
+    PathDraw {
+        waypoints: plan.waypoints.iter().map(|&p| local(p)).collect(),
+        start: Some(local(plan.start)),
+        goal: Some(local(plan.goal)),
+        color,
+    }
+}
+
+/// The markers of an asked start and goal without a path (scene frame in,
+/// local frame out).
+#[must_use]
+pub fn endpoints_draw(
+    scene: &Scene,
+    start: Option<DVec3>,
+    goal: Option<DVec3>,
+    color: Rgba,
+) -> PathDraw {
+    PathDraw {
+        waypoints: Vec::new(),
+        start: start.map(|p| scene.to_local(p)),
+        goal: goal.map(|p| scene.to_local(p)),
+        color,
+    }
+}
+
+/// Length of a polyline, metres.
+#[must_use]
+pub fn polyline_length(points: &[Vec3]) -> f32 {
+    points.windows(2).map(|w| w[0].distance(w[1])).sum()
+}

@@ -1,0 +1,199 @@
+//! Render tests of the 3D pass on the software adapter: what the viewer
+//! draws is found in the image where the test's own camera maths puts it,
+//! and is absent when its layer is off.
+
+mod common;
+
+use common::{Mask, TestCamera, color_near, count_color, samples, software_gpu};
+use glam::DVec3;
+use octree_core::{BuildLimits, TriangleParams};
+use planner::build::{BuildRequest, build_tree};
+use planner::plan::Endpoint;
+use viewer::draw_data::MAX_BOXES;
+use viewer::gpu::AdapterChoice;
+use viewer::palette;
+use viewer::render::Layers;
+use viewer::screenshot::{self, ScreenshotOptions};
+
+const W: u32 = 640;
+const H: u32 = 400;
+
+fn options(octree: bool) -> ScreenshotOptions {
+    let (character, from, to) = if octree {
+        // The rabbit's triangle octree has a few hundred leaves in the
+        // demo scene (the eagle's configuration-space octree, 145,000).
+        ("rabbit", None, None)
+    } else {
+        (
+            "eagle",
+            Some(Endpoint::Marker("S".to_owned())),
+            Some(Endpoint::Marker("T".to_owned())),
+        )
+    };
+    ScreenshotOptions {
+        scene: None,
+        up: octree_core::UpAxis::Y,
+        out: std::env::temp_dir().join("unused.png"),
+        width: W,
+        height: H,
+        character: Some(character.to_owned()),
+        from,
+        to,
+        profiles: viewer::session::default_profiles_path(),
+        octree_layer: octree,
+        contacts_layer: false,
+        bench_frames: 0,
+        timeout: std::time::Duration::from_mins(2),
+        adapter: AdapterChoice::Software,
+    }
+}
+
+fn camera_of(scene: &octree_core::Scene) -> TestCamera {
+    let b = scene.bounds();
+    TestCamera::new(b.min.as_dvec3(), b.max.as_dvec3(), W, H)
+}
+
+/// Fraction of `points` with `color` within 2 px.
+fn hit_ratio(image: &image::RgbaImage, points: &[(f64, f64)], color: [u8; 4]) -> f64 {
+    let hits = points
+        .iter()
+        .filter(|&&(x, y)| color_near(image, x, y, 2, color))
+        .count();
+    hits as f64 / points.len().max(1) as f64
+}
+
+#[test]
+fn the_path_is_drawn_where_the_test_projects_it() {
+    let Some(gpu) = software_gpu("render path") else {
+        return;
+    };
+    let prepared = screenshot::prepare(&options(false)).unwrap();
+    let plan = prepared.plan.as_ref().expect("a plan ran");
+    assert_eq!(plan.status, "found", "{plan:?}");
+    assert!(plan.waypoints.len() >= 2);
+    let scene = viewer::demo::demo_scene();
+    let camera = camera_of(&scene);
+    let color = palette::path_color(1); // eagle: the second profile name
+    let mut points = Vec::new();
+    let mut segments = Vec::new();
+    for w in plan.waypoints.windows(2) {
+        let a = scene.to_local(DVec3::from(w[0])).as_dvec3();
+        let b = scene.to_local(DVec3::from(w[1])).as_dvec3();
+        points.extend(samples(&camera, a, b, 2.0));
+        segments.push((a, b));
+    }
+    assert!(points.len() > 50, "{} samples", points.len());
+    let image = screenshot::render_image(&gpu, &prepared.frame, &prepared.layers, W, H).unwrap();
+    let ratio = hit_ratio(&image, &points, color);
+    eprintln!("path: {} samples, {:.1}% hit", points.len(), ratio * 100.0);
+    assert!(
+        ratio >= 0.9,
+        "path colour near {:.1}% of samples",
+        ratio * 100.0
+    );
+    // And the other way round: the path's pixels lie along the projection
+    // (3 px wide: within 3 px of the centre line).
+    let (share, pixels) = Mask::around(&camera, &segments, 3).share_of(&image, color);
+    assert!(
+        pixels > 100 && share >= 0.98,
+        "{pixels} path pixels, {:.1}% near the projection",
+        share * 100.0
+    );
+
+    let without = Layers {
+        paths: false,
+        ..prepared.layers
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &without, W, H).unwrap();
+    assert_eq!(
+        count_color(&image, color),
+        0,
+        "path colour without the path"
+    );
+    // The scene itself is there: mostly not background.
+    let background = count_color(&image, palette::BACKGROUND);
+    assert!(background < (W * H) as usize * 9 / 10);
+}
+
+#[test]
+fn octree_boxes_are_drawn_where_the_test_projects_them() {
+    let Some(gpu) = software_gpu("render boxes") else {
+        return;
+    };
+    let prepared = screenshot::prepare(&options(true)).unwrap();
+    let scene = viewer::demo::demo_scene();
+    // The test's own tree and boxes: the triangle octree walkers plan
+    // over (planner's defaults), every gray leaf.
+    let pool = planner::build::pool(Some(1)).unwrap();
+    let request = BuildRequest::Triangles(TriangleParams::default());
+    let (tree, _) = build_tree(&scene, &request, &pool, &BuildLimits::default()).unwrap();
+    let gray = tree.gray_keys();
+    assert!(
+        !gray.is_empty() && gray.len() <= MAX_BOXES,
+        "{}",
+        gray.len()
+    );
+    assert_eq!(prepared.frame.boxes.len(), gray.len());
+    let camera = camera_of(&scene);
+    let root = tree.root();
+    let mut points = Vec::new();
+    let mut segments = Vec::new();
+    for &key in gray {
+        let b = root.cell_bounds(key);
+        let corner = |c: usize| {
+            DVec3::new(
+                if c & 1 == 0 { b.min.x } else { b.max.x }.into(),
+                if c & 2 == 0 { b.min.y } else { b.max.y }.into(),
+                if c & 4 == 0 { b.min.z } else { b.max.z }.into(),
+            )
+        };
+        for (a, c) in [
+            (0, 1),
+            (2, 3),
+            (4, 5),
+            (6, 7),
+            (0, 2),
+            (1, 3),
+            (4, 6),
+            (5, 7),
+            (0, 4),
+            (1, 5),
+            (2, 6),
+            (3, 7),
+        ] {
+            points.extend(samples(&camera, corner(a), corner(c), 4.0));
+            segments.push((corner(a), corner(c)));
+        }
+    }
+    assert!(points.len() > 100, "{} samples", points.len());
+    let boxes_only = Layers {
+        mesh: false,
+        grid: false,
+        boxes: true,
+        contacts: false,
+        paths: false,
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &boxes_only, W, H).unwrap();
+    let ratio = hit_ratio(&image, &points, palette::GRAY_LEAF);
+    assert!(
+        ratio >= 0.9,
+        "box colour near {:.1}% of samples",
+        ratio * 100.0
+    );
+    let (share, pixels) = Mask::around(&camera, &segments, 2).share_of(&image, palette::GRAY_LEAF);
+    assert!(
+        pixels > 100 && share >= 0.98,
+        "{pixels} box pixels, {:.1}% near the projection",
+        share * 100.0
+    );
+
+    let no_boxes = Layers {
+        boxes: false,
+        ..prepared.layers
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &no_boxes, W, H).unwrap();
+    assert_eq!(count_color(&image, palette::GRAY_LEAF), 0);
+    let with_scene =
+        screenshot::render_image(&gpu, &prepared.frame, &prepared.layers, W, H).unwrap();
+    assert!(count_color(&with_scene, palette::GRAY_LEAF) > 100);
+}

@@ -1,0 +1,137 @@
+//! UI tests of the window, driven by `egui_kittest` on the software adapter:
+//! open the demo scene, plan, change the character, switch layers, pick
+//! start and goal by clicks, and compare snapshots (kittest.toml holds the
+//! one tolerance).
+
+mod common;
+
+use std::time::{Duration, Instant};
+
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+use planner::plan::Endpoint;
+use viewer::app::{Startup, ViewerApp};
+
+fn startup(from_to: bool) -> Startup {
+    Startup {
+        scene: None,
+        up: octree_core::UpAxis::Y,
+        character: Some("eagle".to_owned()),
+        profiles: viewer::session::default_profiles_path(),
+        from: from_to.then(|| Endpoint::Marker("S".to_owned())),
+        to: from_to.then(|| Endpoint::Marker("T".to_owned())),
+    }
+}
+
+fn harness(from_to: bool) -> Option<Harness<'static, ViewerApp>> {
+    common::software_gpu("ui")?;
+    let h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 760.0))
+        .wgpu()
+        .build_eframe(move |cc| ViewerApp::new(cc, startup(from_to)));
+    Some(h)
+}
+
+/// Steps until the worker has nothing left to do.
+fn settle(h: &mut Harness<'_, ViewerApp>) {
+    let clock = Instant::now();
+    loop {
+        h.step();
+        if !h.state().is_busy() {
+            break;
+        }
+        assert!(
+            clock.elapsed() < Duration::from_mins(2),
+            "the worker never went idle"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    }
+    h.run_steps(4);
+}
+
+/// Hides the figures that vary from run to run (timings).
+fn mask_timings(h: &mut Harness<'_, ViewerApp>) {
+    let top = h.get_by_label("Statistics").rect().bottom();
+    let screen = h.ctx.content_rect();
+    let rect = egui::Rect::from_min_max(egui::pos2(screen.right() - 250.0, top), screen.max);
+    h.mask(rect);
+}
+
+#[test]
+fn ui_plans_switches_character_and_layers() {
+    let Some(mut h) = harness(true) else {
+        return;
+    };
+    settle(&mut h);
+    let eagle = h.state().current_plan().cloned().expect("eagle planned");
+    assert_eq!(eagle.status, "found");
+    h.get_by_label("found");
+    assert!(h.state().stats.leaves > 0 && h.state().stats.build_ms.is_some());
+    mask_timings(&mut h);
+    h.snapshot("demo_eagle");
+
+    // Change the character through the combo box.
+    h.get_by_label("profile").click();
+    h.run_steps(2);
+    h.get_by_label("drone").click();
+    settle(&mut h);
+    assert_eq!(h.state().settings.character.as_deref(), Some("drone"));
+    let drone = h.state().current_plan().cloned().expect("drone planned");
+    assert_eq!(drone.status, "found");
+    assert_ne!(
+        drone.expanded, eagle.expanded,
+        "stats change with the character"
+    );
+    assert_eq!(h.state().plans.len(), 2, "both characters' paths are shown");
+    h.get_by_label("box (w x h x l)");
+    h.get_by_label("0.60 x 0.25 x 0.60 m");
+
+    // Switch the octree layer on: boxes arrive.
+    assert_eq!(h.state().stats.boxes_drawn, 0);
+    h.get_by_label("octree leaves").click();
+    settle(&mut h);
+    assert!(h.state().settings.layers.boxes);
+    assert!(h.state().stats.boxes_drawn > 0);
+    mask_timings(&mut h);
+    h.snapshot("demo_drone_octree");
+}
+
+#[test]
+fn ui_picks_start_and_goal_by_clicks() {
+    let Some(mut h) = harness(false) else {
+        return;
+    };
+    settle(&mut h);
+    assert!(h.state().start.is_none() && h.state().current_plan().is_none());
+    let view = h.state().viewport_rect().expect("the 3D view is laid out");
+    for dx in [-120.0, 140.0] {
+        let at = view.center() + egui::vec2(dx, 40.0);
+        h.hover_at(at);
+        h.run_steps(1);
+        for pressed in [true, false] {
+            h.event(egui::Event::PointerButton {
+                pos: at,
+                button: egui::PointerButton::Primary,
+                pressed,
+                modifiers: egui::Modifiers::NONE,
+            });
+            h.run_steps(1);
+        }
+    }
+    settle(&mut h);
+    let app = h.state();
+    let (start, goal) = (
+        app.start.expect("start picked"),
+        app.goal.expect("goal picked"),
+    );
+    let floor = app.scene.as_ref().unwrap().scene.world_bounds().min.y;
+    for p in [start, goal] {
+        assert!(
+            (p.y - (floor + f64::from(app.settings.fly_height_m))).abs() < 1e-3,
+            "{p}"
+        );
+    }
+    assert!(start.distance(goal) > 1.0);
+    let plan = app.current_plan().expect("a plan after the second click");
+    assert!(!plan.status.is_empty());
+}
