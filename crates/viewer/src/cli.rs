@@ -65,6 +65,9 @@ pub struct Args {
     /// Draw the character's octree leaves in the screenshot.
     #[arg(long)]
     pub octree_layer: bool,
+    /// Octree boxes drawn at most (every k-th leaf beyond it).
+    #[arg(long, default_value_t = crate::draw_data::MAX_BOXES)]
+    pub max_boxes: usize,
     /// Draw the triangle-intersection contacts in the screenshot.
     #[arg(long)]
     pub contacts_layer: bool,
@@ -152,6 +155,7 @@ fn run(args: Args) -> Result<(), String> {
         to,
         profiles,
         octree_layer: args.octree_layer,
+        max_boxes: args.max_boxes,
         contacts_layer: args.contacts_layer,
         bench_frames: args.frames,
         timeout: Duration::from_secs(args.timeout.max(1)),

@@ -14,10 +14,11 @@ use crate::palette::{self, Rgba};
 
 /// Boxes drawn at most, whatever the filter lets through: beyond it every
 /// k-th matching leaf (in Morton order) is drawn, k = ceil(matching / cap),
-/// so the picture stays spread over the whole tree. 100,000 boxes keep a
-/// 1280x720 frame of munich.glb on lavapipe within the viewer issue's
-/// 100 ms (docs/viewer.md has the figure).
-pub const MAX_BOXES: usize = 100_000;
+/// so the picture stays spread over the whole tree. 50,000 boxes keep a
+/// 1280x720 frame of munich.glb with the eagle's octree (90 million gray
+/// leaves) at about 80 ms on lavapipe, inside the viewer issue's 100 ms
+/// (100,000 boxes: about 106 ms; docs/viewer.md has the figures).
+pub const MAX_BOXES: usize = 50_000;
 /// Width of paths on screen, pixels (DESIGN section 6).
 pub const PATH_WIDTH_PX: f32 = 3.0;
 /// Width of contact lines, pixels.

@@ -41,6 +41,8 @@ pub struct ScreenshotOptions {
     /// Draw the character's octree leaves (gray ones; see
     /// [`draw_data::MAX_BOXES`] for the cap).
     pub octree_layer: bool,
+    /// Boxes drawn at most.
+    pub max_boxes: usize,
     /// Draw the triangle-intersection contacts.
     pub contacts_layer: bool,
     /// Render this many more frames and report their median time.
@@ -122,7 +124,13 @@ pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
             notes.push(note.clone());
         }
         if options.octree_layer {
-            let selection = draw_data::select_boxes(model.tree(), &BoxFilter::default());
+            let selection = draw_data::select_boxes(
+                model.tree(),
+                &BoxFilter {
+                    cap: options.max_boxes,
+                    ..BoxFilter::default()
+                },
+            );
             boxes_matching = selection.matching;
             frame.boxes = selection.boxes;
         }

@@ -41,6 +41,7 @@ fn options(octree: bool) -> ScreenshotOptions {
         to,
         profiles: viewer::session::default_profiles_path(),
         octree_layer: octree,
+        max_boxes: MAX_BOXES,
         contacts_layer: false,
         bench_frames: 0,
         timeout: std::time::Duration::from_mins(2),
