@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+pub mod paper;
+
 /// The shared asset folder (`SHARED_ASSETS`, else
 /// `<workspace>/../shared/assets`), or `None` with a printed note when it is
 /// missing. With `REQUIRE_SHARED_ASSETS=1` (as in CI) a missing folder fails

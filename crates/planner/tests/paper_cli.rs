@@ -1,0 +1,63 @@
+//! The paper's three runs on the shipped scenes from the command line give
+//! the lengths the library gives (`planner plan SCENE --character NAME
+//! --from MARKER --to MARKER --json`).
+
+#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use octree_core::{BuildLimits, LoadOptions, UpAxis};
+use planner::character::Profiles;
+use planner::plan::{PlanOptions, Planner};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+#[test]
+fn the_paper_runs_agree_with_the_library() {
+    let profiles = Profiles::load(root().join("assets/characters.toml")).unwrap();
+    let pool = planner::build::pool(None).unwrap();
+    for (scene, who, from, to) in [
+        ("paper_scene1.glb", "eagle", "S", "T"),
+        ("paper_scene2.glb", "rabbit", "S1", "T1"),
+        ("paper_scene2.glb", "squirrel", "S2", "T2"),
+    ] {
+        let path = root().join("assets/scenes").join(scene);
+        let out = Command::new(env!("CARGO_BIN_EXE_planner"))
+            .args(["plan", path.to_str().unwrap(), "--character", who])
+            .args(["--from", from, "--to", to, "--json"])
+            .current_dir(root())
+            .output()
+            .unwrap();
+        assert!(out.status.success(), "{who}: {out:?}");
+        let cli: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(cli["status"], "found", "{who}");
+        let loaded = octree_core::load(&path, &LoadOptions { up: UpAxis::Y }).unwrap();
+        let character = profiles.get(who).unwrap();
+        let planner = Planner::new(
+            &loaded,
+            UpAxis::Y,
+            character,
+            planner::flight::DEFAULT_REFINE,
+            None,
+            &pool,
+            &BuildLimits::default(),
+        )
+        .unwrap();
+        let marker = |name: &str| loaded.to_world(loaded.marker(name).unwrap().position);
+        let api = planner
+            .plan(marker(from), marker(to), &PlanOptions::default())
+            .unwrap();
+        let (a, c) = (api.length.unwrap(), cli["length"].as_f64().unwrap());
+        assert!(
+            (a - c).abs() <= 1e-9 * a,
+            "{who}: library {a}, command line {c}"
+        );
+        assert_eq!(
+            api.waypoints.len(),
+            cli["waypoints"].as_array().unwrap().len()
+        );
+    }
+}
