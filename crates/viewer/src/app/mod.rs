@@ -179,6 +179,8 @@ pub struct ViewerApp {
     pub new_pattern: String,
     /// Path typed into the open field.
     pub open_path: String,
+    /// Path typed into the forbidden-file field.
+    pub forbidden_path: String,
     /// Forbidden edits not yet rebuilt.
     pub forbidden_dirty: bool,
     boxes_for: Option<BoxFilter>,
@@ -245,6 +247,7 @@ impl ViewerApp {
                 .as_ref()
                 .map(|p| p.display().to_string())
                 .unwrap_or_default(),
+            forbidden_path: String::new(),
             forbidden_dirty: false,
             boxes_for: None,
             contacts_asked: false,
@@ -314,8 +317,15 @@ impl ViewerApp {
                     && let Some(c) = self.character()
                 {
                     self.worker.cancel();
-                    self.stats.build_ms = None;
+                    self.stats = Stats {
+                        contact_lines: self.stats.contact_lines,
+                        contacts_ms: self.stats.contacts_ms,
+                        ..Stats::default()
+                    };
                     self.boxes_for = None;
+                    if let Some(v) = &mut self.viewport {
+                        v.set_boxes(&[]);
+                    }
                     self.send(Job::Character(Box::new(c)));
                     self.sync_overlays();
                     self.replan();
@@ -549,9 +559,18 @@ impl ViewerApp {
         }
         if response.clicked()
             && let Some(pos) = response.interact_pointer_pos()
-            && let Some(p) = self.pick_at(pos - rect.min, rect.size())
         {
-            self.push(Command::Pick(p));
+            match self.pick_at(pos - rect.min, rect.size()) {
+                Some(p) => self.push(Command::Pick(p)),
+                None if self.scene.is_some() => {
+                    self.status = if self.role() == Some(Role::Fly) {
+                        "no point at the fly height under the pointer".to_owned()
+                    } else {
+                        "no surface under the pointer".to_owned()
+                    };
+                }
+                None => {}
+            }
         }
         match &mut self.viewport {
             Some(v) => v.paint(ui, rect, &self.camera, &self.settings.layers),

@@ -301,12 +301,68 @@ fn forbidden_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
                 }
             }
         });
+    changed |= forbidden_file_row(app, ui, &character.name, &mut patterns);
     if changed {
         app.push(Command::SetForbidden(patterns));
     }
     if app.forbidden_dirty && ui.button("Apply (rebuild)").clicked() {
         app.push(Command::Rebuild);
     }
+}
+
+/// Loading and saving the paper's text file; `true` when `patterns` were
+/// replaced.
+fn forbidden_file_row(
+    app: &mut ViewerApp,
+    ui: &mut egui::Ui,
+    character: &str,
+    patterns: &mut Vec<String>,
+) -> bool {
+    let mut changed = false;
+    ui.horizontal(|ui| {
+        let label = ui.label("file");
+        ui.add(
+            egui::TextEdit::singleline(&mut app.forbidden_path)
+                .hint_text("forbidden/NAME.txt")
+                .desired_width(120.0),
+        )
+        .labelled_by(label.id);
+        let path = std::path::PathBuf::from(app.forbidden_path.trim());
+        if ui.button("Load").clicked() && !app.forbidden_path.trim().is_empty() {
+            match std::fs::read(&path)
+                .map_err(|e| format!("{}: cannot read: {e}", path.display()))
+                .and_then(|bytes| {
+                    planner::forbidden::parse_forbidden(&bytes, &path).map_err(|e| e.to_string())
+                }) {
+                Ok(names) => {
+                    *patterns = names;
+                    changed = true;
+                    app.status =
+                        format!("read {} patterns from {}", patterns.len(), path.display());
+                }
+                Err(e) => app.status = e,
+            }
+        }
+        if ui.button("Save").clicked() && !app.forbidden_path.trim().is_empty() {
+            app.status = match std::fs::write(&path, forbidden_text(character, patterns)) {
+                Ok(()) => format!("wrote {}", path.display()),
+                Err(e) => format!("{}: cannot write: {e}", path.display()),
+            };
+        }
+    });
+    changed
+}
+
+/// The paper's forbidden-objects text format: one name a line, `#`
+/// comments.
+#[must_use]
+pub fn forbidden_text(character: &str, patterns: &[String]) -> String {
+    let mut text = format!("# Objects {character} may not pass (one name or glob a line).\n");
+    for p in patterns {
+        text.push_str(p);
+        text.push('\n');
+    }
+    text
 }
 
 /// Layers, octree filter, build settings and statistics.
@@ -426,4 +482,19 @@ fn stats_section(app: &ViewerApp, ui: &mut egui::Ui) {
             ui.end_row();
         }
     });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn forbidden_text_reads_back() {
+        let patterns = vec!["river*".to_owned(), "old bridge".to_owned()];
+        let text = forbidden_text("squirrel", &patterns);
+        let back =
+            planner::forbidden::parse_forbidden(text.as_bytes(), std::path::Path::new("f.txt"))
+                .unwrap();
+        assert_eq!(back, patterns);
+    }
 }

@@ -395,3 +395,75 @@ fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan(x: f64) -> Job {
+        Job::Plan {
+            start: DVec3::ZERO,
+            goal: DVec3::splat(x),
+        }
+    }
+
+    #[test]
+    fn later_jobs_supersede_earlier_ones() {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let mut queue = VecDeque::new();
+        let mut received = 0;
+        let quiet = |_: Report| {};
+        for j in [
+            Job::Load(SceneSource::Demo),
+            Job::Contacts,
+            plan(1.0),
+            Job::Load(SceneSource::File("a.obj".into(), UpAxis::Y)),
+            Job::Boxes(BoxFilter::default()),
+            plan(2.0),
+            Job::Boxes(BoxFilter::default()),
+            plan(3.0),
+        ] {
+            tx.send(j).unwrap();
+        }
+        let first = next(&rx, &mut queue, &mut received, &quiet).unwrap();
+        assert!(matches!(first, Job::Load(SceneSource::File(..))));
+        let second = next(&rx, &mut queue, &mut received, &quiet).unwrap();
+        assert!(matches!(second, Job::Boxes(_)));
+        let third = next(&rx, &mut queue, &mut received, &quiet).unwrap();
+        assert!(matches!(third, Job::Plan { goal, .. } if goal.x == 3.0));
+        assert_eq!(received, 8);
+        drop(tx);
+        assert!(next(&rx, &mut queue, &mut received, &quiet).is_none());
+    }
+
+    #[test]
+    fn the_worker_loads_builds_and_plans() {
+        let (tx, rx) = std::sync::mpsc::channel();
+        let worker = Worker::start(move || {
+            let _ = tx.send(());
+        });
+        worker.send(Job::Load(SceneSource::Demo));
+        let profiles = session::load_profiles(&session::default_profiles_path()).unwrap();
+        worker.send(Job::Character(Box::new(
+            profiles.get("drone").unwrap().clone(),
+        )));
+        let scene = crate::demo::demo_scene();
+        let (s, g) = (scene.marker("S").unwrap(), scene.marker("T").unwrap());
+        worker.send(Job::Plan {
+            start: scene.to_world(s.position),
+            goal: scene.to_world(g.position),
+        });
+        let mut planned = None;
+        while planned.is_none() {
+            rx.recv_timeout(std::time::Duration::from_mins(1)).unwrap();
+            while let Some(r) = worker.try_recv() {
+                match r {
+                    Report::Planned { output, .. } => planned = Some(output),
+                    Report::Failed { stage, message } => panic!("{stage}: {message}"),
+                    _ => {}
+                }
+            }
+        }
+        assert_eq!(planned.unwrap().status, "found");
+    }
+}
