@@ -61,3 +61,51 @@ fn the_paper_runs_agree_with_the_library() {
         );
     }
 }
+
+/// The squirrel's path over the bridge exported as an animated GLB: it
+/// parses with the `gltf` crate, and the Khronos validator (when
+/// `GLTF_TRANSFORM` names `gltf-transform`; `.ci/run` requires it) finds
+/// no error or warning.
+#[test]
+fn a_crawl_on_the_shipped_scene_exports_to_gltf() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("squirrel.glb");
+    let scene = root().join("assets/scenes/paper_scene2.glb");
+    let out = Command::new(env!("CARGO_BIN_EXE_planner"))
+        .args(["plan", scene.to_str().unwrap(), "--character", "squirrel"])
+        .args([
+            "--from",
+            "S2",
+            "--to",
+            "T2",
+            "--out",
+            out_path.to_str().unwrap(),
+        ])
+        .current_dir(root())
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{out:?}");
+    let doc = gltf::Gltf::open(&out_path).unwrap();
+    assert_eq!(doc.animations().count(), 1);
+    assert!(doc.nodes().any(|n| n.name() == Some("squirrel")));
+    let Some(tool) = std::env::var_os("GLTF_TRANSFORM") else {
+        assert!(
+            std::env::var_os("REQUIRE_GLTF_VALIDATOR").is_none(),
+            "REQUIRE_GLTF_VALIDATOR is set but GLTF_TRANSFORM is not"
+        );
+        eprintln!("note: GLTF_TRANSFORM not set; skipping the Khronos validator");
+        return;
+    };
+    let checked = Command::new(tool)
+        .arg("validate")
+        .arg(&out_path)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&checked.stdout).to_string()
+        + &String::from_utf8_lossy(&checked.stderr);
+    assert!(checked.status.success(), "{text}");
+    assert!(
+        text.contains("No errors found") && text.contains("No warnings found"),
+        "{text}"
+    );
+}
