@@ -4,6 +4,8 @@
 
 #![allow(dead_code, reason = "each test binary uses a part")]
 
+use std::io::Write as _;
+
 use glam::DVec3;
 use viewer::gpu::{AdapterChoice, Gpu};
 
@@ -17,7 +19,9 @@ pub fn software_gpu(test: &str) -> Option<Gpu> {
                 std::env::var("REQUIRE_GPU_TESTS").as_deref() != Ok("1"),
                 "{test}: REQUIRE_GPU_TESTS=1 but {e}"
             );
-            eprintln!("note: {test} skipped: {e}");
+            // Straight to the stderr handle: the test harness captures
+            // `eprintln!`, and a skip should be seen.
+            let _ = writeln!(std::io::stderr(), "note: {test} skipped: {e}");
             None
         }
     }
