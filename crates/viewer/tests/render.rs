@@ -198,3 +198,63 @@ fn octree_boxes_are_drawn_where_the_test_projects_them() {
         screenshot::render_image(&gpu, &prepared.frame, &prepared.layers, W, H).unwrap();
     assert!(count_color(&with_scene, palette::GRAY_LEAF) > 100);
 }
+
+#[test]
+fn contacts_are_drawn_where_the_test_projects_them() {
+    let Some(gpu) = software_gpu("render contacts") else {
+        return;
+    };
+    let mut with_contacts = options(true);
+    with_contacts.octree_layer = false;
+    with_contacts.contacts_layer = true;
+    let prepared = screenshot::prepare(&with_contacts).unwrap();
+    let scene = viewer::demo::demo_scene();
+    // The test's own contacts: the triangle pass over its own octree.
+    let pool = planner::build::pool(Some(1)).unwrap();
+    let request = BuildRequest::Triangles(TriangleParams::default());
+    let (tree, _) = build_tree(&scene, &request, &pool, &BuildLimits::default()).unwrap();
+    let contacts = octree_core::object_contacts(&scene, &tree, scene.eps());
+    let mut segments = Vec::new();
+    for c in &contacts {
+        match &c.shape {
+            octree_core::predicates::TriangleContact::Segment([a, b]) => segments.push((*a, *b)),
+            octree_core::predicates::TriangleContact::Coplanar(p) => {
+                for (i, a) in p.iter().enumerate() {
+                    segments.push((*a, p[(i + 1) % p.len()]));
+                }
+            }
+        }
+    }
+    assert!(!segments.is_empty());
+    let camera = camera_of(&scene);
+    let contacts_only = Layers {
+        mesh: false,
+        grid: false,
+        boxes: false,
+        contacts: true,
+        paths: false,
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &contacts_only, W, H).unwrap();
+    let points: Vec<_> = segments
+        .iter()
+        .flat_map(|&(a, b)| samples(&camera, a, b, 3.0))
+        .collect();
+    let ratio = hit_ratio(&image, &points, palette::CONTACT);
+    assert!(
+        ratio >= 0.9,
+        "contact colour near {:.1}% of samples",
+        ratio * 100.0
+    );
+    let (share, pixels) = Mask::around(&camera, &segments, 2).share_of(&image, palette::CONTACT);
+    assert!(
+        pixels > 100 && share >= 0.98,
+        "{pixels} contact pixels, {:.1}% near",
+        share * 100.0
+    );
+    let off = Layers {
+        contacts: false,
+        ..prepared.layers
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &off, W, H).unwrap();
+    assert_eq!(count_color(&image, palette::CONTACT), 0);
+}

@@ -288,6 +288,7 @@ fn forbidden_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
         .id_salt("objects")
         .max_height(240.0)
         .show_rows(ui, row, shown.len(), |ui, range| {
+            ui.style_mut().wrap_mode = Some(egui::TextWrapMode::Truncate);
             for &i in &shown[range] {
                 let name = &scene.objects()[i].name;
                 let mut on = set.contains(i);
