@@ -71,6 +71,14 @@ pub struct Args {
     /// Draw the triangle-intersection contacts in the screenshot.
     #[arg(long)]
     pub contacts_layer: bool,
+    /// Draw the paper's surface samples (spacing from the character's box)
+    /// in the screenshot.
+    #[arg(long)]
+    pub samples_layer: bool,
+    /// Flyers: octree levels below the 2/3 rule near geometry (as
+    /// `planner plan --refine`).
+    #[arg(long, default_value_t = planner::flight::DEFAULT_REFINE)]
+    pub refine: u8,
     /// After the screenshot, render N more frames and print their median
     /// time.
     #[arg(long, default_value_t = 0)]
@@ -157,6 +165,8 @@ fn run(args: Args) -> Result<(), String> {
         octree_layer: args.octree_layer,
         max_boxes: args.max_boxes,
         contacts_layer: args.contacts_layer,
+        samples_layer: args.samples_layer,
+        refine: args.refine,
         bench_frames: args.frames,
         timeout: Duration::from_secs(args.timeout.max(1)),
         adapter: if args.software {

@@ -23,6 +23,10 @@ pub const MAX_BOXES: usize = 50_000;
 pub const PATH_WIDTH_PX: f32 = 3.0;
 /// Width of contact lines, pixels.
 pub const CONTACT_WIDTH_PX: f32 = 2.0;
+/// Side of a sample point, pixels.
+pub const SAMPLE_PX: f32 = 3.0;
+/// Sample points drawn at most (every k-th beyond it, as for boxes).
+pub const MAX_SAMPLES: usize = 200_000;
 /// Side of the start and goal markers, pixels.
 pub const MARKER_PX: f32 = 11.0;
 
@@ -267,6 +271,19 @@ pub fn contact_lines(contacts: &[Contact]) -> Vec<WideLine> {
     out
 }
 
+/// The paper's surface samples as [`SAMPLE_PX`] squares, thinned to
+/// [`MAX_SAMPLES`]; also how many there are in all.
+#[must_use]
+pub fn sample_points(samples: &[Vec3]) -> (Vec<WideLine>, usize) {
+    let stride = samples.len().div_ceil(MAX_SAMPLES).max(1);
+    let points = samples
+        .iter()
+        .step_by(stride)
+        .map(|&p| WideLine::new(p, p, SAMPLE_PX, palette::SAMPLE))
+        .collect();
+    (points, samples.len())
+}
+
 /// A path to draw: waypoints and the asked start and goal, local frame.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PathDraw {
@@ -313,6 +330,8 @@ pub struct FrameData {
     pub boxes: Vec<BoxInstance>,
     /// Contact lines.
     pub contacts: Vec<WideLine>,
+    /// Sample points.
+    pub samples: Vec<WideLine>,
     /// Paths and markers.
     pub paths: Vec<WideLine>,
 }
@@ -328,6 +347,7 @@ impl FrameData {
             grid: grid_lines(&bounds),
             boxes: Vec::new(),
             contacts: Vec::new(),
+            samples: Vec::new(),
             paths: Vec::new(),
         }
     }

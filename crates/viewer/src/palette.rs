@@ -17,6 +17,8 @@ pub const EMPTY_LEAF: Rgba = [0, 200, 255, 255];
 pub const GRAY_LEAF: Rgba = [255, 150, 0, 255];
 /// Triangle-intersection contacts.
 pub const CONTACT: Rgba = [255, 240, 0, 255];
+/// Surface samples of the paper's sampled mode.
+pub const SAMPLE: Rgba = [0, 255, 170, 255];
 /// The start marker.
 pub const START: Rgba = [0, 230, 0, 255];
 /// The goal marker.
@@ -86,7 +88,7 @@ mod tests {
         let overlays: Vec<Rgba> = PATHS
             .iter()
             .copied()
-            .chain([EMPTY_LEAF, GRAY_LEAF, CONTACT, START, GOAL])
+            .chain([EMPTY_LEAF, GRAY_LEAF, CONTACT, SAMPLE, START, GOAL])
             .collect();
         for index in 0..500 {
             let base = object_color(index);

@@ -45,6 +45,10 @@ pub struct ScreenshotOptions {
     pub max_boxes: usize,
     /// Draw the triangle-intersection contacts.
     pub contacts_layer: bool,
+    /// Draw the paper's surface samples for the character's size.
+    pub samples_layer: bool,
+    /// Flyers: levels below the 2/3 rule near geometry.
+    pub refine: u8,
     /// Render this many more frames and report their median time.
     pub bench_frames: usize,
     /// How long loading, building and planning may take.
@@ -93,6 +97,7 @@ pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
     let mut layers = Layers {
         boxes: options.octree_layer,
         contacts: options.contacts_layer,
+        samples: options.samples_layer,
         ..Layers::default()
     };
     let mut notes = Vec::new();
@@ -119,7 +124,14 @@ pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
             Some((f, t)) => Some((f.map_err(|e| e.to_string())?, t.map_err(|e| e.to_string())?)),
             None => None,
         };
-        let model = session::build_character(&scene, options.up, character, &pool, &limits)?;
+        let model = session::build_character(
+            &scene,
+            options.up,
+            character,
+            options.refine,
+            &pool,
+            &limits,
+        )?;
         if let Some(note) = &model.note {
             notes.push(note.clone());
         }
@@ -133,6 +145,10 @@ pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
             );
             boxes_matching = selection.matching;
             frame.boxes = selection.boxes;
+        }
+        if options.samples_layer {
+            let samples = session::paper_samples(&scene, character.largest_edge(), &pool, &limits)?;
+            frame.samples = draw_data::sample_points(&samples).0;
         }
         let color = session::path_color_of(&profiles, name);
         if let Some((start, goal)) = endpoints {
@@ -151,6 +167,8 @@ pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
         return Err("--from and --to need --character".to_owned());
     } else if options.octree_layer {
         return Err("--octree-layer needs --character (whose octree to draw)".to_owned());
+    } else if options.samples_layer {
+        return Err("--samples-layer needs --character (the sample spacing)".to_owned());
     }
     if options.contacts_layer {
         frame.contacts = contacts(&scene, &pool, &limits)?;

@@ -8,9 +8,9 @@ use std::path::Path;
 
 use glam::{DVec3, Vec3};
 use octree_core::octree::LinearOctree;
-use octree_core::{BuildLimits, LoadOptions, Scene, UpAxis};
+use octree_core::{BuildLimits, LoadOptions, Marking, OccupancyParams, Scene, UpAxis};
+use planner::build::{BuildRequest, build_tree};
 use planner::character::{Character, Profiles};
-use planner::flight::DEFAULT_REFINE;
 use planner::plan::{PlanOptions, PlanOutput, Planner};
 
 use crate::draw_data::PathDraw;
@@ -82,7 +82,9 @@ impl CharacterModel<'_> {
     }
 }
 
-/// Builds what `character` needs over `scene` on `pool` under `limits`.
+/// Builds what `character` needs over `scene` on `pool` under `limits`;
+/// `refine` is the flyers' levels below the 2/3 rule near geometry
+/// ([`planner::flight::DEFAULT_REFINE`] as `planner plan`).
 ///
 /// # Errors
 /// A failed or cancelled build, or a character the planner refuses.
@@ -90,10 +92,11 @@ pub fn build_character<'s>(
     scene: &'s Scene,
     up: UpAxis,
     character: &Character,
+    refine: u8,
     pool: &rayon::ThreadPool,
     limits: &BuildLimits,
 ) -> Result<CharacterModel<'s>, String> {
-    let planner = Planner::new(scene, up, character, DEFAULT_REFINE, None, pool, limits)
+    let planner = Planner::new(scene, up, character, refine, None, pool, limits)
         .map_err(|e| e.to_string())?;
     let note = (!planner.setup.warnings.is_empty()).then(|| planner.setup.warnings.join("; "));
     Ok(CharacterModel {
@@ -101,6 +104,27 @@ pub fn build_character<'s>(
         note,
         planner,
     })
+}
+
+/// The paper's surface samples of `scene` for a character whose largest
+/// box edge is `agent_size` metres (the sampled occupancy build: spacing
+/// half the finest cell), local frame.
+///
+/// # Errors
+/// A failed or cancelled build.
+pub fn paper_samples(
+    scene: &Scene,
+    agent_size: f32,
+    pool: &rayon::ThreadPool,
+    limits: &BuildLimits,
+) -> Result<Vec<Vec3>, String> {
+    let params = OccupancyParams {
+        marking: Marking::PaperSamples { spacing: None },
+        ..OccupancyParams::agent(agent_size)
+    };
+    let (tree, _) = build_tree(scene, &BuildRequest::Occupancy(params), pool, limits)
+        .map_err(|e| e.to_string())?;
+    Ok(tree.samples().to_vec())
 }
 
 /// A plan's path and endpoints in the scene's local frame, to draw.

@@ -43,6 +43,8 @@ fn options(octree: bool) -> ScreenshotOptions {
         octree_layer: octree,
         max_boxes: MAX_BOXES,
         contacts_layer: false,
+        samples_layer: false,
+        refine: planner::flight::DEFAULT_REFINE,
         bench_frames: 0,
         timeout: std::time::Duration::from_mins(2),
         adapter: AdapterChoice::Software,
@@ -172,6 +174,7 @@ fn octree_boxes_are_drawn_where_the_test_projects_them() {
         grid: false,
         boxes: true,
         contacts: false,
+        samples: false,
         paths: false,
     };
     let image = screenshot::render_image(&gpu, &prepared.frame, &boxes_only, W, H).unwrap();
@@ -232,6 +235,7 @@ fn contacts_are_drawn_where_the_test_projects_them() {
         grid: false,
         boxes: false,
         contacts: true,
+        samples: false,
         paths: false,
     };
     let image = screenshot::render_image(&gpu, &prepared.frame, &contacts_only, W, H).unwrap();
@@ -257,4 +261,67 @@ fn contacts_are_drawn_where_the_test_projects_them() {
     };
     let image = screenshot::render_image(&gpu, &prepared.frame, &off, W, H).unwrap();
     assert_eq!(count_color(&image, palette::CONTACT), 0);
+}
+
+#[test]
+fn sample_points_are_drawn_where_the_test_projects_them() {
+    let Some(gpu) = software_gpu("render samples") else {
+        return;
+    };
+    let mut with_samples = options(false);
+    with_samples.samples_layer = true;
+    let prepared = screenshot::prepare(&with_samples).unwrap();
+    let scene = viewer::demo::demo_scene();
+    // The test's own samples: the paper's sampled build for the eagle's
+    // largest edge (1 m).
+    let pool = planner::build::pool(Some(1)).unwrap();
+    let params = octree_core::OccupancyParams {
+        marking: octree_core::Marking::PaperSamples { spacing: None },
+        ..octree_core::OccupancyParams::agent(1.0)
+    };
+    let (tree, _) = build_tree(
+        &scene,
+        &BuildRequest::Occupancy(params),
+        &pool,
+        &BuildLimits::default(),
+    )
+    .unwrap();
+    let samples = tree.samples();
+    assert!(samples.len() > 100 && samples.len() <= viewer::draw_data::MAX_SAMPLES);
+    let camera = camera_of(&scene);
+    let points: Vec<_> = samples
+        .iter()
+        .filter_map(|p| camera.project(p.as_dvec3()))
+        .collect();
+    let only = Layers {
+        mesh: false,
+        grid: false,
+        boxes: false,
+        contacts: false,
+        samples: true,
+        paths: false,
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &only, W, H).unwrap();
+    let ratio = hit_ratio(&image, &points, palette::SAMPLE);
+    assert!(
+        ratio >= 0.9,
+        "sample colour near {:.1}% of samples",
+        ratio * 100.0
+    );
+    let segments: Vec<_> = samples
+        .iter()
+        .map(|p| (p.as_dvec3(), p.as_dvec3()))
+        .collect();
+    let (share, pixels) = Mask::around(&camera, &segments, 2).share_of(&image, palette::SAMPLE);
+    assert!(
+        pixels > 100 && share >= 0.98,
+        "{pixels} sample pixels, {:.1}% near",
+        share * 100.0
+    );
+    let off = Layers {
+        samples: false,
+        ..prepared.layers
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &off, W, H).unwrap();
+    assert_eq!(count_color(&image, palette::SAMPLE), 0);
 }

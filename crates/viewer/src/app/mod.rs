@@ -127,6 +127,8 @@ pub struct Stats {
     pub contact_lines: Option<usize>,
     /// Contact search time, milliseconds.
     pub contacts_ms: Option<f64>,
+    /// Sample points of the paper's sampled mode (all, drawn).
+    pub samples: Option<(usize, usize)>,
 }
 
 /// The running job, for the progress bar.
@@ -185,6 +187,8 @@ pub struct ViewerApp {
     pub forbidden_dirty: bool,
     boxes_for: Option<BoxFilter>,
     contacts_asked: bool,
+    /// The character size the drawn samples were made for (bits of the f32).
+    samples_for: Option<u32>,
     commands: Vec<Command>,
     /// Endpoints from the command line, resolved once the scene loads.
     startup_endpoints: Option<(Endpoint, Endpoint)>,
@@ -251,6 +255,7 @@ impl ViewerApp {
             forbidden_dirty: false,
             boxes_for: None,
             contacts_asked: false,
+            samples_for: None,
             commands: Vec::new(),
             startup_endpoints: startup.from.zip(startup.to),
             aspect: 1.6,
@@ -326,7 +331,11 @@ impl ViewerApp {
                     if let Some(v) = &mut self.viewport {
                         v.set_boxes(&[]);
                     }
-                    self.send(Job::Character(Box::new(c)));
+                    self.samples_for = None;
+                    if let Some(v) = &mut self.viewport {
+                        v.set_samples(&[]);
+                    }
+                    self.send(Job::Character(Box::new(c), self.settings.refine));
                     self.sync_overlays();
                     self.replan();
                 }
@@ -401,6 +410,13 @@ impl ViewerApp {
             self.contacts_asked = true;
             self.send(Job::Contacts);
         }
+        if layers.samples
+            && let Some(c) = self.character()
+            && self.samples_for != Some(c.largest_edge().to_bits())
+        {
+            self.samples_for = Some(c.largest_edge().to_bits());
+            self.send(Job::Samples(c.largest_edge()));
+        }
     }
 
     fn upload_paths(&mut self) {
@@ -429,6 +445,48 @@ impl ViewerApp {
         }
     }
 
+    /// A new scene: reset everything that belonged to the old one and
+    /// build the character over it.
+    fn on_loaded(
+        &mut self,
+        scene: Arc<Scene>,
+        name: String,
+        load_ms: f64,
+        mesh: &[draw_data::ColorVertex],
+        grid: &[draw_data::ColorVertex],
+    ) {
+        if let Some(v) = &mut self.viewport {
+            v.set_scene(mesh, grid);
+            v.set_boxes(&[]);
+            v.set_contacts(&[]);
+            v.set_samples(&[]);
+        }
+        self.camera = OrbitCamera::screenshot(&scene.bounds(), self.camera_aspect());
+        self.status = format!("opened {name}");
+        self.plans.clear();
+        self.stats = Stats::default();
+        self.boxes_for = None;
+        self.contacts_asked = false;
+        self.samples_for = None;
+        let endpoints = self
+            .startup_endpoints
+            .take()
+            .map(|(f, t)| (f.resolve("--from", &scene), t.resolve("--to", &scene)));
+        self.scene = Some(SceneState {
+            scene,
+            name,
+            load_ms,
+        });
+        (self.start, self.goal) = (None, None);
+        match endpoints {
+            Some((Ok(f), Ok(t))) => (self.start, self.goal) = (Some(f), Some(t)),
+            Some((Err(e), _) | (_, Err(e))) => self.status = e.to_string(),
+            None => {}
+        }
+        self.upload_paths();
+        self.apply(Command::Rebuild);
+    }
+
     /// Applies the worker's reports.
     fn poll_worker(&mut self) {
         while let Some(report) = self.worker.try_recv() {
@@ -446,36 +504,7 @@ impl ViewerApp {
                     load_ms,
                     mesh,
                     grid,
-                } => {
-                    if let Some(v) = &mut self.viewport {
-                        v.set_scene(&mesh, &grid);
-                        v.set_boxes(&[]);
-                        v.set_contacts(&[]);
-                    }
-                    self.camera = OrbitCamera::screenshot(&scene.bounds(), self.camera_aspect());
-                    self.status = format!("opened {name}");
-                    self.plans.clear();
-                    self.stats = Stats::default();
-                    self.boxes_for = None;
-                    self.contacts_asked = false;
-                    let endpoints = self
-                        .startup_endpoints
-                        .take()
-                        .map(|(f, t)| (f.resolve("--from", &scene), t.resolve("--to", &scene)));
-                    self.scene = Some(SceneState {
-                        scene,
-                        name,
-                        load_ms,
-                    });
-                    (self.start, self.goal) = (None, None);
-                    match endpoints {
-                        Some((Ok(f), Ok(t))) => (self.start, self.goal) = (Some(f), Some(t)),
-                        Some((Err(e), _) | (_, Err(e))) => self.status = e.to_string(),
-                        None => {}
-                    }
-                    self.upload_paths();
-                    self.apply(Command::Rebuild);
-                }
+                } => self.on_loaded(scene, name, load_ms, &mesh, &grid),
                 Report::Built {
                     character,
                     build_ms,
@@ -506,6 +535,12 @@ impl ViewerApp {
                         v.set_contacts(&lines);
                     }
                 }
+                Report::Samples { points, total } => {
+                    self.stats.samples = Some((total, points.len()));
+                    if let Some(v) = &mut self.viewport {
+                        v.set_samples(&points);
+                    }
+                }
                 Report::Planned { character, output } => {
                     self.status = format!(
                         "{character}: {}{}",
@@ -532,6 +567,12 @@ impl ViewerApp {
     #[must_use]
     pub fn viewport_rect(&self) -> Option<egui::Rect> {
         self.view_rect
+    }
+
+    /// CPU time of the last 3D frame (record and submit), milliseconds.
+    #[must_use]
+    pub fn last_frame_ms(&self) -> Option<f64> {
+        self.viewport.as_ref().map(|v| v.last_frame_ms)
     }
 
     /// The role of the selected character.

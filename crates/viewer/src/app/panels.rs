@@ -388,6 +388,10 @@ fn layers_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
     changed |= ui.checkbox(&mut layers.grid, "ground grid").changed();
     changed |= ui.checkbox(&mut layers.boxes, "octree leaves").changed();
     changed |= ui.checkbox(&mut layers.contacts, "contacts").changed();
+    changed |= ui
+        .checkbox(&mut layers.samples, "sample points")
+        .on_hover_text("The paper's surface samples, spaced for the character's box")
+        .changed();
     changed |= ui.checkbox(&mut layers.paths, "paths").changed();
     if changed {
         app.push(Command::LayersChanged);
@@ -430,9 +434,17 @@ fn layers_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
         "Flyers: configuration-space octree from the character's box (DESIGN 6); \
          walkers and crawlers: triangle octree, at most 8 triangles a leaf.",
     );
-    if ui.button("Rebuild").clicked() {
-        app.push(Command::Rebuild);
-    }
+    ui.horizontal(|ui| {
+        let label = ui.label("flyers' refine levels");
+        ui.add(egui::DragValue::new(&mut app.settings.refine).range(0..=6))
+            .labelled_by(label.id)
+            .on_hover_text(
+                "Octree levels below the 2/3 rule near geometry (planner plan --refine)",
+            );
+        if ui.button("Rebuild").clicked() {
+            app.push(Command::Rebuild);
+        }
+    });
 }
 
 fn stats_section(app: &ViewerApp, ui: &mut egui::Ui) {
@@ -461,6 +473,13 @@ fn stats_section(app: &ViewerApp, ui: &mut egui::Ui) {
             s.contact_lines
                 .map_or_else(|| "-".to_owned(), |c| format!("{c} lines")),
         ),
+        (
+            "samples",
+            s.samples.map_or_else(
+                || "-".to_owned(),
+                |(all, drawn)| format!("{drawn} of {all}"),
+            ),
+        ),
         ("plan", ms(plan.map(|p| p.plan_ms))),
         (
             "expanded",
@@ -474,6 +493,11 @@ fn stats_section(app: &ViewerApp, ui: &mut egui::Ui) {
         (
             "status",
             plan.map_or_else(|| "-".to_owned(), |p| p.status.to_owned()),
+        ),
+        (
+            "3D frame",
+            app.last_frame_ms()
+                .map_or_else(|| "-".to_owned(), |ms| format!("{ms:.1} ms")),
         ),
     ];
     egui::Grid::new("stats").num_columns(2).show(ui, |ui| {

@@ -30,6 +30,8 @@ pub struct Settings {
     /// Height above the scene's floor at which flyers' start and goal are
     /// picked, metres.
     pub fly_height_m: f32,
+    /// Flyers: octree levels below the 2/3 rule near geometry.
+    pub refine: u8,
 }
 
 impl Default for Settings {
@@ -42,6 +44,53 @@ impl Default for Settings {
             layers: Layers::default(),
             boxes: BoxFilter::default(),
             fly_height_m: 1.5,
+            refine: planner::flight::DEFAULT_REFINE,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// eframe's storage in memory.
+    #[derive(Default)]
+    struct Memory(BTreeMap<String, String>);
+
+    impl eframe::Storage for Memory {
+        fn get_string(&self, key: &str) -> Option<String> {
+            self.0.get(key).cloned()
+        }
+        fn set_string(&mut self, key: &str, value: String) {
+            self.0.insert(key.to_owned(), value);
+        }
+        fn remove_string(&mut self, key: &str) {
+            self.0.remove(key);
+        }
+        fn flush(&mut self) {}
+    }
+
+    #[test]
+    fn settings_survive_a_restart() {
+        let mut s = Settings {
+            last_scene: Some(PathBuf::from("scenes/a.glb")),
+            z_up: true,
+            character: Some("squirrel".to_owned()),
+            fly_height_m: 7.5,
+            refine: 1,
+            ..Settings::default()
+        };
+        s.forbidden
+            .insert("squirrel".to_owned(), vec!["river*".to_owned()]);
+        s.layers.boxes = true;
+        s.boxes.max_level = 9;
+        let mut storage = Memory::default();
+        eframe::set_value(&mut storage, STORAGE_KEY, &s);
+        let back: Settings = eframe::get_value(&storage, STORAGE_KEY).unwrap();
+        assert_eq!(back, s);
+        // Settings of an older viewer (fields missing) still load.
+        eframe::Storage::set_string(&mut storage, STORAGE_KEY, "(z_up: true)".to_owned());
+        let old: Settings = eframe::get_value(&storage, STORAGE_KEY).unwrap();
+        assert!(old.z_up && old.fly_height_m == Settings::default().fly_height_m);
     }
 }

@@ -63,6 +63,12 @@ impl Viewport3d {
         self.version += 1;
     }
 
+    /// Replaces the sample points.
+    pub fn set_samples(&mut self, points: &[WideLine]) {
+        self.renderer.set_samples(&self.device, points);
+        self.version += 1;
+    }
+
     /// Replaces paths and markers.
     pub fn set_paths(&mut self, lines: &[WideLine]) {
         self.renderer.set_paths(&self.device, lines);

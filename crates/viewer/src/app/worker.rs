@@ -34,12 +34,16 @@ pub enum SceneSource {
 pub enum Job {
     /// Load a scene (drops the character's structures).
     Load(SceneSource),
-    /// Build a character's structures over the scene.
-    Character(Box<Character>),
+    /// Build a character's structures over the scene (flyers: `refine`
+    /// levels below the 2/3 rule near geometry).
+    Character(Box<Character>, u8),
     /// Select octree boxes of the character's tree.
     Boxes(BoxFilter),
     /// Find the triangle-intersection contacts.
     Contacts,
+    /// Sample the surfaces as the paper does for a character whose largest
+    /// box edge is this many metres.
+    Samples(f32),
     /// Plan from start to goal (scene frame).
     Plan {
         /// Start.
@@ -53,10 +57,11 @@ impl Job {
     fn kind(&self) -> u8 {
         match self {
             Self::Load(_) => 0,
-            Self::Character(_) => 1,
+            Self::Character(..) => 1,
             Self::Boxes(_) => 2,
             Self::Contacts => 3,
             Self::Plan { .. } => 4,
+            Self::Samples(_) => 5,
         }
     }
 }
@@ -107,6 +112,13 @@ pub enum Report {
         lines: Vec<WideLine>,
         /// Time, milliseconds.
         ms: f64,
+    },
+    /// Sample points found.
+    Samples {
+        /// Points to draw (thinned to `draw_data::MAX_SAMPLES`).
+        points: Vec<WideLine>,
+        /// Samples in all.
+        total: usize,
     },
     /// A plan finished.
     Planned {
@@ -313,13 +325,14 @@ fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
                     pending_load = Some(s);
                     continue 'scenes;
                 }
-                Job::Character(character) => {
+                Job::Character(character, refine) => {
                     model = None;
                     send(Report::Started {
                         stage: format!("building {}'s octree", character.name),
                         fraction: 0.4,
                     });
-                    let built = session::build_character(&scene, up, &character, &pool, &limits);
+                    let built =
+                        session::build_character(&scene, up, &character, refine, &pool, &limits);
                     match built {
                         Ok(m) => {
                             let t = m.tree();
@@ -364,6 +377,22 @@ fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
                         }),
                         Err(message) => send(Report::Failed {
                             stage: "contacts".to_owned(),
+                            message,
+                        }),
+                    }
+                }
+                Job::Samples(agent_size) => {
+                    send(Report::Started {
+                        stage: "sampling the surfaces".to_owned(),
+                        fraction: 0.7,
+                    });
+                    match session::paper_samples(&scene, agent_size, &pool, &limits) {
+                        Ok(samples) => {
+                            let (points, total) = draw_data::sample_points(&samples);
+                            send(Report::Samples { points, total });
+                        }
+                        Err(message) => send(Report::Failed {
+                            stage: "samples".to_owned(),
                             message,
                         }),
                     }
@@ -444,9 +473,10 @@ mod tests {
         });
         worker.send(Job::Load(SceneSource::Demo));
         let profiles = session::load_profiles(&session::default_profiles_path()).unwrap();
-        worker.send(Job::Character(Box::new(
-            profiles.get("drone").unwrap().clone(),
-        )));
+        worker.send(Job::Character(
+            Box::new(profiles.get("drone").unwrap().clone()),
+            planner::flight::DEFAULT_REFINE,
+        ));
         let scene = crate::demo::demo_scene();
         let (s, g) = (scene.marker("S").unwrap(), scene.marker("T").unwrap());
         worker.send(Job::Plan {

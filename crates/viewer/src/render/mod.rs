@@ -31,6 +31,9 @@ pub struct Layers {
     pub boxes: bool,
     /// Triangle-intersection contacts.
     pub contacts: bool,
+    /// Surface samples of the paper's sampled mode.
+    #[serde(default)]
+    pub samples: bool,
     /// Paths and their markers.
     pub paths: bool,
 }
@@ -42,6 +45,7 @@ impl Default for Layers {
             grid: true,
             boxes: false,
             contacts: false,
+            samples: false,
             paths: true,
         }
     }
@@ -98,6 +102,7 @@ pub struct Renderer {
     grid: Option<Buffer>,
     boxes: Option<Buffer>,
     contacts: Option<Buffer>,
+    samples: Option<Buffer>,
     overlay: Option<Buffer>,
 }
 
@@ -236,6 +241,7 @@ impl Renderer {
             grid: None,
             boxes: None,
             contacts: None,
+            samples: None,
             overlay: None,
         }
     }
@@ -260,6 +266,11 @@ impl Renderer {
         self.contacts = upload(device, "contacts", lines);
     }
 
+    /// Replaces the sample points.
+    pub fn set_samples(&mut self, device: &wgpu::Device, points: &[WideLine]) {
+        self.samples = upload(device, "samples", points);
+    }
+
     /// Replaces the paths and markers.
     pub fn set_paths(&mut self, device: &wgpu::Device, lines: &[WideLine]) {
         self.overlay = upload(device, "paths", lines);
@@ -271,6 +282,7 @@ impl Renderer {
         self.set_grid(device, &frame.grid);
         self.set_boxes(device, &frame.boxes);
         self.set_contacts(device, &frame.contacts);
+        self.set_samples(device, &frame.samples);
         self.set_paths(device, &frame.paths);
     }
 
@@ -327,7 +339,7 @@ impl Renderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &self.bind_group, &[]);
-        let steps: [(bool, &wgpu::RenderPipeline, Option<&Buffer>, u32, bool); 5] = [
+        let steps: [(bool, &wgpu::RenderPipeline, Option<&Buffer>, u32, bool); 6] = [
             (
                 layers.mesh,
                 &self.mesh_pipeline,
@@ -353,6 +365,13 @@ impl Renderer {
                 layers.contacts,
                 &self.contact_pipeline,
                 self.contacts.as_ref(),
+                6,
+                true,
+            ),
+            (
+                layers.samples,
+                &self.contact_pipeline,
+                self.samples.as_ref(),
                 6,
                 true,
             ),
