@@ -135,3 +135,53 @@ fn ui_picks_start_and_goal_by_clicks() {
     let plan = app.current_plan().expect("a plan after the second click");
     assert!(!plan.status.is_empty());
 }
+
+#[test]
+fn ui_edits_forbidden_objects_and_opens_files() {
+    let Some(mut h) = harness(false) else {
+        return;
+    };
+    settle(&mut h);
+    // Tick an object of the scene: the character forbids it, and the
+    // rebuild applies it.
+    h.get_by_label("bridge").click();
+    h.run_steps(2);
+    assert!(
+        h.state()
+            .character()
+            .unwrap()
+            .forbidden
+            .contains(&"bridge".to_owned())
+    );
+    assert!(h.state().forbidden_dirty);
+    h.get_by_label("Apply (rebuild)").click();
+    settle(&mut h);
+    assert!(!h.state().forbidden_dirty && h.state().stats.build_ms.is_some());
+    assert_eq!(
+        h.state().settings.forbidden.get("eagle").map(Vec::len),
+        Some(1),
+        "the edit is kept in the settings"
+    );
+
+    // Open a file through the browser.
+    let dir = std::env::temp_dir().join(format!("viewer-ui-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(
+        dir.join("tiny.obj"),
+        "o tiny\nv 0 0 0\nv 4 0 0\nv 0 0 4\nv 0 3 0\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n",
+    )
+    .unwrap();
+    h.state_mut().open_path = dir.display().to_string();
+    h.get_by_label("Browse...").click();
+    h.run_steps(2);
+    h.get_by_label("tiny.obj").click();
+    settle(&mut h);
+    let scene = h.state().scene.as_ref().expect("a scene");
+    assert!(scene.name.ends_with("tiny.obj"), "{}", scene.name);
+    assert_eq!(scene.scene.triangles().len(), 4);
+    assert_eq!(
+        h.state().settings.last_scene.as_deref(),
+        Some(dir.join("tiny.obj").as_path())
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -3,6 +3,7 @@
 //! [`settings`], the [`worker`] thread, the side [`panels`] and the 3D
 //! [`viewport`].
 
+pub mod browser;
 pub mod panels;
 pub mod settings;
 pub mod viewport;
@@ -181,6 +182,8 @@ pub struct ViewerApp {
     pub new_pattern: String,
     /// Path typed into the open field.
     pub open_path: String,
+    /// The scene file browser.
+    pub browser: browser::Browser,
     /// Path typed into the forbidden-file field.
     pub forbidden_path: String,
     /// Forbidden edits not yet rebuilt.
@@ -251,6 +254,7 @@ impl ViewerApp {
                 .as_ref()
                 .map(|p| p.display().to_string())
                 .unwrap_or_default(),
+            browser: browser::Browser::default(),
             forbidden_path: String::new(),
             forbidden_dirty: false,
             boxes_for: None,
@@ -673,6 +677,15 @@ impl eframe::App for ViewerApp {
         panels::left_panel(self, ui);
         panels::right_panel(self, ui);
         egui::CentralPanel::no_frame().show(ui, |ui| self.viewport_ui(ui));
+        if let Some(path) = self.browser.ui(&ctx) {
+            self.open_path = path.display().to_string();
+            let up = if self.settings.z_up {
+                UpAxis::Z
+            } else {
+                UpAxis::Y
+            };
+            self.push(Command::Open(SceneSource::File(path, up)));
+        }
         for command in std::mem::take(&mut self.commands) {
             self.apply(command);
         }

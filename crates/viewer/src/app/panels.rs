@@ -33,6 +33,21 @@ pub fn top_bar(app: &mut ViewerApp, ui: &mut egui::Ui) {
                 let path = std::path::PathBuf::from(app.open_path.trim());
                 app.push(Command::Open(SceneSource::File(path, up)));
             }
+            if ui.button("Browse...").clicked() {
+                let typed = std::path::PathBuf::from(app.open_path.trim());
+                let folder = if typed.is_dir() {
+                    Some(typed)
+                } else {
+                    typed
+                        .parent()
+                        .filter(|p| p.is_dir())
+                        .map(std::path::Path::to_path_buf)
+                };
+                let folder = folder
+                    .or_else(|| std::env::current_dir().ok())
+                    .unwrap_or_default();
+                app.browser.show_folder(folder);
+            }
             if ui.button("Demo scene").clicked() {
                 app.push(Command::Open(SceneSource::Demo));
             }
