@@ -183,5 +183,29 @@ fn ui_edits_forbidden_objects_and_opens_files() {
         h.state().settings.last_scene.as_deref(),
         Some(dir.join("tiny.obj").as_path())
     );
+
+    // Drop another file on the window.
+    let dropped = dir.join("dropped.obj");
+    std::fs::copy(dir.join("tiny.obj"), &dropped).unwrap();
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped(dropped)));
+    settle(&mut h);
+    let scene = h.state().scene.as_ref().expect("a scene");
+    assert!(scene.name.ends_with("dropped.obj"), "{}", scene.name);
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// A file dropped on the window, as the integration would hand it over.
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
 }
