@@ -213,8 +213,8 @@ pub struct PlanOutput {
 enum Model<'s> {
     /// Flyers: the configuration-space octree.
     Flight(FlightModel),
-    /// Walkers and crawlers: the triangle octree and the surface graph.
-    Surface(LinearOctree, Box<SurfaceModel<'s>>),
+    /// Walkers and crawlers: the surface graph (with its triangle octree).
+    Surface(Box<SurfaceModel<'s>>),
 }
 
 /// A character's planner over one scene.
@@ -323,7 +323,7 @@ impl<'s> Planner<'s> {
                 .map_err(PlanError::Surface)?;
             setup.build_ms += surface.stats.build_ms;
             setup.surface = Some(surface.stats);
-            Model::Surface(tree, Box::new(surface))
+            Model::Surface(Box::new(surface))
         };
         Ok(Self {
             scene,
@@ -345,7 +345,7 @@ impl<'s> Planner<'s> {
     pub fn flight_model(&self) -> Option<&FlightModel> {
         match &self.model {
             Model::Flight(m) => Some(m),
-            Model::Surface(..) => None,
+            Model::Surface(_) => None,
         }
     }
 
@@ -354,7 +354,7 @@ impl<'s> Planner<'s> {
     pub fn surface_model(&self) -> Option<&SurfaceModel<'s>> {
         match &self.model {
             Model::Flight(_) => None,
-            Model::Surface(_, m) => Some(m),
+            Model::Surface(m) => Some(m),
         }
     }
 
@@ -364,7 +364,7 @@ impl<'s> Planner<'s> {
     pub fn tree(&self) -> &LinearOctree {
         match &self.model {
             Model::Flight(m) => m.tree(),
-            Model::Surface(t, _) => t,
+            Model::Surface(m) => m.tree(),
         }
     }
 
@@ -391,8 +391,8 @@ impl<'s> Planner<'s> {
         let scene = self.scene;
         let model = match &self.model {
             Model::Flight(m) => m,
-            Model::Surface(tree, m) => {
-                return self.plan_surface(tree, m, start, goal, &options.surface);
+            Model::Surface(m) => {
+                return self.plan_surface(m, start, goal, &options.surface);
             }
         };
         let path = model.plan(scene.to_local(start), scene.to_local(goal), &options.flight)?;
@@ -440,13 +440,13 @@ impl<'s> Planner<'s> {
     /// A walker's or crawler's plan, checked independently of the search.
     fn plan_surface(
         &self,
-        tree: &LinearOctree,
         model: &SurfaceModel<'s>,
         start: DVec3,
         goal: DVec3,
         options: &SurfaceOptions,
     ) -> Result<PlanOutput, PlanError> {
         let scene = self.scene;
+        let tree = model.tree();
         let path = model.plan(scene.to_local(start), scene.to_local(goal), options);
         let clock = Instant::now();
         let has_path = matches!(path.status, Status::Found | Status::Partial);

@@ -125,6 +125,18 @@ pub struct SurfaceStats {
     pub build_ms: f64,
 }
 
+/// How a crawler's marker segments find the triangles they may cross.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MarkerSearch {
+    /// The triangles whose BVH boxes meet the segment's box (the default:
+    /// about twice as fast on the dungeon and paper scene 2, same paths).
+    #[default]
+    Bvh,
+    /// The triangles of the gray leaves of the triangle octree that the
+    /// segment passes through, as the paper describes.
+    Octree,
+}
+
 /// The character's body as moves are tested.
 #[derive(Clone, Copy, Debug)]
 struct Body {
@@ -335,7 +347,12 @@ struct Way {
 /// A character's surface graph over a scene.
 pub struct SurfaceModel<'s> {
     scene: &'s Scene,
+    /// The triangle octree: crawlers' marker segments walk its gray leaves.
+    tree: LinearOctree,
+    /// Candidates for walkers' swept boxes, snapping, links and (by
+    /// default) crawlers' marker segments.
     bvh: TriangleBvh<'s>,
+    markers: MarkerSearch,
     body: Body,
     eps: f32,
     normal: Vec<Vec3>,
@@ -473,7 +490,9 @@ impl<'s> SurfaceModel<'s> {
         drop(arc_list);
         let mut model = Self {
             scene,
+            tree: tree.clone(),
             bvh,
+            markers: MarkerSearch::default(),
             body,
             eps,
             normal,
@@ -529,6 +548,19 @@ impl<'s> SurfaceModel<'s> {
             + self.allowed.len() * 2
     }
 
+    /// Chooses how crawlers' marker segments find their triangles.
+    #[must_use]
+    pub fn with_marker_search(mut self, markers: MarkerSearch) -> Self {
+        self.markers = markers;
+        self
+    }
+
+    /// The triangle octree the graph was built over.
+    #[must_use]
+    pub fn tree(&self) -> &LinearOctree {
+        &self.tree
+    }
+
     /// The BVH of the scene's triangles the moves are tested against.
     #[must_use]
     pub fn bvh(&self) -> &TriangleBvh<'s> {
@@ -543,10 +575,9 @@ impl<'s> SurfaceModel<'s> {
 
     /// Whether a crawler's marker segment `a..b` crosses a triangle.
     fn crosses(&self, a: Vec3, b: Vec3) -> bool {
-        let eps = self.eps;
         let (da, db) = (a.as_dvec3(), b.as_dvec3());
-        let e = f64::from(eps);
-        self.bvh.any_in_box(a.min(b) - eps, a.max(b) + eps, |t| {
+        let e = f64::from(self.eps);
+        self.segment_any(a, b, |t| {
             segment_crosses(
                 da,
                 db,
@@ -555,6 +586,28 @@ impl<'s> SurfaceModel<'s> {
                 e,
             )
         })
+    }
+
+    /// Whether `test` holds for a triangle near segment `a..b`: one whose
+    /// BVH box meets the segment's box, or (the paper's way) one of a gray
+    /// leaf the segment passes through. Stops at the first.
+    fn segment_any(&self, a: Vec3, b: Vec3, mut test: impl FnMut(u32) -> bool) -> bool {
+        if self.markers == MarkerSearch::Bvh {
+            return self
+                .bvh
+                .any_in_box(a.min(b) - self.eps, a.max(b) + self.eps, test);
+        }
+        let mut found = false;
+        self.tree.walk_segment(a, b, |c| {
+            if let Some(g) = c.leaf.gray
+                && self.tree.payload(g).iter().any(|&t| test(t))
+            {
+                found = true;
+                return false;
+            }
+            true
+        });
+        found
     }
 
     /// Whether a crawler's column at `p` on a face of normal `n` (from
@@ -567,15 +620,14 @@ impl<'s> SurfaceModel<'s> {
         let (a, b) = (p - n * behind, p + n * self.body.heights[2]);
         let (da, db) = (a.as_dvec3(), b.as_dvec3());
         let e = f64::from(self.eps);
-        self.bvh
-            .any_in_box(a.min(b) - self.eps, a.max(b) + self.eps, |t| {
-                let t = t as usize;
-                let tri = self.scene.triangle(t);
-                if self.normal[t].dot(n) > 0.99 && self.normal[t].dot(p - tri[0]).abs() <= behind {
-                    return false;
-                }
-                segment_crosses(da, db, tri.map(Vec3::as_dvec3), e, e)
-            })
+        self.segment_any(a, b, |t| {
+            let t = t as usize;
+            let tri = self.scene.triangle(t);
+            if self.normal[t].dot(n) > 0.99 && self.normal[t].dot(p - tri[0]).abs() <= behind {
+                return false;
+            }
+            segment_crosses(da, db, tri.map(Vec3::as_dvec3), e, e)
+        })
     }
 
     /// Columns along a crawler's move on a face of normal `n`: near both

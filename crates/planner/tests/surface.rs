@@ -12,7 +12,7 @@ use planner::character::{Character, Role};
 use planner::flight::Status;
 use planner::forbidden::ForbiddenSet;
 use planner::surface_plan::{
-    DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions, SurfacePath, closest_on_triangle,
+    DEFAULT_MAX_NODES, MarkerSearch, SurfaceModel, SurfaceOptions, SurfacePath, closest_on_triangle,
 };
 
 /// A quad `a b c d`, counter-clockwise seen from its front.
@@ -286,6 +286,11 @@ fn crawler_climbs_from_the_ground_onto_a_trunk_through_their_contact() {
     for p in &path.waypoints {
         assert!(scene.to_world(*p).y > -1e-4, "underground: {p}");
     }
+    // The paper's octree traversal of the marker segments finds the same
+    // path as the BVH.
+    let octree = model(&scene, &crawler(), &[]).with_marker_search(MarkerSearch::Octree);
+    let again = plan(&octree, &scene, [-3.0, 0.0, 0.0], [0.5, 0.5, 0.0], false);
+    assert_eq!(again.waypoints, path.waypoints);
 }
 
 #[test]
