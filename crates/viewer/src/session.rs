@@ -155,9 +155,3 @@ pub fn endpoints_draw(
         color,
     }
 }
-
-/// Length of a polyline, metres.
-#[must_use]
-pub fn polyline_length(points: &[Vec3]) -> f32 {
-    points.windows(2).map(|w| w[0].distance(w[1])).sum()
-}

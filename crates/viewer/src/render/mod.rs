@@ -286,12 +286,6 @@ impl Renderer {
         self.set_paths(device, &frame.paths);
     }
 
-    /// Boxes uploaded.
-    #[must_use]
-    pub fn box_count(&self) -> u32 {
-        self.boxes.as_ref().map_or(0, |b| b.count)
-    }
-
     /// Records the frame into `encoder` (the caller submits).
     pub fn draw(
         &self,
