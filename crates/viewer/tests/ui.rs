@@ -209,3 +209,61 @@ impl egui::DroppedFile for Dropped {
         std::fs::read(&self.0).map_err(|e| e.to_string())
     }
 }
+
+#[test]
+fn ui_camera_zooms_orbits_and_frames_all() {
+    let Some(mut h) = harness(false) else {
+        return;
+    };
+    settle(&mut h);
+    let framed = h.state().camera;
+    let view = h.state().viewport_rect().expect("the 3D view is laid out");
+    let at = view.center();
+    h.hover_at(at);
+    h.run_steps(1);
+    h.event(egui::Event::MouseWheel {
+        unit: egui::MouseWheelUnit::Point,
+        delta: egui::vec2(0.0, 200.0),
+        phase: egui::TouchPhase::Move,
+        source: egui::MouseWheelSource::Unknown,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.run_steps(30);
+    assert!(
+        h.state().camera.distance < framed.distance * 0.9,
+        "the wheel zooms in"
+    );
+
+    // Left drag orbits.
+    let azimuth = h.state().camera.azimuth_rad;
+    h.event(egui::Event::PointerButton {
+        pos: at,
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.run_steps(1);
+    for k in 1..=10 {
+        h.hover_at(at + egui::vec2(8.0 * k as f32, 0.0));
+        h.run_steps(1);
+    }
+    h.event(egui::Event::PointerButton {
+        pos: at + egui::vec2(80.0, 0.0),
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: egui::Modifiers::NONE,
+    });
+    h.run_steps(2);
+    assert!(
+        (h.state().camera.azimuth_rad - azimuth).abs() > 0.2,
+        "a drag orbits"
+    );
+    assert!(h.state().start.is_none(), "a drag is not a click");
+
+    // F frames the whole scene again (same distance as at the start).
+    h.key_press(egui::Key::F);
+    h.run_steps(2);
+    let c = h.state().camera;
+    assert!((c.distance - framed.distance).abs() < 1e-3 * framed.distance);
+    assert_eq!(c.target, framed.target);
+}

@@ -598,7 +598,9 @@ impl ViewerApp {
         self.view_rect = Some(rect);
         viewport::camera_input(ui, &response, &mut self.camera);
         if response.double_clicked()
-            || (response.hovered() && ui.input(|i| i.key_pressed(egui::Key::F)))
+            || (response.hovered()
+                && !ui.ctx().egui_wants_keyboard_input()
+                && ui.input(|i| i.key_pressed(egui::Key::F)))
         {
             self.push(Command::FrameAll);
         }

@@ -149,7 +149,8 @@ impl Viewport3d {
 /// Camera moves from the pointer and keys over the view; `true` when the
 /// camera changed. Left drag orbits; right or middle drag (or
 /// shift + left) pans; the wheel zooms; W/A/S/D move in the ground plane,
-/// Q/E down and up; arrows orbit.
+/// Q/E down and up; arrows orbit (keys only while no text field has the
+/// keyboard).
 pub fn camera_input(ui: &egui::Ui, response: &egui::Response, camera: &mut OrbitCamera) -> bool {
     let before = *camera;
     let shift = ui.input(|i| i.modifiers.shift);
@@ -166,6 +167,9 @@ pub fn camera_input(ui: &egui::Ui, response: &egui::Response, camera: &mut Orbit
         let scroll = ui.input(|i| i.smooth_scroll_delta.y);
         if scroll != 0.0 {
             camera.zoom((-scroll * 0.002).exp());
+        }
+        if ui.ctx().egui_wants_keyboard_input() {
+            return *camera != before;
         }
         let dt = ui.input(|i| i.stable_dt).min(0.1);
         let speed = camera.distance * 0.8 * dt;
