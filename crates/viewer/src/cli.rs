@@ -39,8 +39,11 @@ impl From<Up> for UpAxis {
 )]
 #[allow(clippy::struct_excessive_bools, reason = "command-line switches")]
 pub struct Args {
-    /// A .gltf, .glb or .obj file (default: a generated demo scene).
+    /// A .gltf, .glb or .obj file (default: the bundled paper scene 2).
     pub scene: Option<PathBuf>,
+    /// Without a scene file, open the small generated demo scene instead.
+    #[arg(long, conflicts_with = "scene")]
+    pub demo: bool,
     /// Which axis of the file points up (`z` maps (x, y, z) to (x, z, -y)).
     #[arg(long, value_enum, default_value = "y")]
     up: Up,
@@ -145,6 +148,7 @@ fn run(args: Args) -> Result<(), String> {
     let Some(out) = args.screenshot.clone() else {
         return crate::app::run_window(crate::app::Startup {
             scene: args.scene,
+            demo: args.demo,
             up: args.up.into(),
             character: args.character,
             profiles,
@@ -154,6 +158,7 @@ fn run(args: Args) -> Result<(), String> {
     };
     let options = ScreenshotOptions {
         scene: args.scene,
+        demo: args.demo,
         up: args.up.into(),
         out,
         width: args.size.0,

@@ -1,11 +1,33 @@
-//! The scene the viewer opens without an argument. DESIGN section 5 asks
-//! for the bundled paper scene there; that scene arrives with issue 7, and
-//! until it does the viewer opens this small scene generated in code: a
-//! ground slab, a wall with a doorway, two pillars and a bridge, with
-//! markers `S` and `T` on either side of the wall.
+//! The scenes the viewer opens without a file: the paper's scene 2
+//! (`assets/scenes/paper_scene2.glb`, embedded in the binary), the default
+//! with no argument; and a small scene generated in code (a ground slab, a
+//! wall with a doorway, two pillars and a bridge, with markers `S` and `T`
+//! on either side of the wall), which the tests use and the **Demo scene**
+//! button opens.
 
 use glam::DVec3;
-use octree_core::{Scene, SceneBuilder, UpAxis};
+use octree_core::{LoadOptions, Scene, SceneBuilder, UpAxis};
+
+/// The paper's scene 2 (walking and crawling: river, bridge, slopes, cave,
+/// tunnel, spiral road; markers `S1`, `T1`, `S2`, `T2`), as committed.
+pub const PAPER_SCENE2: &[u8] = include_bytes!("../../../assets/scenes/paper_scene2.glb");
+
+/// The name the bundled paper scene is shown under.
+pub const PAPER_NAME: &str = "paper_scene2.glb (bundled)";
+
+/// Loads the bundled paper scene 2.
+///
+/// # Errors
+/// Never for the committed file; a message if it were damaged.
+pub fn paper_scene() -> Result<Scene, String> {
+    octree_core::load_slice(
+        PAPER_SCENE2,
+        std::path::Path::new(PAPER_NAME),
+        None,
+        &LoadOptions { up: UpAxis::Y },
+    )
+    .map_err(|e| e.to_string())
+}
 
 /// The name the demo scene is shown under.
 pub const DEMO_NAME: &str = "generated demo scene";
@@ -47,5 +69,21 @@ mod tests {
         assert_eq!(s.objects().len(), 7);
         assert_eq!(s.triangles().len(), 7 * 12);
         assert!(s.marker("S").is_some() && s.marker("T").is_some());
+    }
+
+    #[test]
+    fn the_bundled_paper_scene_is_scene_2() {
+        let s = paper_scene().unwrap_or_else(|e| panic!("{e}"));
+        assert!(s.triangles().len() > 41_000);
+        for m in ["S1", "T1", "S2", "T2"] {
+            assert!(s.marker(m).is_some(), "{m}");
+        }
+        assert!(s.object_by_name("bridge").is_some());
+        // The embedded bytes are the committed file.
+        let file = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../assets/scenes/paper_scene2.glb"
+        );
+        assert!(std::fs::read(file).is_ok_and(|b| b == PAPER_SCENE2));
     }
 }

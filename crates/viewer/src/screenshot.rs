@@ -19,9 +19,14 @@ use crate::session;
 
 /// What to render.
 #[derive(Clone, Debug)]
+#[allow(clippy::struct_excessive_bools, reason = "command-line switches")]
 pub struct ScreenshotOptions {
-    /// The scene file; `None` is the generated demo scene.
+    /// The scene file; `None` is the bundled paper scene 2 (or the demo
+    /// scene with `demo`).
     pub scene: Option<PathBuf>,
+    /// Without a scene, render the small generated demo scene (the render
+    /// tests do).
+    pub demo: bool,
     /// Which axis of the file points up.
     pub up: UpAxis,
     /// The PNG to write.
@@ -91,7 +96,8 @@ pub struct ScreenshotReport {
 pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
     let scene = match &options.scene {
         Some(path) => session::load_scene(path, options.up)?,
-        None => crate::demo::demo_scene(),
+        None if options.demo => crate::demo::demo_scene(),
+        None => crate::demo::paper_scene()?,
     };
     let mut frame = FrameData::of_scene(&scene);
     let mut layers = Layers {

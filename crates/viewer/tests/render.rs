@@ -32,6 +32,7 @@ fn options(octree: bool) -> ScreenshotOptions {
     };
     ScreenshotOptions {
         scene: None,
+        demo: true,
         up: octree_core::UpAxis::Y,
         out: std::env::temp_dir().join("unused.png"),
         width: W,

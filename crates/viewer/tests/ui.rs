@@ -15,6 +15,7 @@ use viewer::app::{Startup, ViewerApp};
 fn startup(from_to: bool) -> Startup {
     Startup {
         scene: None,
+        demo: true,
         up: octree_core::UpAxis::Y,
         character: Some("eagle".to_owned()),
         profiles: viewer::session::default_profiles_path(),

@@ -29,8 +29,12 @@ use worker::{Job, Report, SceneSource, Worker};
 /// What the command line hands the window.
 #[derive(Clone, Debug, Default)]
 pub struct Startup {
-    /// Scene to open (`None`: the demo scene).
+    /// Scene to open (`None`: the bundled paper scene 2, or the demo scene
+    /// with `demo`).
     pub scene: Option<PathBuf>,
+    /// Without a scene, open the small generated demo scene instead of the
+    /// paper scene (the UI tests do).
+    pub demo: bool,
     /// Its up axis.
     pub up: UpAxis,
     /// Character to select.
@@ -228,7 +232,8 @@ impl ViewerApp {
         let worker = Worker::start(move || ctx.request_repaint());
         let source = match &startup.scene {
             Some(p) => SceneSource::File(p.clone(), startup.up),
-            None => SceneSource::Demo,
+            None if startup.demo => SceneSource::Demo,
+            None => SceneSource::Paper,
         };
         let mut app = Self {
             settings,

@@ -48,6 +48,9 @@ pub fn top_bar(app: &mut ViewerApp, ui: &mut egui::Ui) {
                     .unwrap_or_default();
                 app.browser.show_folder(folder);
             }
+            if ui.button("Paper scene").clicked() {
+                app.push(Command::Open(SceneSource::Paper));
+            }
             if ui.button("Demo scene").clicked() {
                 app.push(Command::Open(SceneSource::Demo));
             }

@@ -27,6 +27,8 @@ pub enum SceneSource {
     File(PathBuf, UpAxis),
     /// The generated demo scene.
     Demo,
+    /// The bundled paper scene 2 (the default).
+    Paper,
 }
 
 /// Work for the worker.
@@ -290,6 +292,10 @@ fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
                 Ok(crate::demo::demo_scene()),
                 crate::demo::DEMO_NAME.to_owned(),
             ),
+            SceneSource::Paper => (
+                crate::demo::paper_scene(),
+                crate::demo::PAPER_NAME.to_owned(),
+            ),
         };
         let scene = match loaded {
             Ok(s) => Arc::new(s),
@@ -303,7 +309,7 @@ fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
         };
         let up = match source {
             SceneSource::File(_, up) => up,
-            SceneSource::Demo => UpAxis::Y,
+            SceneSource::Demo | SceneSource::Paper => UpAxis::Y,
         };
         let bounds = scene.bounds();
         send(Report::Loaded {
