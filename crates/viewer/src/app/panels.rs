@@ -301,6 +301,16 @@ fn forbidden_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
         scene.objects().len(),
         set.objects.iter().filter(|&&f| f).count()
     ));
+    // Above the list, where it stays in view: the paths on screen were
+    // planned with the old list until this is pressed.
+    if app.forbidden_dirty {
+        ui.horizontal(|ui| {
+            if ui.button("Apply (rebuild)").clicked() {
+                app.push(Command::Rebuild);
+            }
+            ui.small("the paths shown use the old list");
+        });
+    }
     let row = ui.text_style_height(&egui::TextStyle::Body) + 4.0;
     egui::ScrollArea::vertical()
         .id_salt("objects")
@@ -323,9 +333,6 @@ fn forbidden_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
     changed |= forbidden_file_row(app, ui, &character.name, &mut patterns);
     if changed {
         app.push(Command::SetForbidden(patterns));
-    }
-    if app.forbidden_dirty && ui.button("Apply (rebuild)").clicked() {
-        app.push(Command::Rebuild);
     }
 }
 
