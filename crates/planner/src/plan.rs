@@ -406,35 +406,19 @@ impl<'s> Planner<'s> {
             return Err(PlanError::Collision { segment, triangle });
         }
         let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
-        let tree = model.tree();
-        Ok(PlanOutput {
-            character: self.character.name.clone(),
+        let answer = Answer {
             role: "fly",
-            status: path.status.as_str(),
-            reason: path.reason.map(super::flight::Reason::as_str),
+            status: path.status,
+            reason: path.reason,
             length: path.length,
             plan_ms: path.plan_ms,
             validate_ms,
             expanded: path.expanded,
-            los_tests: path.los_tests,
-            start: start.to_array(),
-            goal: goal.to_array(),
-            start_snapped: path.start_snap > 0.0,
-            goal_snapped: path.goal_snap > 0.0,
-            snap_distance: f64::from(path.start_snap.max(path.goal_snap)),
-            waypoints: path
-                .waypoints
-                .iter()
-                .map(|&p| scene.to_world(p).to_array())
-                .collect(),
-            waypoint_objects: vec![None; path.waypoints.len()],
-            waypoint_leaves: path
-                .waypoints
-                .iter()
-                .map(|&p| tree.locate(p).key.octal_code())
-                .collect(),
-            validated: has_path,
-        })
+            tests: path.los_tests,
+            snaps: (path.start_snap, path.goal_snap),
+        };
+        let objects = vec![None; path.waypoints.len()];
+        Ok(self.output(model.tree(), answer, start, goal, &path.waypoints, objects))
     }
 
     /// A walker's or crawler's plan, checked independently of the search.
@@ -446,7 +430,6 @@ impl<'s> Planner<'s> {
         options: &SurfaceOptions,
     ) -> Result<PlanOutput, PlanError> {
         let scene = self.scene;
-        let tree = model.tree();
         let path = model.plan(scene.to_local(start), scene.to_local(goal), options);
         let clock = Instant::now();
         let has_path = matches!(path.status, Status::Found | Status::Partial);
@@ -454,44 +437,84 @@ impl<'s> Planner<'s> {
             return Err(PlanError::Collision { segment, triangle });
         }
         let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
-        let objects = scene.triangle_objects();
-        Ok(PlanOutput {
-            character: self.character.name.clone(),
+        let answer = Answer {
             role: if self.character.role == Role::Walk {
                 "walk"
             } else {
                 "crawl"
             },
-            status: path.status.as_str(),
-            reason: path.reason.map(super::flight::Reason::as_str),
+            status: path.status,
+            reason: path.reason,
             length: path.length,
             plan_ms: path.plan_ms,
             validate_ms,
             expanded: path.expanded,
-            los_tests: path.move_tests,
+            tests: path.move_tests,
+            snaps: (path.start_snap, path.goal_snap),
+        };
+        let objects = scene.triangle_objects();
+        let names = path
+            .faces
+            .iter()
+            .map(|&f| Some(scene.objects()[objects[f as usize].index()].name.clone()))
+            .collect();
+        Ok(self.output(model.tree(), answer, start, goal, &path.waypoints, names))
+    }
+
+    /// The `plan --json` object of either search (points to the world
+    /// frame, each waypoint's leaf in `tree`).
+    fn output(
+        &self,
+        tree: &LinearOctree,
+        answer: Answer,
+        start: DVec3,
+        goal: DVec3,
+        waypoints: &[glam::Vec3],
+        waypoint_objects: Vec<Option<String>>,
+    ) -> PlanOutput {
+        let scene = self.scene;
+        let (start_snap, goal_snap) = answer.snaps;
+        PlanOutput {
+            character: self.character.name.clone(),
+            role: answer.role,
+            status: answer.status.as_str(),
+            reason: answer.reason.map(super::flight::Reason::as_str),
+            length: answer.length,
+            plan_ms: answer.plan_ms,
+            validate_ms: answer.validate_ms,
+            expanded: answer.expanded,
+            los_tests: answer.tests,
             start: start.to_array(),
             goal: goal.to_array(),
-            start_snapped: path.start_snap > 0.0,
-            goal_snapped: path.goal_snap > 0.0,
-            snap_distance: f64::from(path.start_snap.max(path.goal_snap)),
-            waypoints: path
-                .waypoints
+            start_snapped: start_snap > 0.0,
+            goal_snapped: goal_snap > 0.0,
+            snap_distance: f64::from(start_snap.max(goal_snap)),
+            waypoints: waypoints
                 .iter()
                 .map(|&p| scene.to_world(p).to_array())
                 .collect(),
-            waypoint_objects: path
-                .faces
-                .iter()
-                .map(|&f| Some(scene.objects()[objects[f as usize].index()].name.clone()))
-                .collect(),
-            waypoint_leaves: path
-                .waypoints
+            waypoint_objects,
+            waypoint_leaves: waypoints
                 .iter()
                 .map(|&p| tree.locate(p).key.octal_code())
                 .collect(),
-            validated: has_path,
-        })
+            validated: matches!(answer.status, Status::Found | Status::Partial),
+        }
     }
+}
+
+/// What either search answered, before it becomes a [`PlanOutput`].
+#[derive(Clone, Copy)]
+struct Answer {
+    role: &'static str,
+    status: Status,
+    reason: Option<super::flight::Reason>,
+    length: Option<f64>,
+    plan_ms: f64,
+    validate_ms: f64,
+    expanded: usize,
+    tests: usize,
+    snaps: (f32, f32),
 }
 
 /// One line of a `batch` answer.
