@@ -25,7 +25,7 @@ fn scenes_dir() -> PathBuf {
 fn scene(n: u8) -> Scene {
     load(
         scenes_dir().join(format!("paper_scene{n}.glb")),
-        &LoadOptions { up: UpAxis::Y },
+        &LoadOptions::up(UpAxis::Y),
     )
     .unwrap_or_else(|e| panic!("{e}"))
 }

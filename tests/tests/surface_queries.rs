@@ -59,7 +59,7 @@ fn dungeon_walks_match_detour() {
     };
     let scene: Scene = load(
         assets.join("recast/dungeon.obj"),
-        &LoadOptions { up: UpAxis::Y },
+        &LoadOptions::up(UpAxis::Y),
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let text = std::fs::read_to_string(assets.join("recast/detour_dungeon.csv"))
@@ -149,7 +149,7 @@ fn cornell_box_crawl_from_floor_to_ceiling_by_a_wall() {
     };
     let scene: Scene = load(
         assets.join("bevy/CornellBox/CornellBox.glb"),
-        &LoadOptions { up: UpAxis::Y },
+        &LoadOptions::up(UpAxis::Y),
     )
     .unwrap_or_else(|e| panic!("{e}"));
     // The box is 556 units wide: a gecko of 20.

@@ -111,6 +111,12 @@ pub enum SceneError {
         /// What overflowed.
         message: String,
     },
+    /// The load was stopped through [`crate::LoadOptions::cancel`].
+    #[error("{path}: loading cancelled", path = path.display())]
+    Cancelled {
+        /// The scene file.
+        path: PathBuf,
+    },
 }
 
 /// Why an octree could not be built.

@@ -2,6 +2,8 @@
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use glam::{DVec3, Vec3};
 
@@ -43,10 +45,37 @@ impl UpAxis {
 }
 
 /// Options for every importer.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default)]
 pub struct LoadOptions {
     /// Up axis of the file.
     pub up: UpAxis,
+    /// Set to `true` (from another thread) to stop the load with
+    /// [`SceneError::Cancelled`]; checked per glTF node and primitive and
+    /// per 64 KiB of OBJ text.
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl LoadOptions {
+    /// Options for a file whose up axis is `up`.
+    #[must_use]
+    pub fn up(up: UpAxis) -> Self {
+        Self { up, cancel: None }
+    }
+
+    /// [`SceneError::Cancelled`] naming `path` once the cancel flag is set.
+    pub(crate) fn check_cancel(&self, path: &Path) -> Result<(), SceneError> {
+        if self
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+        {
+            Err(SceneError::Cancelled {
+                path: path.to_path_buf(),
+            })
+        } else {
+            Ok(())
+        }
+    }
 }
 
 /// One named object of the scene (a glTF node with a mesh, an OBJ `o`/`g`).

@@ -162,7 +162,7 @@ fn up_z_maps_to_y_up() {
     let nodes = json!([{"name": "t", "mesh": 0}, {"name": "M", "translation": [1, 2, 3]}]);
     let (doc, bin) = document(&nodes, &[0, 1]);
     let bytes = tests_glb(&doc, &bin);
-    let options = LoadOptions { up: UpAxis::Z };
+    let options = LoadOptions::up(UpAxis::Z);
     let scene = load_slice(&bytes, Path::new("z.glb"), None, &options).unwrap();
     assert_close(
         scene.to_world(scene.marker("M").unwrap().position),
@@ -369,4 +369,29 @@ fn glb_container_errors() {
     assert!(e.contains("chunk 0"), "{e}");
     let e = load(&good[..10]).unwrap_err().to_string();
     assert!(e.contains("header"), "{e}");
+}
+
+#[test]
+fn a_raised_cancel_flag_stops_the_load() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let (doc, bin) = document(&json!([{"name": "a", "mesh": 0}]), &[0]);
+    let bytes = tests_glb(&doc, &bin);
+    let flag = Arc::new(AtomicBool::new(false));
+    let options = LoadOptions {
+        cancel: Some(Arc::clone(&flag)),
+        ..LoadOptions::default()
+    };
+    let path = Path::new("c.glb");
+    assert_eq!(
+        load_slice(&bytes, path, None, &options)
+            .unwrap()
+            .triangles()
+            .len(),
+        1
+    );
+    flag.store(true, Ordering::Relaxed);
+    let e = load_slice(&bytes, path, None, &options).unwrap_err();
+    assert!(matches!(e, SceneError::Cancelled { .. }), "{e:?}");
+    assert!(e.to_string().starts_with("c.glb: "), "{e}");
 }

@@ -116,7 +116,7 @@ fn empty_and_degenerate_files_are_errors() {
 #[test]
 fn up_z_and_crlf() {
     let text = "v 0 0 0\r\nv 1 0 0\r\nv 0 1 0\r\no a\r\nf 1 2 3\r\n";
-    let options = LoadOptions { up: UpAxis::Z };
+    let options = LoadOptions::up(UpAxis::Z);
     let scene = load_slice(text.as_bytes(), Path::new("z.obj"), None, &options).unwrap();
     assert_eq!(names(&scene), [("a", 1)]);
     let [_, _, c] = scene.triangle(0).map(|p| scene.to_world(p));
@@ -132,4 +132,23 @@ fn far_from_origin_keeps_precision() {
     let [a, b, _] = scene.triangle(0).map(|p| scene.to_world(p));
     assert!(((b - a).length() - 0.001).abs() < 1e-7);
     assert!((scene.world_bounds().min - DVec3::new(5000.0, 0.0, 5000.0)).length() < 1e-9);
+}
+
+#[test]
+fn a_raised_cancel_flag_stops_the_load() {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
+    let text = format!("{SQUARE}f 1 2 3\n");
+    let flag = Arc::new(AtomicBool::new(false));
+    let options = LoadOptions {
+        cancel: Some(Arc::clone(&flag)),
+        ..LoadOptions::default()
+    };
+    let path = Path::new("dir/c.obj");
+    let scene = load_slice(text.as_bytes(), path, None, &options).unwrap();
+    assert_eq!(scene.triangles().len(), 1);
+    flag.store(true, Ordering::Relaxed);
+    let e = load_slice(text.as_bytes(), path, None, &options).unwrap_err();
+    assert!(matches!(e, SceneError::Cancelled { .. }), "{e:?}");
+    assert_eq!(e.to_string(), "dir/c.obj: loading cancelled");
 }

@@ -34,7 +34,7 @@ fn the_paper_runs_agree_with_the_library() {
         assert!(out.status.success(), "{who}: {out:?}");
         let cli: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(cli["status"], "found", "{who}");
-        let loaded = octree_core::load(&path, &LoadOptions { up: UpAxis::Y }).unwrap();
+        let loaded = octree_core::load(&path, &LoadOptions::up(UpAxis::Y)).unwrap();
         let character = profiles.get(who).unwrap();
         let planner = Planner::new(
             &loaded,

@@ -122,7 +122,7 @@ fn walkers_and_crawlers_plan_from_the_command_line() {
     assert!(shy["length"].as_f64().unwrap() > crawled + 1.0);
 
     // The library gives the same lengths.
-    let loaded = octree_core::load(&scene, &LoadOptions { up: UpAxis::Y }).unwrap();
+    let loaded = octree_core::load(&scene, &LoadOptions::up(UpAxis::Y)).unwrap();
     let all = planner::character::Profiles::load(&profiles).unwrap();
     let pool = planner::build::pool(Some(1)).unwrap();
     for (who, cli) in [("hare", walked), ("gecko", crawled)] {

@@ -24,7 +24,7 @@ pub fn paper_scene() -> Result<Scene, String> {
         PAPER_SCENE2,
         std::path::Path::new(PAPER_NAME),
         None,
-        &LoadOptions { up: UpAxis::Y },
+        &LoadOptions::up(UpAxis::Y),
     )
     .map_err(|e| e.to_string())
 }

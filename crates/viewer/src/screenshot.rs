@@ -95,7 +95,7 @@ pub struct ScreenshotReport {
 /// message each.
 pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
     let scene = match &options.scene {
-        Some(path) => session::load_scene(path, options.up)?,
+        Some(path) => session::load_scene(path, options.up, None)?,
         None if options.demo => crate::demo::demo_scene(),
         None => crate::demo::paper_scene()?,
     };
@@ -158,7 +158,7 @@ pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
         }
         let color = session::path_color_of(&profiles, name);
         if let Some((start, goal)) = endpoints {
-            let output = model.plan(start, goal)?;
+            let output = model.plan(start, goal, &planner::plan::PlanOptions::default())?;
             if output.waypoints.is_empty() {
                 notes.push(format!(
                     "no path: {}{}",

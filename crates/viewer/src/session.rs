@@ -5,6 +5,8 @@
 //! strings them together.
 
 use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 use glam::{DVec3, Vec3};
 use octree_core::octree::LinearOctree;
@@ -16,12 +18,16 @@ use planner::plan::{PlanOptions, PlanOutput, Planner};
 use crate::draw_data::PathDraw;
 use crate::palette::Rgba;
 
-/// Loads a scene file.
+/// Loads a scene file; setting `cancel` stops it.
 ///
 /// # Errors
 /// The importer's error, naming the file.
-pub fn load_scene(path: &Path, up: UpAxis) -> Result<Scene, String> {
-    octree_core::load(path, &LoadOptions { up }).map_err(|e| e.to_string())
+pub fn load_scene(
+    path: &Path,
+    up: UpAxis,
+    cancel: Option<Arc<AtomicBool>>,
+) -> Result<Scene, String> {
+    octree_core::load(path, &LoadOptions { up, cancel }).map_err(|e| e.to_string())
 }
 
 /// The profile file the viewer reads when none is named:
@@ -75,9 +81,14 @@ impl CharacterModel<'_> {
     ///
     /// # Errors
     /// The planner's error.
-    pub fn plan(&self, start: DVec3, goal: DVec3) -> Result<PlanOutput, String> {
+    pub fn plan(
+        &self,
+        start: DVec3,
+        goal: DVec3,
+        options: &PlanOptions,
+    ) -> Result<PlanOutput, String> {
         self.planner
-            .plan(start, goal, &PlanOptions::default())
+            .plan(start, goal, options)
             .map_err(|e| e.to_string())
     }
 }

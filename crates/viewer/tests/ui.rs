@@ -84,8 +84,11 @@ fn ui_plans_switches_character_and_layers() {
         "stats change with the character"
     );
     assert_eq!(h.state().plans.len(), 2, "both characters' paths are shown");
-    h.get_by_label("box (w x h x l)");
-    h.get_by_label("0.60 x 0.25 x 0.60 m");
+    assert_eq!(h.get_all_by_label("box (w h l)").count(), 3);
+    assert_eq!(
+        h.state().character().unwrap().size,
+        glam::Vec3::new(0.6, 0.25, 0.6)
+    );
 
     // Switch the octree layer on: boxes arrive.
     assert_eq!(h.state().stats.boxes_drawn, 0);
@@ -95,6 +98,78 @@ fn ui_plans_switches_character_and_layers() {
     assert!(h.state().stats.boxes_drawn > 0);
     mask_timings(&mut h);
     h.snapshot("demo_drone_octree");
+}
+
+/// What the planner itself gives on the demo scene from S to T: leaves of
+/// the character's octree and the plan (the oracle of the edit test).
+fn library_plan(
+    character: &planner::character::Character,
+    options: &planner::plan::PlanOptions,
+) -> (usize, planner::plan::PlanOutput) {
+    let scene = viewer::demo::demo_scene();
+    let pool = planner::build::pool(None).expect("a thread pool");
+    let model = viewer::session::build_character(
+        &scene,
+        octree_core::UpAxis::Y,
+        character,
+        planner::flight::DEFAULT_REFINE,
+        &pool,
+        &octree_core::BuildLimits::default(),
+    )
+    .expect("the character builds");
+    let at = |m: &str| scene.to_world(scene.marker(m).expect("demo markers").position);
+    let plan = model.plan(at("S"), at("T"), options).expect("a plan");
+    (model.tree().leaf_count(), plan)
+}
+
+fn assert_same_plan(a: &planner::plan::PlanOutput, b: &planner::plan::PlanOutput) {
+    assert_eq!((a.status, a.waypoints.len()), (b.status, b.waypoints.len()));
+    let (la, lb) = (a.length.expect("a path"), b.length.expect("a path"));
+    assert!((la - lb).abs() < 1e-9, "{la} vs {lb}");
+}
+
+#[test]
+fn ui_edits_the_character_and_the_search() {
+    let Some(mut h) = harness(true) else {
+        return;
+    };
+    settle(&mut h);
+    let profile = h.state().character().unwrap();
+    let (leaves, plan) = library_plan(&profile, &planner::plan::PlanOptions::default());
+    assert_eq!(h.state().stats.leaves, leaves);
+    assert_same_plan(h.state().current_plan().unwrap(), &plan);
+
+    // A taller eagle: the edit waits for Apply, then the octree and path
+    // are the planner's for the edited box.
+    let height = h.get_all_by_label("box (w h l)").nth(1).unwrap();
+    height.set_value_accesskit(1.5);
+    h.run_steps(2);
+    assert!(h.state().stale.character);
+    assert_eq!(h.state().character().unwrap().size.y, 1.5);
+    assert_eq!(h.state().settings.edits["eagle"].size, [1.0, 1.5, 1.0]);
+    h.get_by_label("Apply (rebuild)").click();
+    settle(&mut h);
+    let tall = h.state().character().unwrap();
+    let (tall_leaves, tall_plan) = library_plan(&tall, &planner::plan::PlanOptions::default());
+    assert_ne!(tall_leaves, leaves, "the box changes the octree");
+    assert_eq!(h.state().stats.leaves, tall_leaves);
+    assert_same_plan(h.state().current_plan().unwrap(), &tall_plan);
+
+    // Leaf-to-leaf A* instead of Theta*: planned again at once.
+    h.get_by_label("any-angle paths (Theta*)").click();
+    settle(&mut h);
+    let options = h.state().settings.search.options();
+    assert!(!options.flight.any_angle);
+    let (_, a_star) = library_plan(&tall, &options);
+    assert_same_plan(h.state().current_plan().unwrap(), &a_star);
+
+    // Back to the profile's values.
+    h.get_by_label("Profile values").click();
+    h.run_steps(2);
+    assert!(h.state().settings.edits.is_empty());
+    h.get_by_label("Apply (rebuild)").click();
+    settle(&mut h);
+    assert_eq!(h.state().stats.leaves, leaves);
 }
 
 #[test]
@@ -154,10 +229,10 @@ fn ui_edits_forbidden_objects_and_opens_files() {
             .forbidden
             .contains(&"bridge".to_owned())
     );
-    assert!(h.state().forbidden_dirty);
+    assert!(h.state().stale.forbidden);
     h.get_by_label("Apply (rebuild)").click();
     settle(&mut h);
-    assert!(!h.state().forbidden_dirty && h.state().stats.build_ms.is_some());
+    assert!(!h.state().stale.forbidden && h.state().stats.build_ms.is_some());
     assert_eq!(
         h.state().settings.forbidden.get("eagle").map(Vec::len),
         Some(1),

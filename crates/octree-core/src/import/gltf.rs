@@ -33,7 +33,7 @@ pub(super) fn load(
     bytes: &[u8],
     path: &Path,
     folder: Option<&Path>,
-    options: LoadOptions,
+    options: &LoadOptions,
 ) -> Result<Scene, SceneError> {
     let (json_bytes, bin) = if bytes.starts_with(b"glTF") {
         let glb = parse_glb(bytes, path)?;
@@ -68,6 +68,7 @@ pub(super) fn load(
             buffers: Buffers::new(&root, path, folder, bin),
         },
         builder: SceneBuilder::new(path, options.up),
+        options,
     };
     walker.walk()?;
     walker.builder.build()
@@ -75,6 +76,7 @@ pub(super) fn load(
 
 struct Walker<'r, 'a> {
     path: &'a Path,
+    options: &'a LoadOptions,
     reader: AccessorReader<'r, 'a>,
     builder: SceneBuilder,
 }
@@ -151,6 +153,7 @@ impl Walker<'_, '_> {
             .map(|n| (n, DMat4::IDENTITY, "scenes.nodes".to_owned()))
             .collect();
         while let Some((index, parent, via)) = stack.pop() {
+            self.options.check_cancel(self.path)?;
             let node = root.nodes.get(index).ok_or_else(|| {
                 self.invalid(
                     via.clone(),
@@ -209,6 +212,7 @@ impl Walker<'_, '_> {
         // A mirroring transform turns counter-clockwise into clockwise.
         let flip = world.determinant() < 0.0;
         for (p, primitive) in mesh.primitives.iter().enumerate() {
+            self.options.check_cancel(self.path)?;
             let element = format!("meshes[{mesh_index}].primitives[{p}]");
             let Checked::Valid(mode) = primitive.mode else {
                 return Err(self.invalid(element, "unknown mode".to_owned()));

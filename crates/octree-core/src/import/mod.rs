@@ -77,8 +77,8 @@ pub fn load_slice(
     options: &LoadOptions,
 ) -> Result<Scene, SceneError> {
     match Format::detect(path, bytes) {
-        Some(Format::Gltf) => gltf::load(bytes, path, folder, *options),
-        Some(Format::Obj) => obj::load(bytes, path, *options),
+        Some(Format::Gltf) => gltf::load(bytes, path, folder, options),
+        Some(Format::Obj) => obj::load(bytes, path, options),
         None => Err(SceneError::UnknownFormat {
             path: path.to_path_buf(),
         }),

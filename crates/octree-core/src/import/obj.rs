@@ -10,6 +10,7 @@
 
 use std::collections::HashMap;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use glam::DVec3;
 
@@ -98,7 +99,7 @@ fn check_face_vertex(word: &str, counts: [usize; 3]) -> Result<(), String> {
     Ok(())
 }
 
-fn prescan(bytes: &[u8], path: &Path, options: LoadOptions) -> Result<Prescan, SceneError> {
+fn prescan(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Prescan, SceneError> {
     let stem = path
         .file_stem()
         .map_or_else(|| "obj".to_owned(), |s| s.to_string_lossy().into_owned());
@@ -112,6 +113,9 @@ fn prescan(bytes: &[u8], path: &Path, options: LoadOptions) -> Result<Prescan, S
     let mut offset = 0usize;
     for (n, raw) in bytes.split(|&b| b == b'\n').enumerate() {
         let line_no = n + 1;
+        if n % 4096 == 0 {
+            options.check_cancel(path)?;
+        }
         let line_start = offset;
         offset += raw.len() + 1;
         let text = std::str::from_utf8(raw)
@@ -180,7 +184,7 @@ fn prescan(bytes: &[u8], path: &Path, options: LoadOptions) -> Result<Prescan, S
     })
 }
 
-pub(super) fn load(bytes: &[u8], path: &Path, options: LoadOptions) -> Result<Scene, SceneError> {
+pub(super) fn load(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Scene, SceneError> {
     let Prescan {
         face_objects,
         hidden_lines,
@@ -201,12 +205,21 @@ pub(super) fn load(bytes: &[u8], path: &Path, options: LoadOptions) -> Result<Sc
         ignore_points: true,
         ignore_lines: true,
     };
-    let (models, _) = tobj::load_obj_buf(&mut &bytes[..], &tobj_options, |_| {
+    let mut reader = Cancellable {
+        rest: &bytes[..],
+        cancel: options.cancel.as_deref(),
+    };
+    let (models, _) = tobj::load_obj_buf(&mut reader, &tobj_options, |_| {
         Err(tobj::LoadError::OpenFileFailed)
     })
-    .map_err(|e| SceneError::Obj {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+    .map_err(|e| {
+        options
+            .check_cancel(path)
+            .err()
+            .unwrap_or_else(|| SceneError::Obj {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })
     })?;
     let mismatch = |message: String| SceneError::Obj {
         path: path.to_path_buf(),
@@ -265,4 +278,65 @@ pub(super) fn load(bytes: &[u8], path: &Path, options: LoadOptions) -> Result<Sc
         )));
     }
     builder.build()
+}
+
+/// The text handed to `tobj`, in chunks of at most 64 KiB, failing with an
+/// I/O error once the cancel flag is set (`tobj` then stops and the caller
+/// reports [`SceneError::Cancelled`]).
+struct Cancellable<'a> {
+    rest: &'a [u8],
+    cancel: Option<&'a AtomicBool>,
+}
+
+impl std::io::Read for Cancellable<'_> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let chunk = std::io::BufRead::fill_buf(self)?;
+        let n = chunk.len().min(buf.len());
+        buf[..n].copy_from_slice(&chunk[..n]);
+        std::io::BufRead::consume(self, n);
+        Ok(n)
+    }
+}
+
+impl std::io::BufRead for Cancellable<'_> {
+    fn fill_buf(&mut self) -> std::io::Result<&[u8]> {
+        if self.cancel.is_some_and(|c| c.load(Ordering::Relaxed)) {
+            return Err(std::io::Error::other("loading cancelled"));
+        }
+        Ok(&self.rest[..self.rest.len().min(1 << 16)])
+    }
+
+    fn consume(&mut self, n: usize) {
+        self.rest = &self.rest[n..];
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::io::{BufRead, Read};
+
+    use super::*;
+
+    #[test]
+    fn the_cancellable_reader_hands_out_everything_until_cancelled() {
+        let text: Vec<u8> = (0..200_000u32).map(|i| b'a' + (i % 26) as u8).collect();
+        let flag = AtomicBool::new(false);
+        let mut r = Cancellable {
+            rest: &text,
+            cancel: Some(&flag),
+        };
+        assert_eq!(r.fill_buf().unwrap().len(), 1 << 16);
+        let mut first = vec![0; 1000];
+        assert_eq!(r.read(&mut first).unwrap(), 1000);
+        assert_eq!(first, text[..1000]);
+        let mut rest = Vec::new();
+        let mut half = vec![0; 50_000];
+        let n = r.read(&mut half).unwrap();
+        rest.extend_from_slice(&half[..n]);
+        flag.store(true, Ordering::Relaxed);
+        assert!(r.read_to_end(&mut rest).is_err());
+        flag.store(false, Ordering::Relaxed);
+        r.read_to_end(&mut rest).unwrap();
+        assert_eq!(rest, text[1000..]);
+    }
 }

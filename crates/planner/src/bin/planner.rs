@@ -292,7 +292,7 @@ fn run(cli: Cli) -> Result<(), String> {
         } => plan_command(&args, &from, &to, out.as_deref()),
         Command::Batch { args, queries } => batch_command(&args, &queries),
         Command::Info { scene, up, json } => {
-            let options = LoadOptions { up: up.into() };
+            let options = LoadOptions::up(up.into());
             let start = Instant::now();
             let loaded = octree_core::load(&scene, &options).map_err(|e| e.to_string())?;
             let load_ms = start.elapsed().as_secs_f64() * 1e3;
@@ -328,7 +328,7 @@ fn build_command(args: BuildArgs) -> Result<(), String> {
         json,
     } = args;
     let limits = limits(memory_budget)?;
-    let options = LoadOptions { up: up.into() };
+    let options = LoadOptions::up(up.into());
     let loaded = octree_core::load(&scene, &options).map_err(|e| e.to_string())?;
     let request = match (character, mode) {
         (Some(name), _) => {
@@ -577,7 +577,7 @@ impl Session {
             ));
         }
         let clock = Instant::now();
-        let options = LoadOptions { up: args.up.into() };
+        let options = LoadOptions::up(args.up.into());
         let scene = octree_core::load(&args.scene, &options).map_err(|e| e.to_string())?;
         let load_ms = clock.elapsed().as_secs_f64() * 1e3;
         let pool = planner::build::pool(args.threads).map_err(|e| e.to_string())?;

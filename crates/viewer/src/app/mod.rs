@@ -87,6 +87,11 @@ pub enum Command {
     SelectCharacter(String),
     /// Replace the current character's forbidden patterns.
     SetForbidden(Vec<String>),
+    /// Replace the current character's edited values (`None`: back to the
+    /// profile's).
+    EditCharacter(Option<settings::CharacterEdit>),
+    /// The search settings changed: plan again.
+    SearchChanged,
     /// Build the current character's structures again (after edits).
     Rebuild,
     /// The box filter changed.
@@ -134,6 +139,15 @@ pub struct Stats {
     pub contacts_ms: Option<f64>,
     /// Sample points of the paper's sampled mode (all, drawn).
     pub samples: Option<(usize, usize)>,
+}
+
+/// Edits made since the last build, applied by [`Command::Rebuild`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stale {
+    /// The forbidden list changed.
+    pub forbidden: bool,
+    /// The character's values changed.
+    pub character: bool,
 }
 
 /// The running job, for the progress bar.
@@ -190,8 +204,8 @@ pub struct ViewerApp {
     pub browser: browser::Browser,
     /// Path typed into the forbidden-file field.
     pub forbidden_path: String,
-    /// Forbidden edits not yet rebuilt.
-    pub forbidden_dirty: bool,
+    /// Edits the shown octree and paths do not have yet.
+    pub stale: Stale,
     boxes_for: Option<BoxFilter>,
     contacts_asked: bool,
     /// The character size the drawn samples were made for (bits of the f32).
@@ -261,7 +275,7 @@ impl ViewerApp {
                 .unwrap_or_default(),
             browser: browser::Browser::default(),
             forbidden_path: String::new(),
-            forbidden_dirty: false,
+            stale: Stale::default(),
             boxes_for: None,
             contacts_asked: false,
             samples_for: None,
@@ -280,11 +294,15 @@ impl ViewerApp {
         self.outstanding
     }
 
-    /// The selected character with the viewer's forbidden edits.
+    /// The selected character with the viewer's edits (values and
+    /// forbidden list).
     #[must_use]
     pub fn character(&self) -> Option<Character> {
         let name = self.settings.character.as_deref()?;
         let mut c = self.profiles.get(name)?.clone();
+        if let Some(edit) = self.settings.edits.get(name) {
+            edit.apply_to(&mut c);
+        }
         if let Some(patterns) = self.settings.forbidden.get(name) {
             c.forbidden.clone_from(patterns);
         }
@@ -306,10 +324,6 @@ impl ViewerApp {
     pub fn apply(&mut self, command: Command) {
         match command {
             Command::Open(source) => {
-                if let SceneSource::File(path, up) = &source {
-                    self.settings.last_scene = Some(path.clone());
-                    self.settings.z_up = *up == UpAxis::Z;
-                }
                 self.worker.cancel();
                 self.send(Job::Load(source));
             }
@@ -322,11 +336,30 @@ impl ViewerApp {
             Command::SetForbidden(patterns) => {
                 if let Some(name) = self.settings.character.clone() {
                     self.settings.forbidden.insert(name, patterns);
-                    self.forbidden_dirty = true;
+                    self.stale.forbidden = true;
                 }
             }
+            Command::EditCharacter(edit) => {
+                if let Some(name) = self.settings.character.clone() {
+                    let profile = self.profiles.get(&name).map(settings::CharacterEdit::of);
+                    match edit {
+                        Some(e) if Some(e) != profile => {
+                            self.settings.edits.insert(name, e);
+                        }
+                        _ => {
+                            self.settings.edits.remove(&name);
+                        }
+                    }
+                    self.stale.character = true;
+                }
+            }
+            Command::SearchChanged => {
+                self.plans.clear();
+                self.upload_paths();
+                self.replan();
+            }
             Command::Rebuild => {
-                self.forbidden_dirty = false;
+                self.stale = Stale::default();
                 if self.scene.is_some()
                     && let Some(c) = self.character()
                 {
@@ -401,7 +434,11 @@ impl ViewerApp {
         if let (Some(start), Some(goal)) = (self.start, self.goal)
             && self.scene.is_some()
         {
-            self.send(Job::Plan { start, goal });
+            self.send(Job::Plan {
+                start,
+                goal,
+                options: self.settings.search.options(),
+            });
         }
     }
 
@@ -496,6 +533,22 @@ impl ViewerApp {
         self.apply(Command::Rebuild);
     }
 
+    /// The worker keeps the open scene when a load fails, but a newer load
+    /// drops the jobs queued before it: ask again for what may be lost.
+    fn after_failed_load(&mut self) {
+        if self.stats.build_ms.is_none() {
+            self.apply(Command::Rebuild);
+        } else {
+            self.boxes_for = None;
+            self.contacts_asked = false;
+            self.samples_for = None;
+            self.sync_overlays();
+            if self.current_plan().is_none() {
+                self.replan();
+            }
+        }
+    }
+
     /// Applies the worker's reports.
     fn poll_worker(&mut self) {
         while let Some(report) = self.worker.try_recv() {
@@ -509,11 +562,20 @@ impl ViewerApp {
                 }
                 Report::Loaded {
                     scene,
+                    source,
                     name,
                     load_ms,
                     mesh,
                     grid,
-                } => self.on_loaded(scene, name, load_ms, &mesh, &grid),
+                } => {
+                    // Remembered once it opened: a file that fails to
+                    // load is not tried again at the next start.
+                    if let SceneSource::File(path, up) = source {
+                        self.settings.last_scene = Some(path);
+                        self.settings.z_up = up == UpAxis::Z;
+                    }
+                    self.on_loaded(scene, name, load_ms, &mesh, &grid);
+                }
                 Report::Built {
                     character,
                     build_ms,
@@ -561,6 +623,9 @@ impl ViewerApp {
                 }
                 Report::Failed { stage, message } => {
                     self.status = format!("{stage}: {message}");
+                    if stage == "load" && self.scene.is_some() {
+                        self.after_failed_load();
+                    }
                 }
                 Report::Idle(received) => {
                     if received == self.sent {

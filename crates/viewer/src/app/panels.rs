@@ -1,12 +1,14 @@
 //! The panels around the 3D view: the menu bar, the status bar with
 //! progress and cancel, the left panel (scene, character, forbidden
-//! objects) and the right panel (layers, octree filter, statistics). They
-//! read the app and push [`Command`]s; only settings that need no work
-//! (layer switches, the fly height) are written directly.
+//! objects) and the right panel (layers, octree filter, statistics, build
+//! and search settings). They read the app and push [`Command`]s; only
+//! settings that need no work (layer switches, the fly height) are written
+//! directly.
 
 use planner::character::Role;
 use planner::forbidden::ForbiddenSet;
 
+use super::settings::{CharacterEdit, EditAdjacency, EditRole};
 use super::worker::SceneSource;
 use super::{Command, PickTarget, ViewerApp};
 
@@ -161,40 +163,106 @@ fn character_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
         ui.label("no character profiles");
         return;
     };
-    let role = match c.role {
-        Role::Fly => "fly",
-        Role::Walk => "walk",
-        Role::Crawl => "crawl",
-    };
+    let before = CharacterEdit::of(&c);
+    let mut edit = before;
+    character_values(ui, &c, &mut edit);
+    if edit != before {
+        app.push(Command::EditCharacter(Some(edit)));
+    }
+    let edited = app.settings.edits.contains_key(&c.name);
+    ui.horizontal(|ui| {
+        if app.stale.character && ui.button("Apply (rebuild)").clicked() {
+            app.push(Command::Rebuild);
+        }
+        if edited
+            && ui
+                .button("Profile values")
+                .on_hover_text("Forget the edits made here and use the profile's values")
+                .clicked()
+        {
+            app.push(Command::EditCharacter(None));
+        }
+    });
+    if app.stale.character {
+        ui.small("the octree and paths shown use the old values");
+    } else if edited {
+        ui.small("edited here (kept between runs)");
+    }
+}
+
+/// The editable grid of role, box and walker limits.
+fn character_values(
+    ui: &mut egui::Ui,
+    c: &planner::character::Character,
+    edit: &mut CharacterEdit,
+) {
     egui::Grid::new("character-grid")
         .num_columns(2)
         .show(ui, |ui| {
-            ui.label("role");
-            ui.label(role);
+            let label = ui.label("role");
+            egui::ComboBox::from_id_salt("role")
+                .selected_text(role_name(edit.role))
+                .show_ui(ui, |ui| {
+                    for r in [EditRole::Fly, EditRole::Walk, EditRole::Crawl] {
+                        ui.selectable_value(&mut edit.role, r, role_name(r));
+                    }
+                })
+                .response
+                .labelled_by(label.id);
             ui.end_row();
-            ui.label("box (w x h x l)");
-            ui.label(format!(
-                "{:.2} x {:.2} x {:.2} m",
-                c.size.x, c.size.y, c.size.z
-            ));
+            let label = ui.label("box (w h l)");
+            ui.horizontal(|ui| {
+                for (v, what) in edit.size.iter_mut().zip(["width", "height", "length"]) {
+                    ui.add(
+                        egui::DragValue::new(v)
+                            .speed(0.01)
+                            .range(0.001..=1.0e5)
+                            .max_decimals(3),
+                    )
+                    .labelled_by(label.id)
+                    .on_hover_text(format!("{what}, metres"));
+                }
+            });
             ui.end_row();
             if let Some(r) = c.radius {
                 ui.label("radius");
-                ui.label(format!("{r:.2} m"));
+                ui.label(format!("{r:.2} m (profile)"));
                 ui.end_row();
             }
-            if c.role == Role::Walk {
-                ui.label("max slope");
-                ui.label(format!("{:.0} deg", c.max_slope_rad.to_degrees()));
+            if edit.role == EditRole::Walk {
+                let label = ui.label("max slope");
+                ui.add(
+                    egui::DragValue::new(&mut edit.max_slope_deg)
+                        .speed(0.5)
+                        .range(0.0..=89.0)
+                        .max_decimals(1)
+                        .suffix(" deg"),
+                )
+                .labelled_by(label.id);
                 ui.end_row();
-                ui.label("max step");
-                ui.label(format!("{:.2} m", c.max_step));
+                let label = ui.label("max step");
+                ui.add(
+                    egui::DragValue::new(&mut edit.max_step)
+                        .speed(0.01)
+                        .range(0.0..=1.0e5)
+                        .max_decimals(3)
+                        .suffix(" m"),
+                )
+                .labelled_by(label.id);
                 ui.end_row();
             }
             ui.label("speed");
             ui.label(format!("{:.1} m/s", c.speed));
             ui.end_row();
         });
+}
+
+fn role_name(r: EditRole) -> &'static str {
+    match r {
+        EditRole::Fly => "fly",
+        EditRole::Walk => "walk",
+        EditRole::Crawl => "crawl",
+    }
 }
 
 fn endpoints_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
@@ -303,7 +371,7 @@ fn forbidden_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
     ));
     // Above the list, where it stays in view: the paths on screen were
     // planned with the old list until this is pressed.
-    if app.forbidden_dirty {
+    if app.stale.forbidden {
         ui.horizontal(|ui| {
             if ui.button("Apply (rebuild)").clicked() {
                 app.push(Command::Rebuild);
@@ -401,6 +469,8 @@ pub fn right_panel(app: &mut ViewerApp, ui: &mut egui::Ui) {
                 layers_section(app, ui);
                 ui.separator();
                 stats_section(app, ui);
+                ui.separator();
+                build_section(app, ui);
             });
         });
 }
@@ -453,11 +523,14 @@ fn layers_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
     if *filter != before {
         app.push(Command::BoxFilterChanged);
     }
-    ui.separator();
-    ui.heading("Build");
+}
+
+fn build_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
+    ui.heading("Build and search");
     ui.small(
         "Flyers: configuration-space octree from the character's box (DESIGN 6); \
-         walkers and crawlers: triangle octree, at most 8 triangles a leaf.",
+         walkers and crawlers: triangle octree, at most 8 triangles a leaf, and a \
+         graph over the surfaces.",
     );
     ui.horizontal(|ui| {
         let label = ui.label("flyers' refine levels");
@@ -470,6 +543,72 @@ fn layers_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
             app.push(Command::Rebuild);
         }
     });
+    let flyer = app.role() == Some(Role::Fly);
+    let search = &mut app.settings.search;
+    let before = *search;
+    ui.add_enabled_ui(flyer, |ui| {
+        ui.checkbox(&mut search.any_angle, "any-angle paths (Theta*)")
+            .on_hover_text("Flyers: off gives leaf-to-leaf A* (planner plan --no-any-angle)");
+        ui.horizontal(|ui| {
+            let label = ui.label("leaves joined across");
+            egui::ComboBox::from_id_salt("adjacency")
+                .selected_text(adjacency_name(search.adjacency))
+                .show_ui(ui, |ui| {
+                    for a in [EditAdjacency::Face, EditAdjacency::Edge, EditAdjacency::All] {
+                        ui.selectable_value(&mut search.adjacency, a, adjacency_name(a));
+                    }
+                })
+                .response
+                .labelled_by(label.id);
+        });
+    });
+    ui.checkbox(&mut search.partial, "partial paths")
+        .on_hover_text("An unreachable goal gives the path to the nearest point reached");
+    ui.horizontal(|ui| {
+        let mut auto = search.snap_m.is_none();
+        if ui
+            .checkbox(&mut auto, "snap by role")
+            .on_hover_text(
+                "Blocked or off-surface ends move this far at most: flyers their largest \
+                 edge, walkers 0.5 m, crawlers their largest edge",
+            )
+            .changed()
+        {
+            search.snap_m = if auto { None } else { Some(0.5) };
+        }
+        if let Some(snap) = &mut search.snap_m {
+            let label = ui.label("snap");
+            ui.add(
+                egui::DragValue::new(snap)
+                    .speed(0.05)
+                    .range(0.0..=1.0e4)
+                    .suffix(" m"),
+            )
+            .labelled_by(label.id);
+        }
+    });
+    ui.horizontal(|ui| {
+        let label = ui.label("node budget");
+        ui.add(
+            egui::DragValue::new(&mut search.budget_k)
+                .range(1..=100_000)
+                .speed(10.0)
+                .suffix(" k"),
+        )
+        .labelled_by(label.id)
+        .on_hover_text("Expanded nodes after which a search gives up (budget_exhausted)");
+    });
+    if *search != before {
+        app.push(Command::SearchChanged);
+    }
+}
+
+fn adjacency_name(a: EditAdjacency) -> &'static str {
+    match a {
+        EditAdjacency::Face => "faces",
+        EditAdjacency::Edge => "faces and edges",
+        EditAdjacency::All => "faces, edges, corners",
+    }
 }
 
 fn stats_section(app: &ViewerApp, ui: &mut egui::Ui) {

@@ -2,8 +2,9 @@
 //! structures and plans, off the UI thread. The UI sends [`Job`]s and reads
 //! [`Report`]s; a job superseded by a later one of the same kind (or by a
 //! later scene) is dropped unrun. Builds stop early when the shared cancel
-//! flag is raised (octree-core's `BuildLimits`); a scene load runs to its
-//! end.
+//! flag is raised (octree-core's `BuildLimits`), and so do scene loads
+//! (`LoadOptions::cancel`); a failed or cancelled load keeps the scene
+//! that was open.
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -15,7 +16,7 @@ use std::time::Instant;
 use glam::DVec3;
 use octree_core::{BuildLimits, Scene, UpAxis};
 use planner::character::Character;
-use planner::plan::PlanOutput;
+use planner::plan::{PlanOptions, PlanOutput};
 
 use crate::draw_data::{self, BoxFilter, BoxSelection, ColorVertex, WideLine};
 use crate::session;
@@ -52,6 +53,8 @@ pub enum Job {
         start: DVec3,
         /// Goal.
         goal: DVec3,
+        /// How to search.
+        options: PlanOptions,
     },
 }
 
@@ -82,6 +85,8 @@ pub enum Report {
     Loaded {
         /// The scene.
         scene: Arc<Scene>,
+        /// Where it came from.
+        source: SceneSource,
         /// Its name (file path or the demo's name).
         name: String,
         /// Load time, milliseconds.
@@ -245,6 +250,57 @@ fn ms_since(clock: Instant) -> f64 {
     clock.elapsed().as_secs_f64() * 1e3
 }
 
+/// Loads a scene and reports it (or why not); `None` when it failed or was
+/// cancelled through `cancel`.
+fn load(
+    source: &SceneSource,
+    send: &dyn Fn(Report),
+    cancel: &Arc<AtomicBool>,
+) -> Option<(Arc<Scene>, UpAxis)> {
+    send(Report::Started {
+        stage: "loading the scene".to_owned(),
+        fraction: 0.1,
+    });
+    let clock = Instant::now();
+    let (loaded, name, up) = match source {
+        SceneSource::File(path, up) => (
+            session::load_scene(path, *up, Some(Arc::clone(cancel))),
+            path.display().to_string(),
+            *up,
+        ),
+        SceneSource::Demo => (
+            Ok(crate::demo::demo_scene()),
+            crate::demo::DEMO_NAME.to_owned(),
+            UpAxis::Y,
+        ),
+        SceneSource::Paper => (
+            crate::demo::paper_scene(),
+            crate::demo::PAPER_NAME.to_owned(),
+            UpAxis::Y,
+        ),
+    };
+    let scene = match loaded {
+        Ok(s) => Arc::new(s),
+        Err(message) => {
+            send(Report::Failed {
+                stage: "load".to_owned(),
+                message,
+            });
+            return None;
+        }
+    };
+    let bounds = scene.bounds();
+    send(Report::Loaded {
+        scene: Arc::clone(&scene),
+        source: source.clone(),
+        name,
+        load_ms: ms_since(clock),
+        mesh: draw_data::mesh_vertices(&scene),
+        grid: draw_data::grid_lines(&bounds),
+    });
+    Some((scene, up))
+}
+
 #[allow(clippy::too_many_lines, reason = "one match over the job kinds")]
 fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
     let pool = match planner::build::pool(None) {
@@ -263,13 +319,19 @@ fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
     };
     let mut queue = VecDeque::new();
     let mut received = 0;
-    let mut pending_load = None;
+    let mut loaded_next = None;
     'scenes: loop {
-        let source = match pending_load.take() {
+        let (scene, up) = match loaded_next.take() {
             Some(s) => s,
             None => match next(jobs, &mut queue, &mut received, send) {
                 None => return,
-                Some(Job::Load(s)) => s,
+                Some(Job::Load(source)) => {
+                    cancel.store(false, Ordering::Relaxed);
+                    match load(&source, send, cancel) {
+                        Some(s) => s,
+                        None => continue,
+                    }
+                }
                 Some(_) => {
                     send(Report::Failed {
                         stage: "no scene".to_owned(),
@@ -279,46 +341,6 @@ fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
                 }
             },
         };
-        send(Report::Started {
-            stage: "loading the scene".to_owned(),
-            fraction: 0.1,
-        });
-        let clock = Instant::now();
-        let (loaded, name) = match &source {
-            SceneSource::File(path, up) => {
-                (session::load_scene(path, *up), path.display().to_string())
-            }
-            SceneSource::Demo => (
-                Ok(crate::demo::demo_scene()),
-                crate::demo::DEMO_NAME.to_owned(),
-            ),
-            SceneSource::Paper => (
-                crate::demo::paper_scene(),
-                crate::demo::PAPER_NAME.to_owned(),
-            ),
-        };
-        let scene = match loaded {
-            Ok(s) => Arc::new(s),
-            Err(message) => {
-                send(Report::Failed {
-                    stage: "load".to_owned(),
-                    message,
-                });
-                continue;
-            }
-        };
-        let up = match source {
-            SceneSource::File(_, up) => up,
-            SceneSource::Demo | SceneSource::Paper => UpAxis::Y,
-        };
-        let bounds = scene.bounds();
-        send(Report::Loaded {
-            scene: Arc::clone(&scene),
-            name,
-            load_ms: ms_since(clock),
-            mesh: draw_data::mesh_vertices(&scene),
-            grid: draw_data::grid_lines(&bounds),
-        });
         let mut model: Option<session::CharacterModel<'_>> = None;
         let mut character_name = String::new();
         loop {
@@ -327,9 +349,12 @@ fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
             };
             cancel.store(false, Ordering::Relaxed);
             match job {
-                Job::Load(s) => {
-                    pending_load = Some(s);
-                    continue 'scenes;
+                Job::Load(source) => {
+                    // A failed or cancelled load keeps the current scene.
+                    if let Some(s) = load(&source, send, cancel) {
+                        loaded_next = Some(s);
+                        continue 'scenes;
+                    }
                 }
                 Job::Character(character, refine) => {
                     model = None;
@@ -403,7 +428,11 @@ fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
                         }),
                     }
                 }
-                Job::Plan { start, goal } => {
+                Job::Plan {
+                    start,
+                    goal,
+                    options,
+                } => {
                     let Some(m) = &model else {
                         send(Report::Failed {
                             stage: "plan".to_owned(),
@@ -415,7 +444,7 @@ fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
                         stage: format!("planning for {character_name}"),
                         fraction: 0.9,
                     });
-                    match m.plan(start, goal) {
+                    match m.plan(start, goal, &options) {
                         Ok(output) => send(Report::Planned {
                             character: character_name.clone(),
                             output: Box::new(output),
@@ -439,6 +468,7 @@ mod tests {
         Job::Plan {
             start: DVec3::ZERO,
             goal: DVec3::splat(x),
+            options: PlanOptions::default(),
         }
     }
 
@@ -488,6 +518,7 @@ mod tests {
         worker.send(Job::Plan {
             start: scene.to_world(s.position),
             goal: scene.to_world(g.position),
+            options: PlanOptions::default(),
         });
         let mut planned = None;
         while planned.is_none() {
@@ -501,5 +532,98 @@ mod tests {
             }
         }
         assert_eq!(planned.unwrap().status, "found");
+    }
+
+    /// Waits for reports until `stop` returns `Some`.
+    fn wait_for<T>(
+        worker: &Worker,
+        wake: &Receiver<()>,
+        mut stop: impl FnMut(Report) -> Option<T>,
+    ) -> T {
+        loop {
+            wake.recv_timeout(std::time::Duration::from_mins(1))
+                .unwrap();
+            while let Some(r) = worker.try_recv() {
+                if let Some(t) = stop(r) {
+                    return t;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_cancelled_load_keeps_the_open_scene() {
+        use std::fmt::Write as _;
+        use std::io::Write as _;
+        // A 700 x 700 vertex grid: about 30 MB of OBJ, a second or so to
+        // load, cancelled as soon as the load starts.
+        let mut file = tempfile::Builder::new().suffix(".obj").tempfile().unwrap();
+        let n = 700;
+        let mut text = String::new();
+        for i in 0..n {
+            for j in 0..n {
+                writeln!(text, "v {i} 0 {j}").unwrap();
+            }
+        }
+        for i in 0..n - 1 {
+            for j in 0..n - 1 {
+                let a = i * n + j + 1;
+                let (b, c, d) = (a + 1, a + n + 1, a + n);
+                writeln!(
+                    text,
+                    "f {a} {b} {c}
+f {c} {d} {a}"
+                )
+                .unwrap();
+            }
+        }
+        file.write_all(text.as_bytes()).unwrap();
+        drop(text);
+
+        let (tx, rx) = std::sync::mpsc::channel();
+        let worker = Worker::start(move || {
+            let _ = tx.send(());
+        });
+        worker.send(Job::Load(SceneSource::Demo));
+        wait_for(&worker, &rx, |r| {
+            matches!(r, Report::Loaded { .. }).then_some(())
+        });
+        let profiles = session::load_profiles(&session::default_profiles_path()).unwrap();
+        worker.send(Job::Character(
+            Box::new(profiles.get("drone").unwrap().clone()),
+            planner::flight::DEFAULT_REFINE,
+        ));
+        wait_for(&worker, &rx, |r| {
+            matches!(r, Report::Built { .. }).then_some(())
+        });
+        worker.send(Job::Load(SceneSource::File(
+            file.path().to_path_buf(),
+            UpAxis::Y,
+        )));
+        let failed = wait_for(&worker, &rx, |r| match r {
+            Report::Started { stage, .. } if stage.starts_with("loading") => {
+                worker.cancel();
+                None
+            }
+            Report::Loaded { name, .. } => panic!("{name} loaded despite the cancel"),
+            Report::Failed { stage, message } => Some((stage, message)),
+            _ => None,
+        });
+        assert_eq!(failed.0, "load");
+        assert!(failed.1.ends_with("loading cancelled"), "{}", failed.1);
+        // The demo scene and the drone's octree are still there.
+        let scene = crate::demo::demo_scene();
+        let (s, g) = (scene.marker("S").unwrap(), scene.marker("T").unwrap());
+        worker.send(Job::Plan {
+            start: scene.to_world(s.position),
+            goal: scene.to_world(g.position),
+            options: PlanOptions::default(),
+        });
+        let planned = wait_for(&worker, &rx, |r| match r {
+            Report::Planned { output, .. } => Some(output),
+            Report::Failed { stage, message } => panic!("{stage}: {message}"),
+            _ => None,
+        });
+        assert_eq!(planned.status, "found");
     }
 }
