@@ -50,8 +50,10 @@ pub struct LoadOptions {
     /// Up axis of the file.
     pub up: UpAxis,
     /// Set to `true` (from another thread) to stop the load with
-    /// [`SceneError::Cancelled`]; checked per glTF node and primitive and
-    /// per 64 KiB of OBJ text.
+    /// [`SceneError::Cancelled`]; checked per glTF node and primitive, per
+    /// 4,096 lines, 64 KiB and 65,536 faces of OBJ, and between the
+    /// scene's validation passes. (`tobj` gathers an OBJ's faces after its
+    /// last line without a check: about a third of an OBJ load.)
     pub cancel: Option<Arc<AtomicBool>>,
 }
 
@@ -303,6 +305,7 @@ pub struct SceneBuilder {
     object_name_uses: HashMap<String, u32>,
     marker_name_uses: HashMap<String, u32>,
     skipped: SkippedPrimitives,
+    cancel: Option<Arc<AtomicBool>>,
 }
 
 fn unique_name(uses: &mut HashMap<String, u32>, name: &str) -> String {
@@ -380,7 +383,48 @@ impl SceneBuilder {
             object_name_uses: HashMap::new(),
             marker_name_uses: HashMap::new(),
             skipped: SkippedPrimitives::default(),
+            cancel: None,
         }
+    }
+
+    /// Makes [`Self::build`] stop with [`SceneError::Cancelled`] between its
+    /// passes once `options`' cancel flag is set.
+    pub(crate) fn cancel_with(mut self, options: &LoadOptions) -> Self {
+        self.cancel.clone_from(&options.cancel);
+        self
+    }
+
+    /// Pass 1 of [`Self::build`]: the triangles without non-finite or
+    /// out-of-range vertices, their world bounds, and the drop counts.
+    fn finite_triangles(&self) -> (Vec<usize>, DAabb, DroppedTriangles) {
+        let mut dropped = DroppedTriangles::default();
+        let mut world_bounds = DAabb::EMPTY;
+        let mut finite: Vec<usize> = Vec::with_capacity(self.triangles.len());
+        for (t, tri) in self.triangles.iter().enumerate() {
+            let corners = tri.map(|i| self.positions[i as usize]);
+            if !corners.iter().all(|p| p.is_finite()) {
+                dropped.non_finite_vertex += 1;
+            } else if corners
+                .iter()
+                .any(|p| p.abs().max_element() > MAX_COORDINATE)
+            {
+                dropped.out_of_range_vertex += 1;
+            } else {
+                for &p in &corners {
+                    world_bounds.grow(p);
+                }
+                finite.push(t);
+            }
+        }
+        (finite, world_bounds, dropped)
+    }
+
+    fn check_cancel(&self) -> Result<(), SceneError> {
+        LoadOptions {
+            up: self.up,
+            cancel: self.cancel.clone(),
+        }
+        .check_cancel(&self.path)
     }
 
     /// The file this builder reads, for error messages.
@@ -505,26 +549,9 @@ impl SceneBuilder {
     /// # Errors
     /// [`SceneError::Empty`] when no triangle is left.
     pub fn build(self) -> Result<Scene, SceneError> {
-        let mut dropped = DroppedTriangles::default();
-        // Pass 1: drop triangles with non-finite vertices; find world bounds.
-        let mut world_bounds = DAabb::EMPTY;
-        let mut finite: Vec<usize> = Vec::with_capacity(self.triangles.len());
-        for (t, tri) in self.triangles.iter().enumerate() {
-            let corners = tri.map(|i| self.positions[i as usize]);
-            if !corners.iter().all(|p| p.is_finite()) {
-                dropped.non_finite_vertex += 1;
-            } else if corners
-                .iter()
-                .any(|p| p.abs().max_element() > MAX_COORDINATE)
-            {
-                dropped.out_of_range_vertex += 1;
-            } else {
-                for &p in &corners {
-                    world_bounds.grow(p);
-                }
-                finite.push(t);
-            }
-        }
+        self.check_cancel()?;
+        let (finite, world_bounds, mut dropped) = self.finite_triangles();
+        self.check_cancel()?;
         let origin = if world_bounds.is_empty() {
             DVec3::ZERO
         } else {
@@ -578,6 +605,7 @@ impl SceneBuilder {
             origin = pass.3.center();
             pass = local_pass(origin);
         }
+        self.check_cancel()?;
         let (positions, triangles, triangle_objects, kept_world_bounds, zero_area) = pass;
         dropped.zero_area += zero_area;
         if triangles.is_empty() {

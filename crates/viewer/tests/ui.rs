@@ -343,3 +343,97 @@ fn ui_camera_zooms_orbits_and_frames_all() {
     assert!((c.distance - framed.distance).abs() < 1e-3 * framed.distance);
     assert_eq!(c.target, framed.target);
 }
+
+/// Where the ray through `pixel` of the view meets the demo scene's ground
+/// top (y = 0, scene frame), from the camera's own matrices inverted here
+/// (not the viewer's ray code); `None` when it misses the ground or an
+/// object box is in front.
+fn expected_ground_pick(
+    app: &ViewerApp,
+    view: egui::Rect,
+    pixel: egui::Pos2,
+) -> Option<glam::DVec3> {
+    let scene = &app.scene.as_ref()?.scene;
+    let aspect = view.width() / view.height();
+    let inverse = app.camera.clip_from_world(aspect).inverse();
+    let ndc = glam::Vec2::new(
+        (pixel.x - view.min.x) / view.width() * 2.0 - 1.0,
+        1.0 - (pixel.y - view.min.y) / view.height() * 2.0,
+    );
+    let near = inverse.project_point3(ndc.extend(0.0)).as_dvec3();
+    let far = inverse.project_point3(ndc.extend(1.0)).as_dvec3();
+    let (o, d) = (scene.to_world(near.as_vec3()), far - near);
+    let t = -o.y / d.y;
+    let hit = o + d * t;
+    if !(t > 0.0 && hit.x.abs() < 11.9 && hit.z.abs() < 7.9) {
+        return None;
+    }
+    // Every object but the ground: nothing in front of the hit (slab test).
+    for object in scene.objects().iter().skip(1) {
+        let b = object.bounds?;
+        let (lo, hi) = (
+            scene.to_world(b.min) - glam::DVec3::splat(0.05),
+            scene.to_world(b.max) + glam::DVec3::splat(0.05),
+        );
+        let (mut t0, mut t1) = (0.0f64, t);
+        for k in 0..3 {
+            let (a, b) = ((lo[k] - o[k]) / d[k], (hi[k] - o[k]) / d[k]);
+            t0 = t0.max(a.min(b));
+            t1 = t1.min(a.max(b));
+        }
+        if t0 <= t1 {
+            return None;
+        }
+    }
+    Some(hit)
+}
+
+#[test]
+fn ui_picks_surface_points_for_a_crawler() {
+    let Some(mut h) = harness(false) else {
+        return;
+    };
+    settle(&mut h);
+    h.get_by_label("profile").click();
+    h.run_steps(2);
+    h.get_by_label("squirrel").click();
+    settle(&mut h);
+    let view = h.state().viewport_rect().expect("the 3D view is laid out");
+    let mut checked = 0;
+    for (i, j) in (0..15).flat_map(|i| (0..11).map(move |j| (i, j))) {
+        let at = view.min
+            + egui::vec2(
+                view.width() * (i as f32 + 0.5) / 15.0,
+                view.height() * (j as f32 + 0.5) / 11.0,
+            );
+        let Some(expected) = expected_ground_pick(h.state(), view, at) else {
+            continue;
+        };
+        h.state_mut().start = None;
+        h.state_mut().pick = viewer::app::PickTarget::Start;
+        h.hover_at(at);
+        h.run_steps(1);
+        for pressed in [true, false] {
+            h.event(egui::Event::PointerButton {
+                pos: at,
+                button: egui::PointerButton::Primary,
+                pressed,
+                modifiers: egui::Modifiers::NONE,
+            });
+            h.run_steps(1);
+        }
+        let got = h.state().start.unwrap_or_else(|| {
+            panic!(
+                "no pick at {at:?} (expected {expected}): {}",
+                h.state().status
+            )
+        });
+        // A pixel is about 3 cm on the ground here.
+        assert!(
+            got.distance(expected) < 0.1,
+            "{got} vs {expected} at {at:?}"
+        );
+        checked += 1;
+    }
+    assert!(checked >= 15, "{checked} ground pixels checked");
+}

@@ -67,7 +67,7 @@ pub(super) fn load(
             root: &root,
             buffers: Buffers::new(&root, path, folder, bin),
         },
-        builder: SceneBuilder::new(path, options.up),
+        builder: SceneBuilder::new(path, options.up).cancel_with(options),
         options,
     };
     walker.walk()?;

@@ -103,7 +103,7 @@ fn prescan(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Prescan, 
     let stem = path
         .file_stem()
         .map_or_else(|| "obj".to_owned(), |s| s.to_string_lossy().into_owned());
-    let mut builder = SceneBuilder::new(path, options.up);
+    let mut builder = SceneBuilder::new(path, options.up).cancel_with(options);
     let mut ids: HashMap<String, ObjectId> = HashMap::new();
     let mut last_o: Option<String> = None;
     let mut last_g: Option<String> = None;
@@ -113,7 +113,7 @@ fn prescan(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Prescan, 
     let mut offset = 0usize;
     for (n, raw) in bytes.split(|&b| b == b'\n').enumerate() {
         let line_no = n + 1;
-        if n % 4096 == 0 {
+        if n.is_multiple_of(4096) {
             options.check_cancel(path)?;
         }
         let line_start = offset;
@@ -221,6 +221,9 @@ pub(super) fn load(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<S
                 message: e.to_string(),
             })
     })?;
+    // `tobj` gathers its models after the last line, out of reach of the
+    // reader's check.
+    options.check_cancel(path)?;
     let mismatch = |message: String| SceneError::Obj {
         path: path.to_path_buf(),
         message,
@@ -252,6 +255,9 @@ pub(super) fn load(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<S
                 .get(at..at + arity)
                 .ok_or_else(|| mismatch("face indices run past the end".to_owned()))?;
             at += arity;
+            if next_face.is_multiple_of(65_536) {
+                options.check_cancel(path)?;
+            }
             let object = *face_objects
                 .get(next_face)
                 .ok_or_else(|| mismatch("more faces than the file has lines for".to_owned()))?;
