@@ -2,25 +2,12 @@
 
 #![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
+mod common;
+
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Command;
 
-fn planner(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args(args)
-        .output()
-        .expect("planner runs")
-}
-
-fn assert_one_error_line(out: &Output) -> String {
-    assert_eq!(out.status.code(), Some(2), "{out:?}");
-    let stderr = String::from_utf8(out.stderr.clone()).unwrap();
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "{stderr:?}");
-    assert!(lines[0].starts_with("error: "), "{stderr:?}");
-    assert!(out.stdout.is_empty());
-    lines[0].to_owned()
-}
+use common::{assert_one_error_line, planner};
 
 fn write(dir: &Path, name: &str, text: &str) -> String {
     let path = dir.join(name);

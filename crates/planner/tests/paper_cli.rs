@@ -4,6 +4,8 @@
 
 #![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
+mod common;
+
 use std::path::PathBuf;
 use std::process::Command;
 
@@ -88,24 +90,5 @@ fn a_crawl_on_the_shipped_scene_exports_to_gltf() {
     let doc = gltf::Gltf::open(&out_path).unwrap();
     assert_eq!(doc.animations().count(), 1);
     assert!(doc.nodes().any(|n| n.name() == Some("squirrel")));
-    let Some(tool) = std::env::var_os("GLTF_TRANSFORM") else {
-        assert!(
-            std::env::var_os("REQUIRE_GLTF_VALIDATOR").is_none(),
-            "REQUIRE_GLTF_VALIDATOR is set but GLTF_TRANSFORM is not"
-        );
-        eprintln!("note: GLTF_TRANSFORM not set; skipping the Khronos validator");
-        return;
-    };
-    let checked = Command::new(tool)
-        .arg("validate")
-        .arg(&out_path)
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&checked.stdout).to_string()
-        + &String::from_utf8_lossy(&checked.stderr);
-    assert!(checked.status.success(), "{text}");
-    assert!(
-        text.contains("No errors found") && text.contains("No warnings found"),
-        "{text}"
-    );
+    common::validate_with_gltf_transform(&out_path);
 }

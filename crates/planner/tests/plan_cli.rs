@@ -7,35 +7,16 @@
 #![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
 #![allow(clippy::too_many_lines, reason = "each test walks one user story")]
 
+mod common;
+
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use base64::Engine;
 use glam::{DVec3, Vec3};
 use planner::validate::first_collision;
 use serde_json::{Value, json};
 
-fn planner(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args(args)
-        .output()
-        .expect("planner runs")
-}
-
-fn ok_json(args: &[&str]) -> Value {
-    let out = planner(args);
-    assert!(out.status.success(), "{args:?}: {out:?}");
-    serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn one_error(args: &[&str]) -> String {
-    let out = planner(args);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {out:?}");
-    let stderr = String::from_utf8(out.stderr).unwrap();
-    assert_eq!(stderr.lines().count(), 1, "{stderr:?}");
-    assert!(stderr.starts_with("error: "), "{stderr:?}");
-    stderr
-}
+use common::{ok_json, one_error, planner, validate_with_gltf_transform};
 
 /// Floor 20 x 20 at y = 0; a wall x 9..11, y 0..6, z 0..14 (open for
 /// z > 14); markers S (5, 2, 5) and T (15, 2, 5) on either side.
@@ -329,32 +310,6 @@ fn check_gltf(path: &Path, waypoints: &[Value], duration: f64) {
     }
     seen.sort_unstable();
     assert_eq!(seen, ["rotation", "translation"]);
-}
-
-/// The Khronos validator as `gltf-transform validate` runs it, when
-/// `GLTF_TRANSFORM` names the tool (`.ci/run` installs it and sets
-/// `REQUIRE_GLTF_VALIDATOR=1`, which turns a missing tool into a failure).
-fn validate_with_gltf_transform(path: &Path) {
-    let Some(tool) = std::env::var_os("GLTF_TRANSFORM") else {
-        assert!(
-            std::env::var_os("REQUIRE_GLTF_VALIDATOR").is_none(),
-            "REQUIRE_GLTF_VALIDATOR is set but GLTF_TRANSFORM is not"
-        );
-        eprintln!("note: GLTF_TRANSFORM not set; skipping the Khronos validator");
-        return;
-    };
-    let out = Command::new(tool)
-        .arg("validate")
-        .arg(path)
-        .output()
-        .unwrap();
-    let text =
-        String::from_utf8_lossy(&out.stdout).to_string() + &String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{}: {text}", path.display());
-    assert!(
-        text.contains("No errors found") && text.contains("No warnings found"),
-        "{text}"
-    );
 }
 
 #[test]

@@ -4,27 +4,17 @@
 
 #![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
+mod common;
+
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use glam::DVec3;
 use octree_core::{BuildLimits, LoadOptions, UpAxis};
 use planner::plan::{PlanOptions, Planner};
 use serde_json::Value;
 
-fn planner(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_planner"))
-        .args(args)
-        .output()
-        .expect("planner runs")
-}
-
-fn ok_json(args: &[&str]) -> Value {
-    let out = planner(args);
-    assert!(out.status.success(), "{args:?}: {out:?}");
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+use common::{ok_json, planner};
 
 /// An axis-aligned box as OBJ faces, counter-clockwise seen from outside.
 fn obj_box(out: &mut String, base: &mut usize, name: &str, min: [f64; 3], max: [f64; 3]) {

@@ -50,6 +50,21 @@ fn settle(h: &mut Harness<'_, ViewerApp>) {
     h.run_steps(4);
 }
 
+/// A left click at `at`: the pointer moves there first, as a mouse does.
+fn click_at(h: &mut Harness<'_, ViewerApp>, at: egui::Pos2) {
+    h.hover_at(at);
+    h.run_steps(1);
+    for pressed in [true, false] {
+        h.event(egui::Event::PointerButton {
+            pos: at,
+            button: egui::PointerButton::Primary,
+            pressed,
+            modifiers: egui::Modifiers::NONE,
+        });
+        h.run_steps(1);
+    }
+}
+
 /// Hides the figures that vary from run to run (timings).
 fn mask_timings(h: &mut Harness<'_, ViewerApp>) {
     let top = h.get_by_label("Statistics").rect().bottom();
@@ -182,17 +197,7 @@ fn ui_picks_start_and_goal_by_clicks() {
     let view = h.state().viewport_rect().expect("the 3D view is laid out");
     for dx in [-120.0, 140.0] {
         let at = view.center() + egui::vec2(dx, 40.0);
-        h.hover_at(at);
-        h.run_steps(1);
-        for pressed in [true, false] {
-            h.event(egui::Event::PointerButton {
-                pos: at,
-                button: egui::PointerButton::Primary,
-                pressed,
-                modifiers: egui::Modifiers::NONE,
-            });
-            h.run_steps(1);
-        }
+        click_at(&mut h, at);
     }
     settle(&mut h);
     let app = h.state();
@@ -411,17 +416,7 @@ fn ui_picks_surface_points_for_a_crawler() {
         };
         h.state_mut().start = None;
         h.state_mut().pick = viewer::app::PickTarget::Start;
-        h.hover_at(at);
-        h.run_steps(1);
-        for pressed in [true, false] {
-            h.event(egui::Event::PointerButton {
-                pos: at,
-                button: egui::PointerButton::Primary,
-                pressed,
-                modifiers: egui::Modifiers::NONE,
-            });
-            h.run_steps(1);
-        }
+        click_at(&mut h, at);
         let got = h.state().start.unwrap_or_else(|| {
             panic!(
                 "no pick at {at:?} (expected {expected}): {}",

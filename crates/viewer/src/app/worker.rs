@@ -501,6 +501,17 @@ mod tests {
         assert!(next(&rx, &mut queue, &mut received, &quiet).is_none());
     }
 
+    /// The plan from the demo scene's S to T.
+    fn plan_s_to_t() -> Job {
+        let scene = crate::demo::demo_scene();
+        let (s, g) = (scene.marker("S").unwrap(), scene.marker("T").unwrap());
+        Job::Plan {
+            start: scene.to_world(s.position),
+            goal: scene.to_world(g.position),
+            options: PlanOptions::default(),
+        }
+    }
+
     #[test]
     fn the_worker_loads_builds_and_plans() {
         let (tx, rx) = std::sync::mpsc::channel();
@@ -513,13 +524,7 @@ mod tests {
             Box::new(profiles.get("drone").unwrap().clone()),
             planner::flight::DEFAULT_REFINE,
         ));
-        let scene = crate::demo::demo_scene();
-        let (s, g) = (scene.marker("S").unwrap(), scene.marker("T").unwrap());
-        worker.send(Job::Plan {
-            start: scene.to_world(s.position),
-            goal: scene.to_world(g.position),
-            options: PlanOptions::default(),
-        });
+        worker.send(plan_s_to_t());
         let mut planned = None;
         while planned.is_none() {
             rx.recv_timeout(std::time::Duration::from_mins(1)).unwrap();
@@ -612,13 +617,7 @@ f {c} {d} {a}"
         assert_eq!(failed.0, "load");
         assert!(failed.1.ends_with("loading cancelled"), "{}", failed.1);
         // The demo scene and the drone's octree are still there.
-        let scene = crate::demo::demo_scene();
-        let (s, g) = (scene.marker("S").unwrap(), scene.marker("T").unwrap());
-        worker.send(Job::Plan {
-            start: scene.to_world(s.position),
-            goal: scene.to_world(g.position),
-            options: PlanOptions::default(),
-        });
+        worker.send(plan_s_to_t());
         let planned = wait_for(&worker, &rx, |r| match r {
             Report::Planned { output, .. } => Some(output),
             Report::Failed { stage, message } => panic!("{stage}: {message}"),
