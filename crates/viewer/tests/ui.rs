@@ -432,3 +432,33 @@ fn ui_picks_surface_points_for_a_crawler() {
     }
     assert!(checked >= 15, "{checked} ground pixels checked");
 }
+
+#[test]
+fn ui_opens_the_bundled_paper_scene_without_arguments() {
+    if common::software_gpu("ui").is_none() {
+        return;
+    }
+    let mut h = Harness::builder()
+        .with_size(egui::vec2(1280.0, 760.0))
+        .wgpu()
+        .build_eframe(|cc| {
+            ViewerApp::new(
+                cc,
+                Startup {
+                    demo: false,
+                    ..startup(false)
+                },
+            )
+        });
+    settle(&mut h);
+    let app = h.state();
+    let scene = app.scene.as_ref().expect("a scene");
+    assert_eq!(scene.name, viewer::demo::PAPER_NAME);
+    let file = viewer::demo::paper_scene().expect("the bundled scene loads");
+    assert_eq!(scene.scene.triangles().len(), file.triangles().len());
+    for m in ["S1", "T1", "S2", "T2"] {
+        assert!(scene.scene.marker(m).is_some(), "{m}");
+    }
+    assert!(app.stats.build_ms.is_some(), "{}", app.status);
+    assert!(app.settings.last_scene.is_none(), "not a file");
+}
