@@ -265,6 +265,18 @@ fn ui_edits_forbidden_objects_and_opens_files() {
         Some(dir.join("tiny.obj").as_path())
     );
 
+    // The system dialog's answers (the dialog itself needs a desktop).
+    h.get_by_label("Open file...");
+    h.state_mut().file_chosen(None);
+    assert!(h.state().status.starts_with("no file chosen"));
+    let chosen = dir.join("chosen.obj");
+    std::fs::copy(dir.join("tiny.obj"), &chosen).unwrap();
+    h.state_mut().file_chosen(Some(chosen));
+    h.run_steps(1);
+    settle(&mut h);
+    let scene = h.state().scene.as_ref().expect("a scene");
+    assert!(scene.name.ends_with("chosen.obj"), "{}", scene.name);
+
     // Drop another file on the window.
     let dropped = dir.join("dropped.obj");
     std::fs::copy(dir.join("tiny.obj"), &dropped).unwrap();

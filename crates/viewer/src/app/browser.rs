@@ -1,7 +1,8 @@
 //! A small file browser inside egui for opening scenes: the folders and
 //! the `.glb`, `.gltf` and `.obj` files of one folder, sorted, folders
-//! first. (A native dialog would need a GTK or portal dependency; this
-//! works wherever the window does.)
+//! first. It works wherever the window does; **Open file...** shows the
+//! system's dialog instead (rfd), which on Linux needs a desktop portal
+//! or zenity.
 
 use std::path::{Path, PathBuf};
 

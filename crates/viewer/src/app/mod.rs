@@ -202,6 +202,8 @@ pub struct ViewerApp {
     pub open_path: String,
     /// The scene file browser.
     pub browser: browser::Browser,
+    /// The answer of the system's file dialog while it is up.
+    dialog: Option<std::sync::mpsc::Receiver<Option<PathBuf>>>,
     /// Path typed into the forbidden-file field.
     pub forbidden_path: String,
     /// Edits the shown octree and paths do not have yet.
@@ -274,6 +276,7 @@ impl ViewerApp {
                 .map(|p| p.display().to_string())
                 .unwrap_or_default(),
             browser: browser::Browser::default(),
+            dialog: None,
             forbidden_path: String::new(),
             stale: Stale::default(),
             boxes_for: None,
@@ -728,14 +731,79 @@ impl ViewerApp {
             if path.as_os_str().is_empty() {
                 continue;
             }
-            self.open_path = path.display().to_string();
-            let up = if self.settings.z_up {
-                UpAxis::Z
-            } else {
-                UpAxis::Y
-            };
-            self.push(Command::Open(SceneSource::File(path, up)));
+            self.open_file(path);
         }
+    }
+
+    /// Queues opening `path` with the Z-up setting, shown in the path field.
+    pub fn open_file(&mut self, path: PathBuf) {
+        self.open_path = path.display().to_string();
+        let up = self.settings.up_axis();
+        self.push(Command::Open(SceneSource::File(path, up)));
+    }
+
+    /// Shows the system's file dialog (the desktop portal or zenity on
+    /// Linux, the native one elsewhere) on its own thread; the answer
+    /// arrives in a later frame.
+    pub fn open_dialog(&mut self, ctx: &egui::Context) {
+        if self.dialog.is_some() {
+            return;
+        }
+        let folder = self.browse_folder();
+        let (tx, rx) = std::sync::mpsc::channel();
+        let ctx = ctx.clone();
+        let spawned = std::thread::Builder::new()
+            .name("viewer-file-dialog".to_owned())
+            .spawn(move || {
+                let chosen = rfd::FileDialog::new()
+                    .set_title("Open a scene")
+                    .add_filter("scenes (.glb, .gltf, .obj)", &browser::SCENE_EXTENSIONS)
+                    .set_directory(folder)
+                    .pick_file();
+                let _ = tx.send(chosen);
+                ctx.request_repaint();
+            });
+        match spawned {
+            Ok(_) => self.dialog = Some(rx),
+            Err(e) => self.status = format!("cannot show the file dialog: {e}"),
+        }
+    }
+
+    /// Whether the system's file dialog is up.
+    #[must_use]
+    pub fn dialog_open(&self) -> bool {
+        self.dialog.is_some()
+    }
+
+    /// What the file dialog answered: a file to open, or nothing (closed,
+    /// or no dialog could be shown).
+    pub fn file_chosen(&mut self, chosen: Option<PathBuf>) {
+        match chosen {
+            Some(path) => self.open_file(path),
+            None => {
+                "no file chosen (on Linux the system dialog needs a desktop portal or \
+                 zenity; Browse... works everywhere)"
+                    .clone_into(&mut self.status);
+            }
+        }
+    }
+
+    /// The folder file dialogs start in: the typed path's folder, else the
+    /// current one.
+    #[must_use]
+    pub fn browse_folder(&self) -> PathBuf {
+        let typed = PathBuf::from(self.open_path.trim());
+        let folder = if typed.is_dir() {
+            Some(typed)
+        } else {
+            typed
+                .parent()
+                .filter(|p| p.is_dir())
+                .map(std::path::Path::to_path_buf)
+        };
+        folder
+            .or_else(|| std::env::current_dir().ok())
+            .unwrap_or_default()
     }
 }
 
@@ -750,13 +818,12 @@ impl eframe::App for ViewerApp {
         panels::right_panel(self, ui);
         egui::CentralPanel::no_frame().show(ui, |ui| self.viewport_ui(ui));
         if let Some(path) = self.browser.ui(&ctx) {
-            self.open_path = path.display().to_string();
-            let up = if self.settings.z_up {
-                UpAxis::Z
-            } else {
-                UpAxis::Y
-            };
-            self.push(Command::Open(SceneSource::File(path, up)));
+            self.open_file(path);
+        }
+        let answer = self.dialog.as_ref().and_then(|rx| rx.try_recv().ok());
+        if let Some(chosen) = answer {
+            self.dialog = None;
+            self.file_chosen(chosen);
         }
         for command in std::mem::take(&mut self.commands) {
             self.apply(command);

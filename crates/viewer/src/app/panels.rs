@@ -27,27 +27,21 @@ pub fn top_bar(app: &mut ViewerApp, ui: &mut egui::Ui) {
             ui.checkbox(&mut app.settings.z_up, "Z up");
             let enter = field.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
             if (ui.button("Open").clicked() || enter) && !app.open_path.trim().is_empty() {
-                let up = if app.settings.z_up {
-                    octree_core::UpAxis::Z
-                } else {
-                    octree_core::UpAxis::Y
-                };
-                let path = std::path::PathBuf::from(app.open_path.trim());
-                app.push(Command::Open(SceneSource::File(path, up)));
+                app.open_file(std::path::PathBuf::from(app.open_path.trim()));
             }
-            if ui.button("Browse...").clicked() {
-                let typed = std::path::PathBuf::from(app.open_path.trim());
-                let folder = if typed.is_dir() {
-                    Some(typed)
-                } else {
-                    typed
-                        .parent()
-                        .filter(|p| p.is_dir())
-                        .map(std::path::Path::to_path_buf)
-                };
-                let folder = folder
-                    .or_else(|| std::env::current_dir().ok())
-                    .unwrap_or_default();
+            if ui
+                .add_enabled(!app.dialog_open(), egui::Button::new("Open file..."))
+                .on_hover_text("The system's file dialog")
+                .clicked()
+            {
+                app.open_dialog(ui.ctx());
+            }
+            if ui
+                .button("Browse...")
+                .on_hover_text("A file browser inside the window")
+                .clicked()
+            {
+                let folder = app.browse_folder();
                 app.browser.show_folder(folder);
             }
             if ui.button("Paper scene").clicked() {
@@ -62,13 +56,7 @@ pub fn top_bar(app: &mut ViewerApp, ui: &mut egui::Ui) {
                     .on_hover_text(last.display().to_string())
                     .clicked()
             {
-                app.open_path = last.display().to_string();
-                let up = if app.settings.z_up {
-                    octree_core::UpAxis::Z
-                } else {
-                    octree_core::UpAxis::Y
-                };
-                app.push(Command::Open(SceneSource::File(last, up)));
+                app.open_file(last);
             }
             if ui.button("Frame all (F)").clicked() {
                 app.push(Command::FrameAll);

@@ -45,6 +45,18 @@ pub struct Settings {
     pub search: SearchSettings,
 }
 
+impl Settings {
+    /// The up axis files are opened with.
+    #[must_use]
+    pub fn up_axis(&self) -> octree_core::UpAxis {
+        if self.z_up {
+            octree_core::UpAxis::Z
+        } else {
+            octree_core::UpAxis::Y
+        }
+    }
+}
+
 /// How a character moves, as the settings store it.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub enum EditRole {
