@@ -27,6 +27,7 @@
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap, HashSet};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicU8, Ordering};
 use std::time::Instant;
 
 use glam::{DVec3, I64Vec3, Vec3};
@@ -330,6 +331,13 @@ impl Scratch {
     }
 }
 
+/// [`SurfaceModel::move_cache`]: not tested yet.
+const MOVE_UNKNOWN: u8 = 0;
+/// The move is free.
+const MOVE_FREE: u8 = 1;
+/// The move is blocked.
+const MOVE_BLOCKED: u8 = 2;
+
 /// A search entry: (f bits, node, parent, face, g bits).
 type Entry = (u32, u32, u32, u32, u32);
 
@@ -371,7 +379,13 @@ pub struct SurfaceModel<'s> {
     arcs: Rows,
     arc_face: Vec<u32>,
     valid: Vec<bool>,
-    scratch: Mutex<Scratch>,
+    /// Per arc: whether its move was tested and what it gave
+    /// (`MOVE_UNKNOWN`, `MOVE_FREE`, `MOVE_BLOCKED`). A move's test
+    /// depends on the arc alone, so later queries reuse it and the answers
+    /// stay the same in any order and on any number of threads.
+    move_cache: Vec<AtomicU8>,
+    /// Search states, one per query running at once.
+    scratch: Mutex<Vec<Scratch>>,
     /// What the graph holds and how long it took.
     pub stats: SurfaceStats,
 }
@@ -487,6 +501,7 @@ impl<'s> SurfaceModel<'s> {
         let pairs: Vec<(u32, u32)> = arc_list.iter().map(|&(a, b, _)| (a, b)).collect();
         let arcs = Rows::from_pairs(n_nodes, &pairs);
         let arc_face: Vec<u32> = arc_list.iter().map(|&(_, _, f)| f).collect();
+        let arc_count = arc_face.len();
         drop(arc_list);
         let mut model = Self {
             scene,
@@ -508,7 +523,10 @@ impl<'s> SurfaceModel<'s> {
             arcs,
             arc_face,
             valid: Vec::new(),
-            scratch: Mutex::new(Scratch::default()),
+            move_cache: (0..arc_count)
+                .map(|_| AtomicU8::new(MOVE_UNKNOWN))
+                .collect(),
+            scratch: Mutex::new(Vec::new()),
             stats,
         };
         // Where the body fits (walkers: the lifted box; crawlers: the
@@ -542,7 +560,7 @@ impl<'s> SurfaceModel<'s> {
             + self.node_faces.bytes()
             + self.face_nodes.bytes()
             + self.arcs.bytes()
-            + self.arc_face.len() * 4
+            + self.arc_face.len() * 5
             + self.valid.len()
             + self.normal.len() * 12
             + self.allowed.len() * 2
@@ -924,7 +942,6 @@ impl<'s> SurfaceModel<'s> {
     /// Lazy A* over the graph from `s` on face `sf` to `g` on `gf`: a move
     /// is tested when the search pops it; a failed move reopens its target
     /// from its closed neighbours.
-    #[allow(clippy::too_many_lines)]
     fn search(
         &self,
         s: Vec3,
@@ -934,13 +951,63 @@ impl<'s> SurfaceModel<'s> {
         options: &SurfaceOptions,
     ) -> (Option<Vec<Way>>, Status, usize, usize) {
         let n = self.pos.len();
-        let (start, goal) = (n as u32, n as u32 + 1);
-        let mut guard = self
+        let mut st = self
             .scratch
             .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
-        let st = &mut *guard;
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .pop()
+            .unwrap_or_default();
         st.reset(n + 2);
+        let answer = self.search_in(&mut st, s, sf, g, gf, options);
+        self.scratch
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .push(st);
+        answer
+    }
+
+    /// Whether the move from `from` to `to` on `face` is free: from the
+    /// cache for graph arcs, else tested (and cached).
+    fn arc_ok(&self, from: u32, to: u32, face: u32, test: impl FnOnce() -> bool) -> bool {
+        let n = self.pos.len() as u32;
+        let arc = (from < n && to < n)
+            .then(|| {
+                let row = self.arcs.start[from as usize] as usize
+                    ..self.arcs.start[from as usize + 1] as usize;
+                row.into_iter()
+                    .find(|&k| self.arcs.items[k] == to && self.arc_face[k] == face)
+            })
+            .flatten();
+        let Some(k) = arc else {
+            return test();
+        };
+        match self.move_cache[k].load(Ordering::Relaxed) {
+            MOVE_FREE => true,
+            MOVE_BLOCKED => false,
+            _ => {
+                let ok = test();
+                let state = if ok { MOVE_FREE } else { MOVE_BLOCKED };
+                self.move_cache[k].store(state, Ordering::Relaxed);
+                ok
+            }
+        }
+    }
+
+    #[allow(
+        clippy::too_many_lines,
+        reason = "one A* loop with its lazy move tests"
+    )]
+    fn search_in(
+        &self,
+        st: &mut Scratch,
+        s: Vec3,
+        sf: u32,
+        g: Vec3,
+        gf: u32,
+        options: &SurfaceOptions,
+    ) -> (Option<Vec<Way>>, Status, usize, usize) {
+        let n = self.pos.len();
+        let (start, goal) = (n as u32, n as u32 + 1);
         let position = |v: u32| match v {
             _ if v == start => s,
             _ if v == goal => g,
@@ -1038,13 +1105,16 @@ impl<'s> SurfaceModel<'s> {
                     continue;
                 }
                 tests += 1;
-                if !self.move_ok(
-                    position(parent),
-                    position(v),
-                    face,
-                    node_id(parent),
-                    node_id(v),
-                ) {
+                let free = self.arc_ok(parent, v, face, || {
+                    self.move_ok(
+                        position(parent),
+                        position(v),
+                        face,
+                        node_id(parent),
+                        node_id(v),
+                    )
+                });
+                if !free {
                     failed.insert((parent, v));
                     if v == goal {
                         continue;

@@ -391,3 +391,79 @@ fn starts_off_the_surface_are_snapped_or_refused() {
         Some("outside_scene")
     );
 }
+
+/// What a path is, without its time.
+type Answer = (
+    Status,
+    Option<planner::flight::Reason>,
+    Vec<Vec3>,
+    Vec<u32>,
+    Vec<bool>,
+    Option<f64>,
+    usize,
+    usize,
+);
+
+fn answer(p: &SurfacePath) -> Answer {
+    (
+        p.status,
+        p.reason,
+        p.waypoints.clone(),
+        p.faces.clone(),
+        p.links.clone(),
+        p.length,
+        p.expanded,
+        p.move_tests,
+    )
+}
+
+#[test]
+fn answers_do_not_depend_on_query_order_or_threads() {
+    // Moves tested by one query are cached for the next: the same queries
+    // in another order, twice, or on two threads give the same answers.
+    let mut b = SceneBuilder::new("floor-boxes", UpAxis::Y);
+    floor(&mut b, "floor", [-10.0, 10.0], 0.0, [-10.0, 10.0]);
+    for (name, x, z) in [("a", -3.0, 0.0), ("b", 2.0, -4.0), ("c", 3.0, 4.0)] {
+        b.add_box(
+            name,
+            DVec3::new(x - 1.0, 0.0, z - 1.5),
+            DVec3::new(x + 1.0, 0.4 + x.abs() / 4.0, z + 1.5),
+        )
+        .unwrap();
+    }
+    let scene = b.build().unwrap();
+    let queries: Vec<([f64; 3], [f64; 3])> = vec![
+        ([-8.0, 0.0, 0.0], [8.0, 0.0, 0.0]),
+        ([-8.0, 0.0, -6.0], [8.0, 0.0, 6.0]),
+        ([0.0, 0.0, -8.0], [0.0, 0.0, 8.0]),
+        ([6.0, 0.0, 0.0], [-6.0, 0.0, 1.0]),
+        ([-2.0, 0.0, 6.0], [5.0, 0.0, -7.0]),
+        ([9.0, 0.0, 9.0], [-9.0, 0.0, -9.0]),
+    ];
+    for character in [walker(0.3, 1.0, 0.25, 30.0), crawler()] {
+        let fresh = model(&scene, &character, &[]);
+        let first: Vec<Answer> = queries
+            .iter()
+            .map(|&(s, g)| answer(&plan(&fresh, &scene, s, g, true)))
+            .collect();
+        // The same model again (every move now cached), in reverse order.
+        for (i, &(s, g)) in queries.iter().enumerate().rev() {
+            assert_eq!(answer(&plan(&fresh, &scene, s, g, true)), first[i], "{i}");
+        }
+        // A new model, queries on two threads.
+        let other = model(&scene, &character, &[]);
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .unwrap();
+        let parallel: Vec<Answer> = pool.install(|| {
+            use rayon::prelude::*;
+            queries
+                .par_iter()
+                .map(|&(s, g)| answer(&plan(&other, &scene, s, g, true)))
+                .collect()
+        });
+        assert_eq!(parallel, first);
+        assert!(first.iter().filter(|a| a.0 == Status::Found).count() >= 4);
+    }
+}
