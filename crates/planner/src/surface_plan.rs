@@ -390,6 +390,35 @@ pub struct SurfaceModel<'s> {
     pub stats: SurfaceStats,
 }
 
+/// The parameter `t` in `[0, 1]` of the point `x = p + t (q - p)` with the
+/// least `|a - x| + |x - b|`: unfolding `b` about the line `pq` into the
+/// plane of `a`, on the other side, the straight line from `a` crosses it
+/// at `t_a + (t_b - t_a) r_a / (r_a + r_b)` (the `t` of each point's foot
+/// and its distance from the line); the sum is convex in `t`, so the
+/// clamped value is the minimum on the segment.
+#[must_use]
+pub fn shortest_via_segment(p: Vec3, q: Vec3, a: Vec3, b: Vec3) -> f32 {
+    let (p, d) = (p.as_dvec3(), (q - p).as_dvec3());
+    let len2 = d.length_squared();
+    if len2 <= 0.0 {
+        return 0.0;
+    }
+    let foot = |x: Vec3| {
+        let v = x.as_dvec3() - p;
+        let t = v.dot(d) / len2;
+        (t, (v - d * t).length())
+    };
+    let ((ta, ra), (tb, rb)) = (foot(a), foot(b));
+    let t = if ra + rb > 0.0 {
+        ta + (tb - ta) * ra / (ra + rb)
+    } else {
+        // Both on the line: any point between them; the nearer end of
+        // that stretch to `p`'s side is as good as another.
+        ta.min(tb).max(0.0).min(ta.max(tb))
+    };
+    t.clamp(0.0, 1.0) as f32
+}
+
 /// Whether face normal `n` is walkable for slope cosine `cos_slope`.
 fn walkable(n: Vec3, cos_slope: f32) -> bool {
     n.y >= cos_slope - 1e-6
@@ -1288,21 +1317,7 @@ impl<'s> SurfaceModel<'s> {
                 // The shortest point of the segment for the two legs: the
                 // sum of distances is convex along it.
                 let [p, q] = self.segs[s as usize];
-                let cost = |t: f32| {
-                    let x = p.lerp(q, t);
-                    a.pos.distance(x) + x.distance(b.pos)
-                };
-                let (mut lo, mut hi) = (0.0f32, 1.0f32);
-                for _ in 0..40 {
-                    let m1 = lo + (hi - lo) / 3.0;
-                    let m2 = hi - (hi - lo) / 3.0;
-                    if cost(m1) < cost(m2) {
-                        hi = m2;
-                    } else {
-                        lo = m1;
-                    }
-                }
-                p.lerp(q, 0.5 * (lo + hi))
+                p.lerp(q, shortest_via_segment(p, q, a.pos, b.pos))
             } else if fin == fout && self.faces_of(w.node).len() == 1 {
                 // Inside one face: towards the chord.
                 let d = b.pos - a.pos;
@@ -1724,6 +1739,34 @@ mod tests {
             assert!(c.distance(p) <= best + 1e-9, "{p}");
             assert!(c.distance(p) >= best - 0.02, "{p}");
         }
+    }
+
+    #[test]
+    fn the_shortest_point_via_a_segment_matches_dense_sampling() {
+        let mut seed = 7u64;
+        let mut next = || {
+            seed = seed.wrapping_mul(6_364_136_223_846_793_005).wrapping_add(1);
+            ((seed >> 33) as f32 / (1u64 << 31) as f32) * 4.0 - 2.0
+        };
+        for _ in 0..500 {
+            let mut v = || Vec3::new(next(), next(), next());
+            let (p, q, a, b) = (v(), v(), v(), v());
+            let cost = |t: f32| {
+                let x = p.lerp(q, t);
+                a.distance(x) + x.distance(b)
+            };
+            let best = (0..=20_000)
+                .map(|i| cost(i as f32 / 20_000.0))
+                .fold(f32::INFINITY, f32::min);
+            let t = shortest_via_segment(p, q, a, b);
+            assert!((0.0..=1.0).contains(&t));
+            assert!(cost(t) <= best + 1e-4, "{} vs {best}", cost(t));
+        }
+        // Both points on the line, and a zero-length segment.
+        let (p, q) = (Vec3::ZERO, Vec3::X);
+        let t = shortest_via_segment(p, q, Vec3::new(0.25, 0.0, 0.0), Vec3::new(0.75, 0.0, 0.0));
+        assert!((0.25..=0.75).contains(&t));
+        assert_eq!(shortest_via_segment(p, p, Vec3::Y, Vec3::Z), 0.0);
     }
 
     #[test]
