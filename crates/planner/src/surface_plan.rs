@@ -1112,7 +1112,10 @@ impl<'s> SurfaceModel<'s> {
         let h = |v: u32| position(v).distance(g);
         // Heap entries: (f bits, node, parent, face, g bits).
         let mut heap: BinaryHeap<Reverse<Entry>> = BinaryHeap::new();
-        let mut failed: HashSet<(u32, u32)> = HashSet::new();
+        // Failed moves of this query (graph arcs are in the move cache too;
+        // moves from and to the start and goal only here). Fx: a hash of
+        // two integers, not keys from outside.
+        let mut failed: rustc_hash::FxHashSet<(u32, u32)> = rustc_hash::FxHashSet::default();
         let mut buf = Vec::new();
         let mut expanded = 0;
         let mut tests = 0;
