@@ -103,17 +103,24 @@ fn queries(c: &mut Criterion) {
     group.sample_size(10);
     for who in [all.get("recast-agent").expect("profile").clone(), gecko] {
         let model = graph(&scene, &tree, &who);
-        group.bench_function(
-            format!("dungeon/{}/{}-queries", who.name, pairs.len()),
-            |b| {
-                b.iter(|| {
-                    pairs
-                        .iter()
-                        .map(|&(s, g)| model.plan(s, g, &options).expanded)
-                        .sum::<usize>()
-                });
-            },
-        );
+        // Cold: every move tested again (as the first queries on a new
+        // model); warm: the moves earlier iterations tested are reused.
+        for (kind, forget) in [("cold", true), ("warm", false)] {
+            group.bench_function(
+                format!("dungeon/{}/{}-queries-{kind}", who.name, pairs.len()),
+                |b| {
+                    b.iter(|| {
+                        if forget {
+                            model.forget_moves();
+                        }
+                        pairs
+                            .iter()
+                            .map(|&(s, g)| model.plan(s, g, &options).expanded)
+                            .sum::<usize>()
+                    });
+                },
+            );
+        }
     }
     group.finish();
 }

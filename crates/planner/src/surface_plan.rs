@@ -602,6 +602,15 @@ impl<'s> SurfaceModel<'s> {
         self
     }
 
+    /// Forgets the moves earlier queries tested (see the move cache): the
+    /// next queries test them again, as on a new model. Answers do not
+    /// change; benchmarks use it to time queries without the reuse.
+    pub fn forget_moves(&self) {
+        for m in &self.move_cache {
+            m.store(MOVE_UNKNOWN, Ordering::Relaxed);
+        }
+    }
+
     /// The triangle octree the graph was built over.
     #[must_use]
     pub fn tree(&self) -> &LinearOctree {

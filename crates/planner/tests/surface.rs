@@ -450,6 +450,11 @@ fn answers_do_not_depend_on_query_order_or_threads() {
         for (i, &(s, g)) in queries.iter().enumerate().rev() {
             assert_eq!(answer(&plan(&fresh, &scene, s, g, true)), first[i], "{i}");
         }
+        // Forgotten moves are tested again, to the same answers.
+        fresh.forget_moves();
+        for (i, &(s, g)) in queries.iter().enumerate() {
+            assert_eq!(answer(&plan(&fresh, &scene, s, g, true)), first[i], "{i}");
+        }
         // A new model, queries on two threads.
         let other = model(&scene, &character, &[]);
         let pool = rayon::ThreadPoolBuilder::new()
