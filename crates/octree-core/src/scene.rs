@@ -66,17 +66,18 @@ impl LoadOptions {
 
     /// [`SceneError::Cancelled`] naming `path` once the cancel flag is set.
     pub(crate) fn check_cancel(&self, path: &Path) -> Result<(), SceneError> {
-        if self
-            .cancel
-            .as_ref()
-            .is_some_and(|c| c.load(Ordering::Relaxed))
-        {
-            Err(SceneError::Cancelled {
-                path: path.to_path_buf(),
-            })
-        } else {
-            Ok(())
-        }
+        check_cancel(self.cancel.as_deref(), path)
+    }
+}
+
+/// [`SceneError::Cancelled`] naming `path` once `flag` is set.
+fn check_cancel(flag: Option<&AtomicBool>, path: &Path) -> Result<(), SceneError> {
+    if flag.is_some_and(|c| c.load(Ordering::Relaxed)) {
+        Err(SceneError::Cancelled {
+            path: path.to_path_buf(),
+        })
+    } else {
+        Ok(())
     }
 }
 
@@ -420,11 +421,7 @@ impl SceneBuilder {
     }
 
     fn check_cancel(&self) -> Result<(), SceneError> {
-        LoadOptions {
-            up: self.up,
-            cancel: self.cancel.clone(),
-        }
-        .check_cancel(&self.path)
+        check_cancel(self.cancel.as_deref(), &self.path)
     }
 
     /// The file this builder reads, for error messages.
