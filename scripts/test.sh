@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
-# The README's test command: every test of the workspace.
-# Tests that read ../shared/assets skip with a note when it is missing,
-# and fail instead when REQUIRE_SHARED_ASSETS=1 (as in CI).
+# The README's test command: every test of the workspace, in one optimised
+# build with debug assertions and overflow checks (`[profile.ci]`), so the
+# dependency graph is compiled once for the unit, integration, UI and doc
+# tests and for the benchmark-scale checks (every Moving AI problem of two
+# maps and spread problems of the other four; random flights on dungeon
+# and munich, each path checked against the triangles; 1,000 walks on
+# Recast's dungeon against Detour's answers; the paper's scenes with the
+# grid oracle at L/4). Tests that read ../shared/assets skip with a note
+# when it is missing, and fail instead when REQUIRE_SHARED_ASSETS=1 (as in
+# CI). `scripts/full-tests.sh` runs the long versions.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo test --workspace --all-targets --locked
-cargo test --workspace --doc --locked
-# The benchmark-scale checks run optimised: every Moving AI problem of two
-# maps and spread problems of the other four; 1,000 random flights a scene
-# (dungeon and munich), each path checked against the triangles; 1,000
-# walks on Recast's dungeon compared with Detour's answers; the paper's
-# scenes with the grid oracle at L/4.
-cargo test --release --locked -p tests --test movingai --test flight_queries --test surface_queries --test paper_scenes
+cargo test --workspace --all-targets --locked --profile ci
+cargo test --workspace --doc --locked --profile ci

@@ -1,8 +1,9 @@
 //! Seeded random flight queries on shared scenes; every returned path is
 //! validated by sweeping the character's box against the triangles (an
 //! `obvhs` BVH finds the candidates, no octree involved; every 10th path is
-//! also checked against every triangle). `scripts/test.sh` runs 1,000
-//! queries a scene in release; a debug build runs 10 with a smaller node
+//! also checked against every triangle). `scripts/test.sh` runs 200
+//! queries a scene optimised (the `ci` profile), `scripts/full-tests.sh`
+//! 1,000; an unoptimised build runs 10 with a smaller node
 //! budget. `FLIGHT_QUERIES=N` sets the count.
 
 use glam::{DVec3, Vec3};
@@ -43,11 +44,7 @@ fn run(file: &str, size: f32, refine: u8, queries: usize, adjacency: Adjacency) 
         };
         let (start, goal) = (point(), point());
         let options = FlightOptions {
-            node_budget: if cfg!(debug_assertions) {
-                20_000
-            } else {
-                1_000_000
-            },
+            node_budget: if cfg!(optimized) { 1_000_000 } else { 20_000 },
             adjacency,
             ..FlightOptions::default()
         };
@@ -91,7 +88,7 @@ fn queries() -> usize {
     std::env::var("FLIGHT_QUERIES")
         .ok()
         .and_then(|q| q.parse().ok())
-        .unwrap_or(if cfg!(debug_assertions) { 10 } else { 1_000 })
+        .unwrap_or(if cfg!(optimized) { 200 } else { 10 })
 }
 
 #[test]

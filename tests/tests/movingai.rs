@@ -1,7 +1,7 @@
-//! Grid A* reproduces the Moving AI 3D benchmark's optimal lengths. In a
-//! release build (as `scripts/test.sh` runs it): every problem of Simple
-//! and Complex and 20 evenly spread problems of each other map. In a debug
-//! build, smaller spreads of the same files.
+//! Grid A* reproduces the Moving AI 3D benchmark's optimal lengths. In an
+//! optimised build (as `scripts/test.sh` runs it, the `ci` profile): every
+//! problem of Simple and Complex and 20 evenly spread problems of each
+//! other map. Unoptimised, smaller spreads of the same files.
 
 use octree_core::octree::Adjacency;
 use planner::movingai::{VoxelMap, grid_astar, load_scenarios, run_octree, spread};
@@ -25,8 +25,10 @@ fn check(map: &str, count: Option<usize>) {
     }
 }
 
+/// Optimised builds (`scripts/test.sh` uses the `ci` profile) run the
+/// full-size checks.
 fn release() -> bool {
-    !cfg!(debug_assertions)
+    cfg!(optimized)
 }
 
 #[test]

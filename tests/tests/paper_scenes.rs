@@ -3,8 +3,9 @@
 //! 1.10 of a configuration-space grid path smoothed by line of sight; the
 //! rabbit walks S1 to T1 round the two steep slopes; the squirrel crosses
 //! the river S2 to T2 by the bridge, and with the bridge forbidden too
-//! the answer is `unreachable`. The grid oracle works at L/4 in release
-//! (`scripts/test.sh`) and L/2 in a debug build.
+//! the answer is `unreachable`. The grid oracle works at L/4 in an
+//! optimised build (`scripts/test.sh`, the `ci` profile) and L/2 in an
+//! unoptimised one.
 
 use std::collections::BinaryHeap;
 use std::path::PathBuf;
@@ -227,11 +228,7 @@ fn the_eagle_flies_from_s_to_t_near_the_grid_optimum() {
     assert!(out.validated);
     let length = out.length.unwrap_or(f64::NAN);
     let l = f64::from(eagle.largest_edge());
-    let cell = if cfg!(debug_assertions) {
-        l / 2.0
-    } else {
-        l / 4.0
-    };
+    let cell = if cfg!(optimized) { l / 4.0 } else { l / 2.0 };
     let grid = grid_oracle(
         &scene,
         eagle.half_extents(),

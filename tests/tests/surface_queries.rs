@@ -3,7 +3,7 @@
 //! from the floor to the ceiling by a wall. Every returned path is checked
 //! by the planner itself (allowed faces, moves on faces, the body's
 //! clearance) before it is handed out. `scripts/test.sh` runs 1,000
-//! Detour rows in release; a debug build runs 100. `DETOUR_ROWS=N` sets
+//! Detour rows (optimised, the `ci` profile); an unoptimised build runs 100. `DETOUR_ROWS=N` sets
 //! the count (every `10000 / N`-th row).
 
 use glam::DVec3;
@@ -69,7 +69,7 @@ fn dungeon_walks_match_detour() {
     let wanted: usize = std::env::var("DETOUR_ROWS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(if cfg!(debug_assertions) { 100 } else { 1_000 });
+        .unwrap_or(if cfg!(optimized) { 1_000 } else { 100 });
     let step = (all.len() / wanted.clamp(1, all.len())).max(1);
     let agent = profiles();
     let agent = agent.get("recast-agent").expect("recast-agent profile");

@@ -11,6 +11,7 @@ use octree_core::{
 use serde::Serialize;
 
 use crate::store::BuildKey;
+use octree_core::octree::FreeComponents;
 
 /// Which octree to build.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -124,6 +125,12 @@ pub struct BuildReport {
     pub contacts: Option<usize>,
     /// Time of the intersection pass in milliseconds (triangle mode).
     pub contacts_ms: Option<f64>,
+    /// Connected components of the free leaves (a flyer's build).
+    pub components: Option<usize>,
+    /// Of those, the sealed ones (not reaching the root cube's boundary).
+    pub sealed_components: Option<usize>,
+    /// Time of the component labelling in milliseconds (a flyer's build).
+    pub components_ms: Option<f64>,
     /// Worker threads used.
     pub threads: usize,
     /// Where `--out` wrote the structure, its size and the write time.
@@ -196,9 +203,17 @@ pub fn run(
     request: &BuildRequest,
     threads: Option<usize>,
     limits: &BuildLimits,
-) -> Result<(BuildReport, LinearOctree), BuildError> {
+) -> Result<(BuildReport, LinearOctree, Option<FreeComponents>), BuildError> {
     let pool = pool(threads)?;
     let (tree, build_ms) = build_tree(scene, request, &pool, limits)?;
+    let (components, components_ms) = match request {
+        BuildRequest::Flight { .. } => pool.install(|| {
+            let start = Instant::now();
+            let c = tree.free_components();
+            (Some(c), Some(start.elapsed().as_secs_f64() * 1e3))
+        }),
+        BuildRequest::Occupancy(_) | BuildRequest::Triangles(_) => (None, None),
+    };
     let (contacts, contacts_ms) = match request {
         BuildRequest::Triangles(_) => pool.install(|| {
             let start = Instant::now();
@@ -226,10 +241,15 @@ pub fn run(
             .sum(),
         contacts,
         contacts_ms,
+        components: components.as_ref().map(FreeComponents::count),
+        sealed_components: components
+            .as_ref()
+            .map(|c| (0..c.count() as u32).filter(|&i| !c.is_open(i)).count()),
+        components_ms,
         threads: pool.current_num_threads(),
         saved: None,
     };
-    Ok((report, tree))
+    Ok((report, tree, components))
 }
 
 impl BuildReport {

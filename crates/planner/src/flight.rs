@@ -12,13 +12,20 @@
 //! (convex) leaf and costs its Euclidean length. The any-angle mode
 //! (Theta*) replaces a parent by its own parent whenever the straight
 //! segment between them crosses only free leaves.
+//!
+//! The free leaves' connected components (face adjacency) are labelled
+//! with the model: a query whose ends lie in different components is
+//! answered before any search. An end in a sealed pocket (a component that
+//! does not reach the root cube's boundary, such as the inside of a closed
+//! mesh) or inside geometry moves, within the snap distance, into the other
+//! end's component; beyond it the end is blocked with the reason `sealed`.
 
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashMap};
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};
-use octree_core::octree::Adjacency;
+use octree_core::octree::{Adjacency, FreeComponents};
 use octree_core::{Aabb, BuildLimits, Leaf, LinearOctree, MortonKey, OctreeError, Scene};
 
 use crate::character::Character;
@@ -98,6 +105,10 @@ pub enum Reason {
     OffSurface,
     /// The nearest surface belongs to a forbidden object.
     Forbidden,
+    /// In free space sealed from the other end (a closed pocket, such as
+    /// the inside of a closed mesh), with no free space connected to the
+    /// other end within the snap distance.
+    Sealed,
 }
 
 impl Reason {
@@ -109,6 +120,7 @@ impl Reason {
             Self::InsideGeometry => "inside_geometry",
             Self::OffSurface => "off_surface",
             Self::Forbidden => "forbidden",
+            Self::Sealed => "sealed",
         }
     }
 }
@@ -141,6 +153,9 @@ pub struct FlightPath {
 #[derive(Clone, Debug)]
 pub struct FlightModel {
     tree: LinearOctree,
+    components: FreeComponents,
+    /// Milliseconds the component labelling took (0 when read back).
+    components_ms: f64,
     half: Vec3,
     largest_edge: f32,
 }
@@ -177,6 +192,27 @@ pub fn check_character_size(character: &Character) -> Result<(), FlightError> {
     .into())
 }
 
+/// Which free leaves a snap may end in.
+#[derive(Clone, Copy)]
+enum Want {
+    Any,
+    Component(u32),
+    /// A component that reaches the root cube's boundary.
+    Open,
+}
+
+/// How the two ends of a query relate, after [`FlightModel::join_ends`].
+enum Ends {
+    /// In one component (or not known to be apart): search.
+    Joined,
+    /// This end is sealed off from the other (`start_blocked` or
+    /// `goal_blocked` with the reason `sealed`).
+    Blocked(Status),
+    /// In different components that both reach the outside: no path; the
+    /// start's component is given.
+    Apart(u32),
+}
+
 /// Levels below the 2/3 rule that the configuration-space octree refines to
 /// near geometry by default.
 pub const DEFAULT_REFINE: u8 = 2;
@@ -204,23 +240,61 @@ impl FlightModel {
     ) -> Result<Self, FlightError> {
         check_character_size(character)?;
         let params = crate::build::BuildRequest::flight_params(character.size, refine);
-        Ok(Self {
-            tree: LinearOctree::build_occupancy_limited(scene, &params, limits)?,
-            half: character.half_extents(),
-            largest_edge: character.largest_edge(),
-        })
+        let tree = LinearOctree::build_occupancy_limited(scene, &params, limits)?;
+        limits.check_cancel()?;
+        Ok(Self::from_tree(
+            tree,
+            character.half_extents(),
+            character.largest_edge(),
+        ))
     }
 
     /// A model over a configuration-space octree built elsewhere (its gray
     /// leaves already grown by the character), such as the blocked voxels
-    /// of a voxel map for a point character.
+    /// of a voxel map for a point character. Labels its components.
     #[must_use]
     pub fn from_tree(tree: LinearOctree, half_extents: Vec3, largest_edge: f32) -> Self {
+        let clock = Instant::now();
+        let components = tree.free_components();
+        let components_ms = clock.elapsed().as_secs_f64() * 1e3;
         Self {
             tree,
+            components,
+            components_ms,
             half: half_extents,
             largest_edge,
         }
+    }
+
+    /// A model over an octree and its components, both read back (a saved
+    /// octree).
+    #[must_use]
+    pub fn from_parts(
+        tree: LinearOctree,
+        components: FreeComponents,
+        half_extents: Vec3,
+        largest_edge: f32,
+    ) -> Self {
+        Self {
+            tree,
+            components,
+            components_ms: 0.0,
+            half: half_extents,
+            largest_edge,
+        }
+    }
+
+    /// The free leaves' connected components.
+    #[must_use]
+    pub fn components(&self) -> &FreeComponents {
+        &self.components
+    }
+
+    /// Milliseconds the component labelling took when the model was made
+    /// (0 for components read back).
+    #[must_use]
+    pub fn components_ms(&self) -> f64 {
+        self.components_ms
     }
 
     /// The configuration-space octree.
@@ -282,28 +356,71 @@ impl FlightModel {
         })
     }
 
-    /// The free point nearest `p` within `snap` metres, with its leaf.
-    fn snap(&self, p: Vec3, snap: f32) -> Option<(Vec3, Leaf, f32)> {
+    /// The free point nearest `p` within `snap` metres, with its leaf,
+    /// among the free leaves `want` accepts.
+    fn snap(&self, p: Vec3, snap: f32, want: Want) -> Option<(Vec3, Leaf, f32)> {
+        let mut lookup = self.components.lookup(&self.tree);
+        let mut wanted = |leaf: &Leaf| {
+            leaf.is_empty()
+                && match want {
+                    Want::Any => true,
+                    Want::Component(c) => lookup.of(leaf.key) == Some(c),
+                    Want::Open => lookup
+                        .of(leaf.key)
+                        .is_some_and(|c| self.components.is_open(c)),
+                }
+        };
         let leaf = self.tree.locate(p);
-        if leaf.is_empty() {
+        if wanted(&leaf) {
             return Some((p, leaf, 0.0));
         }
         let query = Aabb::from_corners(p - snap, p + snap);
         let mut best: Option<(Vec3, Leaf, f32)> = None;
         for candidate in self.tree.leaves_in_box(&query) {
-            if !candidate.is_empty() {
+            if !wanted(&candidate) {
                 continue;
             }
-            let (lo, hi) = self.bounds(candidate.key);
-            // A point a hair inside the leaf, so that it locates there.
-            let inset = (hi - lo) * 1e-6;
-            let q = p.as_dvec3().clamp(lo + inset, hi - inset).as_vec3();
+            let Some(q) = self.point_in(p, candidate.key) else {
+                continue;
+            };
             let d = q.distance(p);
             if d <= snap && best.is_none_or(|b| d < b.2) {
-                best = Some((q, self.tree.locate(q), d));
+                best = Some((q, candidate, d));
             }
         }
-        best.filter(|b| b.1.is_empty())
+        best
+    }
+
+    /// The free point of component `c` nearest `p`, with its leaf.
+    fn nearest_in(&self, c: u32, p: Vec3) -> Option<(Vec3, Leaf)> {
+        let (lo, hi, _) = self.components.nearest_box(&self.tree, c, p)?;
+        let q = p.as_dvec3().clamp(lo, hi).as_vec3();
+        // The box's cells are free; the leaf holding a point a hair inside
+        // is one of them, and then the point nearest `p` in that leaf.
+        let mid = ((lo + hi) * 0.5).as_vec3();
+        let leaf = [1e-6, 1e-4, 1e-2, 0.25]
+            .into_iter()
+            .map(|f| {
+                let inset = (hi - lo) * f;
+                self.tree
+                    .locate(p.as_dvec3().clamp(lo + inset, hi - inset).as_vec3())
+            })
+            .find(Leaf::is_empty)
+            .unwrap_or_else(|| self.tree.locate(mid));
+        let point = self.point_in(q, leaf.key)?;
+        Some((point, leaf))
+    }
+
+    /// The point of leaf `key` nearest `p`, a hair inside it so that it
+    /// locates there in `f32` (far from the origin a millionth of a small
+    /// leaf is below the precision, so the hair grows until it does).
+    fn point_in(&self, p: Vec3, key: MortonKey) -> Option<Vec3> {
+        let (lo, hi) = self.bounds(key);
+        [1e-6, 1e-4, 1e-2, 0.25].into_iter().find_map(|f| {
+            let inset = (hi - lo) * f;
+            let q = p.as_dvec3().clamp(lo + inset, hi - inset).as_vec3();
+            (self.tree.locate(q).key == key).then_some(q)
+        })
     }
 
     /// Plans a flight from `start` to `goal` (local frame).
@@ -343,9 +460,18 @@ impl FlightModel {
                 if !root.contains(p) {
                     return Err((status, Reason::OutsideScene));
                 }
-                self.snap(p, snap).ok_or((status, Reason::InsideGeometry))
+                // Out of geometry, free space that reaches the outside
+                // comes first: the nearest free point may be the inside
+                // of a closed mesh (under a terrain's surface).
+                let open = if options.adjacency == Adjacency::Face {
+                    self.snap(p, snap, Want::Open)
+                } else {
+                    None
+                };
+                open.or_else(|| self.snap(p, snap, Want::Any))
+                    .ok_or((status, Reason::InsideGeometry))
             });
-        let (s, g) = match ends {
+        let (mut s, mut g) = match ends {
             [Ok(s), Ok(g)] => (s, g),
             [Err((status, reason)), _] | [_, Err((status, reason))] => {
                 path.status = status;
@@ -354,11 +480,93 @@ impl FlightModel {
                 return Ok(path);
             }
         };
+        // Components are those of face adjacency; with edges and corners
+        // too, different components may still join, so the search decides.
+        let mut partial_end = None;
+        if options.adjacency == Adjacency::Face {
+            match self.join_ends(start, goal, snap, &mut s, &mut g) {
+                Ends::Joined => {}
+                Ends::Blocked(status) => {
+                    path.status = status;
+                    path.reason = Some(Reason::Sealed);
+                    path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+                    return Ok(path);
+                }
+                Ends::Apart(cs) => {
+                    if !options.partial {
+                        path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+                        return Ok(path);
+                    }
+                    // The partial path ends at the point of the start's
+                    // component nearest the goal, found without a search.
+                    let Some(end) = self.nearest_in(cs, g.0) else {
+                        path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+                        return Ok(path);
+                    };
+                    partial_end = Some(end);
+                }
+            }
+        }
         path.start_snap = s.2;
         path.goal_snap = g.2;
-        self.search(s.0, s.1, g.0, g.1, options, &mut path);
+        if let Some((q, leaf)) = partial_end {
+            path.goal_snap = 0.0;
+            self.search(s.0, s.1, q, leaf, options, &mut path);
+            if path.status == Status::Found {
+                path.status = Status::Partial;
+            }
+        } else {
+            self.search(s.0, s.1, g.0, g.1, options, &mut path);
+        }
         path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
         Ok(path)
+    }
+
+    /// Brings free ends `s` and `g` (snapped from `start` and `goal`) into
+    /// one component when they lie in two: an end inside geometry or in a
+    /// sealed pocket moves, within `snap` of where it was asked, to the
+    /// nearest free point of the other end's component when that one
+    /// reaches the outside (the goal first).
+    fn join_ends(
+        &self,
+        start: Vec3,
+        goal: Vec3,
+        snap: f32,
+        s: &mut (Vec3, Leaf, f32),
+        g: &mut (Vec3, Leaf, f32),
+    ) -> Ends {
+        let mut lookup = self.components.lookup(&self.tree);
+        let (Some(cs), Some(cg)) = (lookup.of(s.1.key), lookup.of(g.1.key)) else {
+            return Ends::Joined;
+        };
+        if cs == cg {
+            return Ends::Joined;
+        }
+        // An end moves only out of a sealed pocket or out of geometry, and
+        // only into a component that reaches the outside: never into a
+        // pocket (the inside of a closed mesh is no place to fly to).
+        let sealed = |c| !self.components.is_open(c);
+        if (g.2 > 0.0 || sealed(cg))
+            && !sealed(cs)
+            && let Some(moved) = self.snap(goal, snap, Want::Component(cs))
+        {
+            *g = moved;
+            return Ends::Joined;
+        }
+        if (s.2 > 0.0 || sealed(cs))
+            && !sealed(cg)
+            && let Some(moved) = self.snap(start, snap, Want::Component(cg))
+        {
+            *s = moved;
+            return Ends::Joined;
+        }
+        if sealed(cs) {
+            Ends::Blocked(Status::StartBlocked)
+        } else if sealed(cg) {
+            Ends::Blocked(Status::GoalBlocked)
+        } else {
+            Ends::Apart(cs)
+        }
     }
 
     /// Greedy shortcuts: from each kept point, jump to the farthest later

@@ -18,6 +18,7 @@ use crate::forbidden::ForbiddenSet;
 use crate::store::{self, StoreError, StoreHeader};
 use crate::surface_plan::{DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions, SurfaceStats};
 use crate::validate::TriangleBvh;
+use octree_core::octree::FreeComponents;
 use octree_core::{LinearOctree, OctreeError, TriangleParams};
 
 /// Why planning could not run (answers such as `start_blocked` are not
@@ -145,6 +146,14 @@ pub struct Setup {
     pub store_write_ms: Option<f64>,
     /// Building the validation BVH, milliseconds.
     pub bvh_ms: f64,
+    /// Flyers: labelling the free leaves' connected components,
+    /// milliseconds (0 when read from a saved octree).
+    pub components_ms: Option<f64>,
+    /// Flyers: the free leaves' connected components, and how many of
+    /// them are sealed (do not reach the root cube's boundary).
+    pub components: Option<usize>,
+    /// Flyers: how many components are sealed pockets.
+    pub sealed_components: Option<usize>,
     /// How the structure was obtained.
     pub cache: CacheUse,
     /// Worker threads of the build.
@@ -153,6 +162,16 @@ pub struct Setup {
     pub surface: Option<SurfaceStats>,
     /// Forbidden patterns that match no object, with the closest names.
     pub warnings: Vec<String>,
+}
+
+impl Setup {
+    /// Records a flight model's component figures.
+    fn note_components(&mut self, model: &FlightModel) {
+        let c = model.components();
+        self.components_ms = Some(model.components_ms());
+        self.components = Some(c.count());
+        self.sealed_components = Some((0..c.count() as u32).filter(|&i| !c.is_open(i)).count());
+    }
 }
 
 /// Search settings for one plan.
@@ -212,7 +231,7 @@ pub struct PlanOutput {
 /// A role's search structure.
 enum Model<'s> {
     /// Flyers: the configuration-space octree.
-    Flight(FlightModel),
+    Flight(Box<FlightModel>),
     /// Walkers and crawlers: the surface graph (with its triangle octree).
     Surface(Box<SurfaceModel<'s>>),
 }
@@ -264,19 +283,25 @@ impl<'s> Planner<'s> {
             store_read_ms: None,
             store_write_ms: None,
             bvh_ms: 0.0,
+            components_ms: None,
+            components: None,
+            sealed_components: None,
             cache: CacheUse::Built,
             threads: pool.current_num_threads(),
             surface: None,
             warnings: Vec::new(),
         };
         let mut tree = None;
+        let mut components = None;
         if let Some(path) = saved
             && path.exists()
         {
             let clock = Instant::now();
             let stored = store::read(path)?;
             if stored.header == header {
-                tree = Some(stored.octree(scene.triangles().len())?);
+                let (t, c) = stored.octree_and_components(scene.triangles().len())?;
+                tree = Some(t);
+                components = c;
                 setup.cache = CacheUse::Hit;
             } else {
                 setup.cache = CacheUse::Rebuilt;
@@ -285,28 +310,36 @@ impl<'s> Planner<'s> {
         } else if saved.is_some() {
             setup.cache = CacheUse::Written;
         }
+        let write = tree.is_none();
         let tree = if let Some(t) = tree {
             t
         } else {
             let (t, ms) = build_tree(scene, &request, pool, limits)?;
             setup.build_ms = ms;
-            if let Some(path) = saved {
-                let clock = Instant::now();
-                store::save(path, &header, &t)?;
-                setup.store_write_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
-            }
             t
         };
         let clock = Instant::now();
         let bvh = TriangleBvh::new(scene);
         setup.bvh_ms = clock.elapsed().as_secs_f64() * 1e3;
+        let save = |setup: &mut Setup, tree: &LinearOctree, c: Option<&FreeComponents>| {
+            if let Some(path) = saved.filter(|_| write) {
+                let clock = Instant::now();
+                store::save(path, &header, tree, c)?;
+                setup.store_write_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
+            }
+            Ok::<(), PlanError>(())
+        };
         let model = if character.role == Role::Fly {
-            Model::Flight(FlightModel::from_tree(
-                tree,
-                character.half_extents(),
-                character.largest_edge(),
-            ))
+            let (half, edge) = (character.half_extents(), character.largest_edge());
+            let model = match components {
+                Some(c) => FlightModel::from_parts(tree, c, half, edge),
+                None => pool.install(|| FlightModel::from_tree(tree, half, edge)),
+            };
+            setup.note_components(&model);
+            save(&mut setup, model.tree(), Some(model.components()))?;
+            Model::Flight(Box::new(model))
         } else {
+            save(&mut setup, &tree, None)?;
             let forbidden = ForbiddenSet::resolve(scene, &character.forbidden);
             setup.warnings.clone_from(&forbidden.warnings);
             let surface = pool

@@ -9,7 +9,7 @@
 //! | 8 | magic number [`MAGIC`] |
 //! | 4 | format version [`FORMAT_VERSION`] |
 //! | 8 | body length `n` |
-//! | `n` | body: postcard of the [`StoreHeader`] and of the octree's shape (root, depth, payload kind, array lengths), then the arrays as raw little-endian numbers |
+//! | `n` | body: postcard of the [`StoreHeader`] and of the octree's shape (root, depth, payload kind, array lengths), then the arrays as raw little-endian numbers; then the free leaves' components (flight builds; a postcard shape, then raw arrays) or a zero byte |
 //! | 8 | FNV-1a 64 of everything before, taken a 64-bit word at a time |
 //!
 //! The checksum catches any single changed word, so any flipped byte
@@ -22,6 +22,7 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+use octree_core::octree::{FreeComponents, RawComponents};
 use octree_core::{LinearOctree, RawOctree, Scene, UpAxis};
 use serde::{Deserialize, Serialize};
 
@@ -29,7 +30,7 @@ use serde::{Deserialize, Serialize};
 pub const MAGIC: [u8; 8] = *b"OCTPLAN\x1a";
 
 /// The layout version this planner writes and reads.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 const PREFIX: usize = 8 + 4 + 8;
 
@@ -182,11 +183,25 @@ struct Shape {
     samples: u64,
 }
 
-/// The bytes of a saved octree.
+/// The components' array lengths; the arrays follow as raw numbers.
+#[derive(Serialize, Deserialize)]
+struct ComponentShape {
+    keys: u64,
+    first: u64,
+    labels: u64,
+    open: u64,
+}
+
+/// The bytes of a saved octree, with its free leaves' components when
+/// given (flight builds).
 ///
 /// # Errors
 /// Never in practice (postcard into a vector).
-pub fn encode(header: &StoreHeader, tree: &LinearOctree) -> Result<Vec<u8>, postcard::Error> {
+pub fn encode(
+    header: &StoreHeader,
+    tree: &LinearOctree,
+    components: Option<&FreeComponents>,
+) -> Result<Vec<u8>, postcard::Error> {
     let raw = tree.to_raw();
     let shape = Shape {
         root_min: raw.root_min,
@@ -209,6 +224,20 @@ pub fn encode(header: &StoreHeader, tree: &LinearOctree) -> Result<Vec<u8>, post
     body.extend(raw.payload_start.iter().flat_map(|k| k.to_le_bytes()));
     body.extend(raw.payload.iter().flat_map(|k| k.to_le_bytes()));
     body.extend(raw.samples.iter().flatten().flat_map(|c| c.to_le_bytes()));
+    body.extend(postcard::to_stdvec(&components.is_some())?);
+    if let Some(c) = components {
+        let raw = c.to_raw();
+        body.extend(postcard::to_stdvec(&ComponentShape {
+            keys: raw.keys.len() as u64,
+            first: raw.first.len() as u64,
+            labels: raw.labels.len() as u64,
+            open: raw.open.len() as u64,
+        })?);
+        body.extend(raw.keys.iter().flat_map(|k| k.to_le_bytes()));
+        body.extend(raw.first.iter().flat_map(|k| k.to_le_bytes()));
+        body.extend(raw.labels.iter().flat_map(|k| k.to_le_bytes()));
+        body.extend(&raw.open);
+    }
     let mut out = Vec::with_capacity(PREFIX + body.len() + 8);
     out.extend(MAGIC);
     out.extend(FORMAT_VERSION.to_le_bytes());
@@ -223,13 +252,18 @@ pub fn encode(header: &StoreHeader, tree: &LinearOctree) -> Result<Vec<u8>, post
 ///
 /// # Errors
 /// [`StoreError::Io`] when the file cannot be written.
-pub fn save(path: &Path, header: &StoreHeader, tree: &LinearOctree) -> Result<(), StoreError> {
+pub fn save(
+    path: &Path,
+    header: &StoreHeader,
+    tree: &LinearOctree,
+    components: Option<&FreeComponents>,
+) -> Result<(), StoreError> {
     let io = |message, source| StoreError::Io {
         path: path.to_path_buf(),
         message,
         source,
     };
-    let bytes = encode(header, tree).map_err(|e| StoreError::Bad {
+    let bytes = encode(header, tree, components).map_err(|e| StoreError::Bad {
         path: path.to_path_buf(),
         message: format!("cannot encode: {e}"),
     })?;
@@ -264,6 +298,67 @@ impl Stored {
     /// # Errors
     /// [`StoreError::Bad`] when it does not decode or breaks an invariant.
     pub fn octree(&self, triangles: usize) -> Result<LinearOctree, StoreError> {
+        self.octree_and_rest(triangles).map(|(tree, _)| tree)
+    }
+
+    /// The octree and its components (`None` when the file has none, as
+    /// for walkers' and crawlers' triangle octrees), both checked.
+    ///
+    /// # Errors
+    /// [`StoreError::Bad`] when either does not decode or breaks an
+    /// invariant.
+    pub fn octree_and_components(
+        &self,
+        triangles: usize,
+    ) -> Result<(LinearOctree, Option<FreeComponents>), StoreError> {
+        let bad = |message: String| StoreError::Bad {
+            path: self.path.clone(),
+            message,
+        };
+        let (tree, rest) = self.octree_and_rest(triangles)?;
+        let (present, rest): (bool, &[u8]) = postcard::take_from_bytes(rest)
+            .map_err(|e| bad(format!("cannot decode the components flag: {e}")))?;
+        if !present {
+            return if rest.is_empty() {
+                Ok((tree, None))
+            } else {
+                Err(bad(format!("{} bytes after the octree", rest.len())))
+            };
+        }
+        let (shape, rest): (ComponentShape, &[u8]) = postcard::take_from_bytes(rest)
+            .map_err(|e| bad(format!("cannot decode the components: {e}")))?;
+        let need = [
+            (shape.keys, 8u64),
+            (shape.first, 4),
+            (shape.labels, 4),
+            (shape.open, 1),
+        ]
+        .iter()
+        .try_fold(0u64, |acc, &(n, w)| {
+            n.checked_mul(w).and_then(|b| acc.checked_add(b))
+        });
+        if need != Some(rest.len() as u64) {
+            return Err(bad(format!(
+                "the components take {} bytes, their shape says {}",
+                rest.len(),
+                need.map_or_else(|| "more than can exist".to_owned(), |n| n.to_string())
+            )));
+        }
+        let (keys, rest) = rest.split_at(8 * shape.keys as usize);
+        let (first, rest) = rest.split_at(4 * shape.first as usize);
+        let (labels, open) = rest.split_at(4 * shape.labels as usize);
+        let raw = RawComponents {
+            keys: u64s(keys),
+            first: u32s(first),
+            labels: u32s(labels),
+            open: open.to_vec(),
+        };
+        let components = FreeComponents::from_raw(raw, &tree).map_err(|e| bad(e.to_string()))?;
+        Ok((tree, Some(components)))
+    }
+
+    /// The octree and the bytes after its arrays.
+    fn octree_and_rest(&self, triangles: usize) -> Result<(LinearOctree, &[u8]), StoreError> {
         let bad = |message: String| StoreError::Bad {
             path: self.path.clone(),
             message,
@@ -280,29 +375,22 @@ impl Stored {
         let need = sizes.iter().try_fold(0u64, |acc, &(n, w)| {
             n.checked_mul(w).and_then(|b| acc.checked_add(b))
         });
-        if need != Some(rest.len() as u64) {
+        let Some(need) = need.filter(|&n| n <= rest.len() as u64) else {
             return Err(bad(format!(
                 "the arrays take {} bytes, the shape says {}",
                 rest.len(),
                 need.map_or_else(|| "more than can exist".to_owned(), |n| n.to_string())
             )));
-        }
-        let (gray, rest) = rest.split_at(8 * shape.gray as usize);
+        };
+        let (arrays, after) = rest.split_at(need as usize);
+        let (gray, rest) = arrays.split_at(8 * shape.gray as usize);
         let (starts, rest) = rest.split_at(4 * shape.payload_start as usize);
         let (payload, samples) = rest.split_at(4 * shape.payload as usize);
-        let u32s = |b: &[u8]| {
-            b.chunks_exact(4)
-                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-                .collect::<Vec<u32>>()
-        };
         let raw = RawOctree {
             root_min: shape.root_min,
             root_size: shape.root_size,
             depth: shape.depth,
-            gray: gray
-                .chunks_exact(8)
-                .map(|c| u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
-                .collect(),
+            gray: u64s(gray),
             payload_kind: shape.payload_kind,
             payload_start: u32s(starts),
             payload: u32s(payload),
@@ -314,8 +402,21 @@ impl Stored {
                 })
                 .collect(),
         };
-        LinearOctree::from_raw(raw, triangles).map_err(|e| bad(e.to_string()))
+        let tree = LinearOctree::from_raw(raw, triangles).map_err(|e| bad(e.to_string()))?;
+        Ok((tree, after))
     }
+}
+
+fn u32s(b: &[u8]) -> Vec<u32> {
+    b.chunks_exact(4)
+        .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+        .collect()
+}
+
+fn u64s(b: &[u8]) -> Vec<u64> {
+    b.chunks_exact(8)
+        .map(|c| u64::from_le_bytes([c[0], c[1], c[2], c[3], c[4], c[5], c[6], c[7]]))
+        .collect()
 }
 
 /// Checks the bytes of a saved octree read from `path`: magic, version,
@@ -427,17 +528,23 @@ mod tests {
                 samples: false,
             },
         );
-        let bytes = encode(&header, &tree).unwrap();
+        let components = tree.free_components();
         let path = Path::new("mem");
-        let stored = decode(path, bytes.clone()).unwrap();
-        assert_eq!(stored.header, header);
-        assert_eq!(stored.octree(1).unwrap(), tree);
-        for i in 0..bytes.len() {
-            let mut b = bytes.clone();
-            b[i] ^= 0x10;
-            let e = decode(path, b).and_then(|s| s.octree(1).map(|_| ()));
-            assert!(e.is_err(), "flipping byte {i} went unnoticed");
+        for with in [None, Some(&components)] {
+            let bytes = encode(&header, &tree, with).unwrap();
+            let stored = decode(path, bytes.clone()).unwrap();
+            assert_eq!(stored.header, header);
+            assert_eq!(stored.octree(1).unwrap(), tree);
+            let (t, c) = stored.octree_and_components(1).unwrap();
+            assert_eq!((t, c.as_ref()), (tree.clone(), with));
+            for i in 0..bytes.len() {
+                let mut b = bytes.clone();
+                b[i] ^= 0x10;
+                let e = decode(path, b).and_then(|s| s.octree_and_components(1).map(|_| ()));
+                assert!(e.is_err(), "flipping byte {i} went unnoticed");
+            }
         }
+        let bytes = encode(&header, &tree, Some(&components)).unwrap();
         for n in [0, 5, 12, PREFIX, bytes.len() - 1] {
             let e = decode(path, bytes[..n].to_vec()).err().unwrap().to_string();
             assert!(e.starts_with("mem: "), "{e}");

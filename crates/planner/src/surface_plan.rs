@@ -120,6 +120,8 @@ pub struct SurfaceStats {
     pub spacing: f32,
     /// Heap bytes of the graph's arrays.
     pub bytes: usize,
+    /// Connected components of the graph (nodes where the body fits).
+    pub components: usize,
     /// Contact pass, milliseconds.
     pub contacts_ms: f64,
     /// Everything, milliseconds.
@@ -386,6 +388,10 @@ pub struct SurfaceModel<'s> {
     move_cache: Vec<AtomicU8>,
     /// Search states, one per query running at once.
     scratch: Mutex<Vec<Scratch>>,
+    /// Per node: its connected component of the graph (arcs between
+    /// nodes where the body fits, whatever their move tests give): nodes
+    /// of different components never reach each other.
+    component: Vec<u32>,
     /// What the graph holds and how long it took.
     pub stats: SurfaceStats,
 }
@@ -556,6 +562,7 @@ impl<'s> SurfaceModel<'s> {
                 .map(|_| AtomicU8::new(MOVE_UNKNOWN))
                 .collect(),
             scratch: Mutex::new(Vec::new()),
+            component: Vec::new(),
             stats,
         };
         // Where the body fits (walkers: the lifted box; crawlers: the
@@ -573,10 +580,94 @@ impl<'s> SurfaceModel<'s> {
             .collect();
         model.stats.blocked_nodes = valid.iter().filter(|&&v| !v).count();
         model.valid = valid;
+        model.component = model.graph_components();
+        model.stats.components = model.component.iter().max().map_or(0, |&c| c as usize + 1);
         model.stats.nodes = n_nodes;
         model.stats.bytes = model.heap_bytes();
         model.stats.build_ms = clock.elapsed().as_secs_f64() * 1e3;
         Ok(model)
+    }
+
+    /// The connected components of the graph over the nodes where the
+    /// body fits (a union-find over the arcs), ranked by their first node.
+    fn graph_components(&self) -> Vec<u32> {
+        fn find(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                let up = parent[parent[x as usize] as usize];
+                parent[x as usize] = up;
+                x = up;
+            }
+            x
+        }
+        let n = self.pos.len();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        for a in 0..n {
+            if !self.valid[a] {
+                continue;
+            }
+            for &b in self.arcs.get(a) {
+                if self.valid[b as usize] {
+                    let (ra, rb) = (find(&mut parent, a as u32), find(&mut parent, b));
+                    let (lo, hi) = (ra.min(rb), ra.max(rb));
+                    parent[hi as usize] = lo;
+                }
+            }
+        }
+        let mut label = vec![0u32; n];
+        let mut count = 0;
+        for v in 0..n {
+            let root = find(&mut parent, v as u32) as usize;
+            label[v] = if root == v {
+                count += 1;
+                count - 1
+            } else {
+                label[root]
+            };
+        }
+        label
+    }
+
+    /// The components of the nodes where the body fits on face `f`.
+    fn face_components(&self, f: u32) -> Vec<u32> {
+        let mut c: Vec<u32> = self
+            .face_nodes
+            .get(f as usize)
+            .iter()
+            .filter(|&&v| self.valid[v as usize])
+            .map(|&v| self.component[v as usize])
+            .collect();
+        c.sort_unstable();
+        c.dedup();
+        c
+    }
+
+    /// Whether a path from a point on face `sf` to one on `gf` may exist:
+    /// the faces are the same, or some node of one shares a component with
+    /// some node of the other.
+    fn may_join(&self, sf: u32, gf: u32) -> bool {
+        if sf == gf {
+            return true;
+        }
+        let b = self.face_components(gf);
+        self.face_components(sf)
+            .iter()
+            .any(|c| b.binary_search(c).is_ok())
+    }
+
+    /// The node where the body fits, of a component of face `f`'s nodes,
+    /// nearest `p`.
+    fn nearest_node_joined_to(&self, f: u32, p: Vec3) -> Option<u32> {
+        let comps = self.face_components(f);
+        (0..self.pos.len() as u32)
+            .filter(|&v| {
+                self.valid[v as usize] && comps.binary_search(&self.component[v as usize]).is_ok()
+            })
+            .min_by(|&a, &b| {
+                self.pos[a as usize]
+                    .distance(p)
+                    .total_cmp(&self.pos[b as usize].distance(p))
+                    .then(a.cmp(&b))
+            })
     }
 
     /// Heap bytes of the graph's arrays (not the BVH's).
@@ -867,7 +958,25 @@ impl<'s> SurfaceModel<'s> {
         };
         out.start_snap = sd;
         out.goal_snap = gd;
-        let (ways, status, expanded, tests) = self.search(s, sf, g, gf, options);
+        // Ends in different components of the graph: no path, known
+        // without a search; a partial path goes to the node of the start's
+        // components nearest the goal.
+        let (mut g, mut gf, mut apart) = (g, gf, false);
+        if !self.may_join(sf, gf) {
+            out.status = Status::Unreachable;
+            if !options.partial {
+                return finish(out);
+            }
+            let Some(v) = self.nearest_node_joined_to(sf, g) else {
+                return finish(out);
+            };
+            (g, gf, apart) = (self.pos[v as usize], self.faces_of(v)[0], true);
+            out.goal_snap = 0.0;
+        }
+        let (ways, mut status, expanded, tests) = self.search(s, sf, g, gf, options);
+        if apart && status == Status::Found {
+            status = Status::Partial;
+        }
         out.expanded = expanded;
         out.move_tests = tests;
         out.status = status;

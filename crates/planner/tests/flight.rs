@@ -199,3 +199,133 @@ fn blocked_ends_snap_or_report_a_reason() {
         .unwrap();
     assert_eq!(path.status, Status::BudgetExhausted);
 }
+
+/// A closed hollow box (walls 0.2 m thick, inside 5.6 m across) on a
+/// 30 m floor plate: the free space inside is a sealed pocket.
+fn closed_box_scene() -> Scene {
+    let mut b = SceneBuilder::new("closed-box", UpAxis::Y);
+    add_box(
+        &mut b,
+        "floor",
+        DVec3::new(-15.0, -4.2, -15.0),
+        DVec3::new(15.0, -4.0, 15.0),
+    );
+    let (o, i) = (3.0, 2.8);
+    for axis in 0..3 {
+        for side in [-1.0, 1.0] {
+            let mut lo = DVec3::splat(-o);
+            let mut hi = DVec3::splat(o);
+            lo[axis] = if side < 0.0 { -o } else { i };
+            hi[axis] = if side < 0.0 { -i } else { o };
+            add_box(&mut b, &format!("wall{axis}{side}"), lo, hi);
+        }
+    }
+    b.build().unwrap()
+}
+
+#[test]
+fn a_sealed_pocket_is_answered_without_a_search() {
+    let scene = closed_box_scene();
+    let bird = eagle(0.5);
+    let model = FlightModel::build(&scene, &bird, DEFAULT_REFINE).unwrap();
+    let c = model.components();
+    // Above the floor plate, below it (it spans the root cube), and the
+    // box's inside, the one sealed.
+    assert_eq!(c.count(), 3);
+    assert_eq!((0..3).filter(|&i| !c.is_open(i)).count(), 1);
+    let outside = local(&scene, [10.0, 2.0, 10.0]);
+    let centre = local(&scene, [0.0, 0.0, 0.0]);
+    let options = FlightOptions::default();
+    // Into the box, or out of it: blocked at once, with the reason.
+    for (s, g, status) in [
+        (outside, centre, Status::GoalBlocked),
+        (centre, outside, Status::StartBlocked),
+    ] {
+        let path = model.plan(s, g, &options).unwrap();
+        assert_eq!((path.status, path.reason), (status, Some(Reason::Sealed)));
+        assert_eq!(path.expanded, 0);
+        assert!(path.waypoints.is_empty());
+    }
+    // Inside to inside: one component, found.
+    let inside = local(&scene, [-2.0, 1.0, 2.0]);
+    let path = model.plan(centre, inside, &options).unwrap();
+    assert_eq!(path.status, Status::Found);
+    // A goal 0.2 m inside the inner face at x = 2.8 lies in the grown wall
+    // (a 0.5 m box keeps its centre 0.25 m off). The nearest free point
+    // is inside the box, sealed from the start; the nearest point
+    // connected to the start is past the outer face grown by 0.25 m,
+    // x >= 3.25: 0.65 m away. Within a 1 m snap it moves there.
+    let near_wall = local(&scene, [2.6, 0.0, 0.0]);
+    let wide = FlightOptions {
+        snap: Some(1.0),
+        ..options
+    };
+    let path = model.plan(outside, near_wall, &wide).unwrap();
+    assert_eq!(path.status, Status::Found, "{path:?}");
+    let end = scene.to_world(*path.waypoints.last().unwrap());
+    assert!(end.x >= 3.25 - 1e-4, "{end}");
+    assert!(
+        (0.65 - 1e-4..=0.65 + 0.2).contains(&path.goal_snap),
+        "{}",
+        path.goal_snap
+    );
+    assert_eq!(
+        first_collision(&scene, &path.waypoints, bird.half_extents()),
+        None
+    );
+    // With the default snap (the box's 0.5 m) it cannot: sealed.
+    let path = model.plan(outside, near_wall, &options).unwrap();
+    assert_eq!(
+        (path.status, path.reason),
+        (Status::GoalBlocked, Some(Reason::Sealed))
+    );
+    // The centre is 3.25 m from free space outside: no snap reaches it.
+    let path = model.plan(outside, centre, &wide).unwrap();
+    assert_eq!(path.reason, Some(Reason::Sealed));
+}
+
+#[test]
+fn ends_in_two_open_components_give_the_nearest_partial_path_at_once() {
+    // The wall room of the other tests with a box too big for the window:
+    // both halves reach the root cube's boundary, so neither is sealed.
+    let scene = wall_scene();
+    let big = eagle(2.5);
+    let model = FlightModel::build(&scene, &big, DEFAULT_REFINE).unwrap();
+    let (start, goal) = (
+        local(&scene, [-6.0, 4.0, 5.0]),
+        local(&scene, [6.0, 4.0, -5.0]),
+    );
+    let path = model.plan(start, goal, &FlightOptions::default()).unwrap();
+    assert_eq!(path.status, Status::Partial);
+    // The end is the start side's point nearest the goal: against the
+    // wall (x = -0.2) grown by half the box, 1.25 m, at the goal's y and
+    // z (the grown wall is flat there), within a finest cell.
+    let end = scene.to_world(*path.waypoints.last().unwrap());
+    let cell = f64::from(model.tree().root().cell_size(model.tree().depth()) as f32);
+    assert!((end.x - (-1.45)).abs() <= cell, "{end}");
+    assert!(
+        (end.y - 4.0).abs() < 1e-3 && (end.z + 5.0).abs() < 1e-3,
+        "{end}"
+    );
+    // Every free leaf of the start's side is at least as far from the
+    // goal (brute force over the leaves of the octree, by geometry).
+    let tree = model.tree();
+    let goal_d = goal.as_dvec3();
+    let d_end = end.distance(scene.to_world(goal));
+    for leaf in tree.leaves().filter(octree_core::Leaf::is_empty) {
+        let b = tree.root().cell_bounds(leaf.key);
+        let (lo, hi) = (
+            b.min.as_dvec3() + scene.origin(),
+            b.max.as_dvec3() + scene.origin(),
+        );
+        // The start's half of the room, between floor and ceiling.
+        if hi.x <= -0.2 && lo.y >= 0.0 && hi.y <= 8.0 {
+            let q = goal_d.clamp(b.min.as_dvec3(), b.max.as_dvec3());
+            assert!(q.distance(goal_d) >= d_end - 1e-3, "{leaf:?}");
+        }
+    }
+    assert_eq!(
+        first_collision(&scene, &path.waypoints, big.half_extents()),
+        None
+    );
+}

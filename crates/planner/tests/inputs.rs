@@ -273,19 +273,41 @@ fn an_unreachable_goal_is_partial_or_unreachable() {
         scene.to_local(DVec3::new(-5.0, 2.0, -5.0)),
         scene.to_local(DVec3::new(3.0, 2.0, 3.0)),
     );
+    // Across faces (the default), the room's inside is a sealed component
+    // of the free leaves: the goal is blocked at once, with or without
+    // partial paths.
+    for partial in [false, true] {
+        let options = FlightOptions {
+            partial,
+            ..FlightOptions::default()
+        };
+        let p = model.plan(s, g, &options).unwrap();
+        assert_eq!(
+            (p.status, p.reason),
+            (Status::GoalBlocked, Some(Reason::Sealed))
+        );
+        assert_eq!(p.expanded, 0);
+        assert!(p.length.is_none());
+    }
+    // Across edges and corners too, components do not decide: the search
+    // runs out of leaves.
+    let all = FlightOptions {
+        adjacency: octree_core::octree::Adjacency::All,
+        ..FlightOptions::default()
+    };
     let p = model
         .plan(
             s,
             g,
             &FlightOptions {
                 partial: false,
-                ..FlightOptions::default()
+                ..all
             },
         )
         .unwrap();
     assert_eq!(p.status, Status::Unreachable);
     assert!(p.length.is_none());
-    let p = model.plan(s, g, &FlightOptions::default()).unwrap();
+    let p = model.plan(s, g, &all).unwrap();
     assert_eq!(p.status, Status::Partial);
     let end = scene.to_world(*p.waypoints.last().unwrap());
     // The nearest reachable point is outside the room, next to it.
@@ -301,7 +323,7 @@ fn an_unreachable_goal_is_partial_or_unreachable() {
             g,
             &FlightOptions {
                 node_budget: 5,
-                ..FlightOptions::default()
+                ..all
             },
         )
         .unwrap();

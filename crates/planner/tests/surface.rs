@@ -472,3 +472,35 @@ fn answers_do_not_depend_on_query_order_or_threads() {
         assert!(first.iter().filter(|a| a.0 == Status::Found).count() >= 4);
     }
 }
+
+#[test]
+fn ends_on_surfaces_the_graph_cannot_join_answer_without_a_search() {
+    // Two floors 1 m apart across a gap (no step link reaches across) and
+    // a third floor 0.6 m higher, beside the first.
+    let mut b = SceneBuilder::new("islands", UpAxis::Y);
+    floor(&mut b, "left", [0.0, 4.0], 0.0, [0.0, 4.0]);
+    floor(&mut b, "right", [5.0, 9.0], 0.0, [0.0, 4.0]);
+    floor(&mut b, "shelf", [0.0, 4.0], 0.6, [5.0, 9.0]);
+    let scene = b.build().unwrap();
+    let m = model(&scene, &walker(0.15, 0.3, 0.1, 30.0), &[]);
+    assert_eq!(m.stats.components, 3);
+    let (s, g) = ([1.0, 0.0, 2.0], [8.0, 0.0, 2.0]);
+    let apart = plan(&m, &scene, s, g, false);
+    assert_eq!(apart.status, Status::Unreachable);
+    assert_eq!(apart.expanded, 0);
+    assert!(apart.waypoints.is_empty());
+    // The partial path ends at the left floor's point nearest the goal:
+    // its edge at x = 4, less the foot's clearance from the edge at most.
+    let partial = plan(&m, &scene, s, g, true);
+    assert_eq!(partial.status, Status::Partial);
+    let end = scene.to_world(*partial.waypoints.last().unwrap());
+    assert!(
+        end.x > 3.5 && end.x <= 4.0 + 1e-4 && (end.z - 2.0).abs() < 0.3,
+        "{end}"
+    );
+    assert!(m.check_path(&partial).is_ok());
+    assert_on_surface(&scene, &partial, &[]);
+    // On one floor: found as before.
+    let found = plan(&m, &scene, s, [3.0, 0.0, 3.0], false);
+    assert_eq!(found.status, Status::Found);
+}

@@ -154,16 +154,26 @@ impl OrbitCamera {
 
     /// The ray through pixel `pixel` of a `size` view: origin (on the near
     /// plane) and unit direction. `None` for a degenerate view.
+    ///
+    /// Built from the eye's frame (the one [`Self::view_from_world`] looks
+    /// along) and the field of view rather than by inverting
+    /// [`Self::clip_from_world`]: the inverse of the `f32` perspective with
+    /// its near plane at `distance / 1000` turns directions by about 1e-4
+    /// rad, millimetres on the ground of a 30 m scene.
     #[must_use]
     pub fn ray(&self, pixel: Vec2, size: Vec2) -> Option<(Vec3, Vec3)> {
         if size.x < 1.0 || size.y < 1.0 {
             return None;
         }
         let ndc = Vec2::new(pixel.x / size.x * 2.0 - 1.0, 1.0 - pixel.y / size.y * 2.0);
-        let world_from_clip = self.clip_from_world(size.x / size.y).inverse();
-        let near = world_from_clip.project_point3(ndc.extend(0.0));
-        let far = world_from_clip.project_point3(ndc.extend(1.0));
-        let dir = (far - near).try_normalize()?;
+        let forward = -self.back();
+        let right = forward.cross(Vec3::Y).try_normalize()?;
+        let up = right.cross(forward);
+        let tan_half_y = (self.fov_y_rad * 0.5).tan();
+        let tan_half_x = tan_half_y * (size.x / size.y);
+        let through = forward + right * (ndc.x * tan_half_x) + up * (ndc.y * tan_half_y);
+        let dir = through.try_normalize()?;
+        let near = self.eye() + through * (self.distance * 1e-3);
         Some((near, dir))
     }
 }
@@ -211,6 +221,24 @@ mod tests {
             .unwrap();
         let to_target = (camera.target - o).normalize();
         assert!(d.dot(to_target) > 0.9999);
+    }
+
+    #[test]
+    fn rays_project_back_onto_their_pixels() {
+        let size = Vec2::new(741.0, 710.0);
+        let mut camera = OrbitCamera::screenshot(&unit_box(), size.x / size.y);
+        camera.orbit(0.3, -0.2);
+        let clip = camera.clip_from_world(size.x / size.y);
+        for pixel in [Vec2::ZERO, Vec2::new(200.7, 402.2), size] {
+            let (o, d) = camera.ray(pixel, size).unwrap();
+            assert!((d.length() - 1.0).abs() < 1e-6);
+            assert!(clip.project_point3(o).z.abs() < 1e-3, "on the near plane");
+            for t in [1.0, 3.0, 5.0] {
+                let ndc = clip.project_point3(o + d * t);
+                let back = Vec2::new((ndc.x + 1.0) * 0.5 * size.x, (1.0 - ndc.y) * 0.5 * size.y);
+                assert!(back.distance(pixel) < 1e-2, "{pixel} {t}: {back}");
+            }
+        }
     }
 
     #[test]

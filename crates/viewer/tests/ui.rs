@@ -194,11 +194,19 @@ fn ui_picks_start_and_goal_by_clicks() {
     };
     settle(&mut h);
     assert!(h.state().start.is_none() && h.state().current_plan().is_none());
+    // The view's top corners show empty background: no triangle under the
+    // pointer, so a flyer's click falls back to the plane at the fly
+    // height above the scene's floor, and the status line says so.
     let view = h.state().viewport_rect().expect("the 3D view is laid out");
-    for dx in [-120.0, 140.0] {
-        let at = view.center() + egui::vec2(dx, 40.0);
-        click_at(&mut h, at);
-    }
+    click_at(&mut h, view.left_top() + egui::vec2(8.0, 8.0));
+    assert!(
+        h.state()
+            .status
+            .starts_with("no surface under the pointer: start set"),
+        "{}",
+        h.state().status
+    );
+    click_at(&mut h, view.right_top() + egui::vec2(-8.0, 8.0));
     settle(&mut h);
     let app = h.state();
     let (start, goal) = (
@@ -215,6 +223,134 @@ fn ui_picks_start_and_goal_by_clicks() {
     assert!(start.distance(goal) > 1.0);
     let plan = app.current_plan().expect("a plan after the second click");
     assert!(!plan.status.is_empty());
+}
+
+/// The ray through `pixel` of the view, scene frame, in `f64` from the
+/// camera's parameters (a pinhole written out here, not the viewer's ray
+/// code): the eye and a direction (not unit).
+fn test_ray(app: &ViewerApp, view: egui::Rect, pixel: egui::Pos2) -> (glam::DVec3, glam::DVec3) {
+    let scene = &app.scene.as_ref().expect("a scene").scene;
+    let c = app.camera;
+    let (az, el) = (f64::from(c.azimuth_rad), f64::from(c.elevation_rad));
+    let back = glam::DVec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
+    let eye = scene.to_world(c.target) + back * f64::from(c.distance);
+    let forward = -back;
+    let right = forward.cross(glam::DVec3::Y).normalize();
+    let up = right.cross(forward);
+    let tan_half_y = (f64::from(c.fov_y_rad) / 2.0).tan();
+    let aspect = f64::from(view.width()) / f64::from(view.height());
+    let ndc_x = f64::from(pixel.x - view.min.x) / f64::from(view.width()) * 2.0 - 1.0;
+    let ndc_y = 1.0 - f64::from(pixel.y - view.min.y) / f64::from(view.height()) * 2.0;
+    let dir = forward + right * (ndc_x * tan_half_y * aspect) + up * (ndc_y * tan_half_y);
+    (eye, dir)
+}
+
+/// What the planner library gives for `start` to `goal` (scene frame) on
+/// the demo scene, as `planner plan --from X,Y,Z --to X,Y,Z` runs it.
+fn library_plan_between(
+    character: &planner::character::Character,
+    options: &planner::plan::PlanOptions,
+    start: glam::DVec3,
+    goal: glam::DVec3,
+) -> planner::plan::PlanOutput {
+    let scene = viewer::demo::demo_scene();
+    let pool = planner::build::pool(None).expect("a thread pool");
+    let model = viewer::session::build_character(
+        &scene,
+        octree_core::UpAxis::Y,
+        character,
+        planner::flight::DEFAULT_REFINE,
+        &pool,
+        &octree_core::BuildLimits::default(),
+    )
+    .expect("the character builds");
+    model.plan(start, goal, options).expect("a plan")
+}
+
+#[test]
+fn ui_lifts_a_flyers_clicks_by_the_fly_height() {
+    let Some(mut h) = harness(false) else {
+        return;
+    };
+    settle(&mut h);
+    assert_eq!(h.state().role(), Some(planner::character::Role::Fly));
+    // A fly height other than the default, through the panel.
+    let height = 2.25_f32;
+    h.get_by_label("fly height")
+        .set_value_accesskit(f64::from(height));
+    h.run_steps(2);
+    assert_eq!(h.state().settings.fly_height_m, height);
+
+    // Two ground pixels, one either side of the wall (x = -1..1), whose
+    // ground points (y = 0, hit by the test's own ray) are visible and at
+    // least 2 m from every other object's footprint.
+    let view = h.state().viewport_rect().expect("the 3D view is laid out");
+    let scene = std::sync::Arc::clone(&h.state().scene.as_ref().unwrap().scene);
+    let clear = |p: glam::DVec3| {
+        scene.objects().iter().skip(1).all(|o| {
+            let b = o.bounds.expect("object bounds");
+            let (lo, hi) = (scene.to_world(b.min), scene.to_world(b.max));
+            let dx = (lo.x - p.x).max(p.x - hi.x).max(0.0);
+            let dz = (lo.z - p.z).max(p.z - hi.z).max(0.0);
+            dx.hypot(dz) > 2.0
+        }) && p.x.abs() < 10.0
+            && p.z.abs() < 6.0
+    };
+    let mut clicks = Vec::new();
+    for want_left in [true, false] {
+        let found = (0..24)
+            .flat_map(|i| (0..16).map(move |j| (i, j)))
+            .find_map(|(i, j)| {
+                let at = view.min
+                    + egui::vec2(
+                        view.width() * (i as f32 + 0.5) / 24.0,
+                        view.height() * (j as f32 + 0.5) / 16.0,
+                    );
+                let ground = expected_ground_pick(h.state(), view, at)?;
+                let (o, d) = test_ray(h.state(), view, at);
+                let hit = o + d * (-o.y / d.y);
+                (clear(hit) && (hit.x < -3.0) == want_left && hit.x.abs() > 3.0).then(|| {
+                    assert!(ground.distance(hit) < 0.05, "{ground} vs {hit}");
+                    (at, hit)
+                })
+            })
+            .expect("a clear ground pixel on each side of the wall");
+        clicks.push(found);
+    }
+    for &(at, _) in &clicks {
+        click_at(&mut h, at);
+    }
+    settle(&mut h);
+
+    // (a) The points held (and shown) are the ground points lifted straight
+    // up by the fly height.
+    let app = h.state();
+    let held = [
+        app.start.expect("start picked"),
+        app.goal.expect("goal picked"),
+    ];
+    for (&(at, ground), p) in clicks.iter().zip(held) {
+        let expected = ground + glam::DVec3::Y * f64::from(height);
+        assert!(
+            p.distance(expected) < 1e-3,
+            "{p} vs {expected} at {at:?}: {}",
+            app.status
+        );
+    }
+
+    // (b) The viewer's plan is the planner library's for those points.
+    let plan = app.current_plan().expect("a plan after the second click");
+    assert_eq!(plan.start, held[0].to_array());
+    assert_eq!(plan.goal, held[1].to_array());
+    let options = app.settings.search.options();
+    let library = library_plan_between(&app.character().unwrap(), &options, held[0], held[1]);
+    assert_eq!(plan.status, "found", "{}", app.status);
+    assert_same_plan(plan, &library);
+    assert_eq!(plan.expanded, library.expanded);
+    for (a, b) in plan.waypoints.iter().zip(&library.waypoints) {
+        let (a, b) = (glam::DVec3::from(*a), glam::DVec3::from(*b));
+        assert!(a.distance(b) < 1e-9, "{a} vs {b}");
+    }
 }
 
 #[test]

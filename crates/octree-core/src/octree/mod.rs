@@ -9,11 +9,13 @@
 //! nothing for empty space, as in Gargantini's linear octrees. Empty leaves
 //! are enumerated and located on demand in `O(depth)` each.
 
+mod components;
 mod occupancy;
 mod query;
 mod triangles;
 mod voxelize;
 
+pub use components::{BUCKET_LEVELS, ComponentLookup, FreeComponents, RawComponents};
 pub use occupancy::{Marking, OccupancyParams, Resolution, sample_triangle};
 pub use query::{Adjacency, Crossing, Hit};
 pub use triangles::TriangleParams;

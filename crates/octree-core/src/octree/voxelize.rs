@@ -38,12 +38,17 @@ const DILATED_6: [usize; 64] = {
     table
 };
 
-/// Floor of a finite `f64` as an integer, without a libm call (`floor` is
-/// not inlined without SSE4.1).
+/// Floor of an `f64` as an integer, without a libm call (`floor` is not
+/// inlined without SSE4.1); saturating at the ends of `i64` (huge
+/// characters or cells give huge column bounds, clamped by the caller).
 #[inline]
 fn floor_i64(x: f64) -> i64 {
     let t = x as i64;
-    if (t as f64) > x { t - 1 } else { t }
+    if (t as f64) > x {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
 }
 
 /// Sorted, unique raw keys (level `depth`) of every cell a triangle of
@@ -234,8 +239,8 @@ fn voxelize(v: [DVec3; 3], lo: DVec3, hi: DVec3, g: DVec3, mut emit: impl FnMut(
         let Some((first_b, last_b)) = edges[0].range_w(pa) else {
             continue;
         };
-        let first_b = (floor_i64(first_b + g[b]) - 1).max(b_lo);
-        let last_b = (floor_i64(last_b + g[b]) + 1).min(b_hi);
+        let first_b = floor_i64(first_b + g[b]).saturating_sub(1).max(b_lo);
+        let last_b = floor_i64(last_b + g[b]).saturating_add(1).min(b_hi);
         for ib in first_b..=last_b {
             let ib = ib as u32;
             let pb = f64::from(ib) - g[b];
@@ -243,7 +248,9 @@ fn voxelize(v: [DVec3; 3], lo: DVec3, hi: DVec3, g: DVec3, mut emit: impl FnMut(
                 continue;
             }
             let ca = (plane_d - na * pa - nb * pb) * inv_nc;
-            let first = (-floor_i64(-(ca + low_offset - size[c] + g[c]))).max(cell_lo[c] as i64);
+            let first = floor_i64(-(ca + low_offset - size[c] + g[c]))
+                .saturating_neg()
+                .max(cell_lo[c] as i64);
             let last = floor_i64(ca + high_offset + g[c]).min(cell_hi[c] as i64);
             for ic in first..=last {
                 let ic = ic as u32;

@@ -370,14 +370,15 @@ fn build_command(args: BuildArgs) -> Result<(), String> {
         }),
     };
     let show = !json;
-    let (mut report, tree) = with_progress(show, "building the octree", || {
+    let (mut report, tree, components) = with_progress(show, "building the octree", || {
         planner::build::run(&loaded, &request, threads, &limits)
     })
     .map_err(|e| e.to_string())?;
     if let Some(path) = out {
         let clock = Instant::now();
         let header = planner::store::StoreHeader::new(&loaded, up.into(), request.key());
-        planner::store::save(&path, &header, &tree).map_err(|e| e.to_string())?;
+        planner::store::save(&path, &header, &tree, components.as_ref())
+            .map_err(|e| e.to_string())?;
         report.saved = Some(SavedReport {
             path: path.display().to_string(),
             file_bytes: std::fs::metadata(&path).map_or(0, |m| m.len()),

@@ -108,6 +108,16 @@ pub enum Command {
     FrameAll,
 }
 
+/// A click's point, as [`ViewerApp::pick_at`] finds it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Picked {
+    /// The point, scene frame.
+    pub point: DVec3,
+    /// A flyer's click that met no triangle: the point lies on the plane
+    /// at the fly height above the scene's floor, not above a surface.
+    pub on_fly_plane: bool,
+}
+
 /// The loaded scene as the UI sees it.
 pub struct SceneState {
     /// The scene.
@@ -681,7 +691,19 @@ impl ViewerApp {
             && let Some(pos) = response.interact_pointer_pos()
         {
             match self.pick_at(pos - rect.min, rect.size()) {
-                Some(p) => self.push(Command::Pick(p)),
+                Some(picked) => {
+                    if picked.on_fly_plane {
+                        let which = match self.pick {
+                            PickTarget::Start => "start",
+                            PickTarget::Goal => "goal",
+                        };
+                        self.status = format!(
+                            "no surface under the pointer: {which} set {:.1} m above the scene's floor",
+                            self.settings.fly_height_m
+                        );
+                    }
+                    self.push(Command::Pick(picked.point));
+                }
                 None if self.scene.is_some() => {
                     self.status = if self.role() == Some(Role::Fly) {
                         "no point at the fly height under the pointer".to_owned()
@@ -706,22 +728,29 @@ impl ViewerApp {
         }
     }
 
-    /// The scene-frame point a click at `pixel` of a `size` view picks:
-    /// the surface for walkers and crawlers, the plane at the fly height
-    /// for flyers.
+    /// What a click at `pixel` of a `size` view picks: the surface for
+    /// walkers and crawlers; for flyers the surface lifted straight up by
+    /// the fly height, else the plane at the fly height above the scene's
+    /// floor ([`crate::pick::pick_flyer`]).
     #[must_use]
-    pub fn pick_at(&self, pixel: egui::Vec2, size: egui::Vec2) -> Option<DVec3> {
+    pub fn pick_at(&self, pixel: egui::Vec2, size: egui::Vec2) -> Option<Picked> {
         let s = &self.scene.as_ref()?.scene;
         let (origin, dir) = self.camera.ray(
             glam::Vec2::new(pixel.x, pixel.y),
             glam::Vec2::new(size.x, size.y),
         )?;
-        let local = if self.role() == Some(Role::Fly) {
-            crate::pick::pick_plane(origin, dir, s.bounds().min.y + self.settings.fly_height_m)?
+        let (local, on_fly_plane) = if self.role() == Some(Role::Fly) {
+            match crate::pick::pick_flyer(s, origin, dir, self.settings.fly_height_m)? {
+                crate::pick::FlyerPick::Lifted(p) => (p, false),
+                crate::pick::FlyerPick::Plane(p) => (p, true),
+            }
         } else {
-            crate::pick::pick_surface(s, origin, dir)?.0
+            (crate::pick::pick_surface(s, origin, dir)?.0, false)
         };
-        Some(crate::pick::to_scene(s, local))
+        Some(Picked {
+            point: crate::pick::to_scene(s, local),
+            on_fly_plane,
+        })
     }
 
     fn handle_dropped_files(&mut self, ctx: &egui::Context) {

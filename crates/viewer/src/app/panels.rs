@@ -272,7 +272,10 @@ fn endpoints_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
             .labelled_by(label.id);
         })
         .response
-        .on_hover_text("Flyers' clicks pick the point at this height above the scene's floor");
+        .on_hover_text(
+            "Flyers' clicks pick the surface under the pointer and lift it straight up \
+             by this height (over empty background: this height above the scene's floor)",
+        );
     } else {
         ui.small("clicks pick a point on the surface");
     }
