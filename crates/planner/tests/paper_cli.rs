@@ -92,3 +92,46 @@ fn a_crawl_on_the_shipped_scene_exports_to_gltf() {
     assert!(doc.nodes().any(|n| n.name() == Some("squirrel")));
     common::validate_with_gltf_transform(&out_path);
 }
+
+/// Issue 20's query: a drone between two points 0.5 m under scene 2's
+/// ground (the viewer used to plan from clicks at the scene's floor plus
+/// the fly height). The start lies inside the ground's grown cells, the
+/// goal in the free space under the terrain, which reaches the root
+/// cube's bottom. Before the free-space components, the start snapped
+/// up into the air and the search exhausted the air above the ground
+/// (260,854 leaves, 21 s) for a `partial` answer; now the start moves
+/// into the goal's component (0.24 m down), found in a few thousand
+/// leaves. Across edges and corners (no components) the old search runs.
+#[test]
+fn a_drone_between_two_points_under_the_ground_is_answered_quickly() {
+    let scene = root().join("assets/scenes/paper_scene2.glb");
+    let profiles = root().join("assets/characters.toml");
+    let out = common::ok_json(&[
+        "plan",
+        scene.to_str().unwrap(),
+        "--profiles",
+        profiles.to_str().unwrap(),
+        "--character",
+        "drone",
+        "--from",
+        "17.5,-0.5,33.5",
+        "--to",
+        "25.29,-0.5,-21.84",
+        "--json",
+    ]);
+    assert_eq!(out["status"], "found", "{out}");
+    assert_eq!(out["validated"], true);
+    assert!(out["expanded"].as_u64().unwrap() <= 5_000, "{out}");
+    // Both ends stay within the drone's snap distance (its 0.6 m edge).
+    assert!(out["snap_distance"].as_f64().unwrap() <= 0.6, "{out}");
+    // No shorter than the straight line between the asked points, and
+    // within a percent of it (the ground is nearly flat there).
+    let straight = ((25.29f64 - 17.5).powi(2) + (-21.84f64 - 33.5).powi(2)).sqrt();
+    let length = out["length"].as_f64().unwrap();
+    assert!(
+        length >= straight - 0.6 && length <= straight * 1.01,
+        "{length} vs {straight}"
+    );
+    assert_eq!(out["setup"]["components"], 28);
+    assert_eq!(out["setup"]["sealed_components"], 26);
+}
