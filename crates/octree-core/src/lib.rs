@@ -8,6 +8,7 @@ pub mod morton;
 pub mod octree;
 pub mod predicates;
 mod scene;
+pub mod union_find;
 
 pub use contacts::{Contact, object_contacts};
 pub use error::{OctreeError, SceneError};

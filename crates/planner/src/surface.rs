@@ -9,6 +9,7 @@ use std::collections::HashMap;
 
 use glam::{I64Vec3, Vec3};
 use octree_core::Scene;
+use octree_core::union_find::{find, union};
 
 /// Welded vertices, shared edges and pieces of a scene's triangles.
 #[derive(Clone, Debug)]
@@ -25,24 +26,6 @@ pub struct SurfaceMesh {
     /// lowest face.
     piece: Vec<u32>,
     piece_count: usize,
-}
-
-/// Union-find with path halving and union by index (deterministic).
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let up = parent[parent[x as usize] as usize];
-        parent[x as usize] = up;
-        x = up;
-    }
-    x
-}
-
-fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    if ra != rb {
-        let (lo, hi) = (ra.min(rb), ra.max(rb));
-        parent[hi as usize] = lo;
-    }
 }
 
 /// Welds `points` within `tol` (Euclidean): points closer than `tol` end in

@@ -33,6 +33,7 @@ use std::time::Instant;
 use glam::{DVec3, I64Vec3, Vec3};
 use octree_core::contacts::{Contact, contacts_between_groups};
 use octree_core::predicates::TriangleContact;
+use octree_core::union_find;
 use octree_core::{BuildLimits, LinearOctree, OctreeError, Scene};
 use rayon::prelude::*;
 
@@ -591,14 +592,6 @@ impl<'s> SurfaceModel<'s> {
     /// The connected components of the graph over the nodes where the
     /// body fits (a union-find over the arcs), ranked by their first node.
     fn graph_components(&self) -> Vec<u32> {
-        fn find(parent: &mut [u32], mut x: u32) -> u32 {
-            while parent[x as usize] != x {
-                let up = parent[parent[x as usize] as usize];
-                parent[x as usize] = up;
-                x = up;
-            }
-            x
-        }
         let n = self.pos.len();
         let mut parent: Vec<u32> = (0..n as u32).collect();
         for a in 0..n {
@@ -607,24 +600,11 @@ impl<'s> SurfaceModel<'s> {
             }
             for &b in self.arcs.get(a) {
                 if self.valid[b as usize] {
-                    let (ra, rb) = (find(&mut parent, a as u32), find(&mut parent, b));
-                    let (lo, hi) = (ra.min(rb), ra.max(rb));
-                    parent[hi as usize] = lo;
+                    union_find::union(&mut parent, a as u32, b);
                 }
             }
         }
-        let mut label = vec![0u32; n];
-        let mut count = 0;
-        for v in 0..n {
-            let root = find(&mut parent, v as u32) as usize;
-            label[v] = if root == v {
-                count += 1;
-                count - 1
-            } else {
-                label[root]
-            };
-        }
-        label
+        union_find::dense_labels(&mut parent).0
     }
 
     /// The components of the nodes where the body fits on face `f`.

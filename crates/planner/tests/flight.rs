@@ -133,6 +133,36 @@ fn too_big_for_the_window() {
     );
     // Every point of the partial path stays on the start side.
     assert!(path.waypoints.iter().all(|p| scene.to_world(*p).x < 0.0));
+    // Both halves reach the root cube's boundary, so neither is sealed:
+    // the answer comes from the components, without a search of the
+    // start's half.
+    // The end is the start side's point nearest the goal: against the
+    // wall (x = -0.2) grown by half the box, 1.25 m, at the goal's y and
+    // z (the grown wall is flat there), within a finest cell.
+    let end = scene.to_world(*path.waypoints.last().unwrap());
+    let cell = f64::from(model.tree().root().cell_size(model.tree().depth()) as f32);
+    assert!((end.x - (-1.45)).abs() <= cell, "{end}");
+    assert!(
+        (end.y - 4.0).abs() < 1e-3 && (end.z + 5.0).abs() < 1e-3,
+        "{end}"
+    );
+    // Every free leaf of the start's side is at least as far from the
+    // goal (brute force over the leaves of the octree, by geometry).
+    let tree = model.tree();
+    let goal_d = goal.as_dvec3();
+    let d_end = end.distance(scene.to_world(goal));
+    for leaf in tree.leaves().filter(octree_core::Leaf::is_empty) {
+        let b = tree.root().cell_bounds(leaf.key);
+        let (lo, hi) = (
+            b.min.as_dvec3() + scene.origin(),
+            b.max.as_dvec3() + scene.origin(),
+        );
+        // The start's half of the room, between floor and ceiling.
+        if hi.x <= -0.2 && lo.y >= 0.0 && hi.y <= 8.0 {
+            let q = goal_d.clamp(b.min.as_dvec3(), b.max.as_dvec3());
+            assert!(q.distance(goal_d) >= d_end - 1e-3, "{leaf:?}");
+        }
+    }
     let no_partial = FlightOptions {
         partial: false,
         ..FlightOptions::default()
@@ -282,50 +312,4 @@ fn a_sealed_pocket_is_answered_without_a_search() {
     // The centre is 3.25 m from free space outside: no snap reaches it.
     let path = model.plan(outside, centre, &wide).unwrap();
     assert_eq!(path.reason, Some(Reason::Sealed));
-}
-
-#[test]
-fn ends_in_two_open_components_give_the_nearest_partial_path_at_once() {
-    // The wall room of the other tests with a box too big for the window:
-    // both halves reach the root cube's boundary, so neither is sealed.
-    let scene = wall_scene();
-    let big = eagle(2.5);
-    let model = FlightModel::build(&scene, &big, DEFAULT_REFINE).unwrap();
-    let (start, goal) = (
-        local(&scene, [-6.0, 4.0, 5.0]),
-        local(&scene, [6.0, 4.0, -5.0]),
-    );
-    let path = model.plan(start, goal, &FlightOptions::default()).unwrap();
-    assert_eq!(path.status, Status::Partial);
-    // The end is the start side's point nearest the goal: against the
-    // wall (x = -0.2) grown by half the box, 1.25 m, at the goal's y and
-    // z (the grown wall is flat there), within a finest cell.
-    let end = scene.to_world(*path.waypoints.last().unwrap());
-    let cell = f64::from(model.tree().root().cell_size(model.tree().depth()) as f32);
-    assert!((end.x - (-1.45)).abs() <= cell, "{end}");
-    assert!(
-        (end.y - 4.0).abs() < 1e-3 && (end.z + 5.0).abs() < 1e-3,
-        "{end}"
-    );
-    // Every free leaf of the start's side is at least as far from the
-    // goal (brute force over the leaves of the octree, by geometry).
-    let tree = model.tree();
-    let goal_d = goal.as_dvec3();
-    let d_end = end.distance(scene.to_world(goal));
-    for leaf in tree.leaves().filter(octree_core::Leaf::is_empty) {
-        let b = tree.root().cell_bounds(leaf.key);
-        let (lo, hi) = (
-            b.min.as_dvec3() + scene.origin(),
-            b.max.as_dvec3() + scene.origin(),
-        );
-        // The start's half of the room, between floor and ceiling.
-        if hi.x <= -0.2 && lo.y >= 0.0 && hi.y <= 8.0 {
-            let q = goal_d.clamp(b.min.as_dvec3(), b.max.as_dvec3());
-            assert!(q.distance(goal_d) >= d_end - 1e-3, "{leaf:?}");
-        }
-    }
-    assert_eq!(
-        first_collision(&scene, &path.waypoints, big.half_extents()),
-        None
-    );
 }

@@ -115,12 +115,12 @@ fn ui_plans_switches_character_and_layers() {
     h.snapshot("demo_drone_octree");
 }
 
-/// What the planner itself gives on the demo scene from S to T: leaves of
-/// the character's octree and the plan (the oracle of the edit test).
-fn library_plan(
+/// Runs `f` on the demo scene and the character built by the library, as
+/// the viewer's worker and `planner plan` build it.
+fn with_library_model<R>(
     character: &planner::character::Character,
-    options: &planner::plan::PlanOptions,
-) -> (usize, planner::plan::PlanOutput) {
+    f: impl FnOnce(&octree_core::Scene, &viewer::session::CharacterModel<'_>) -> R,
+) -> R {
     let scene = viewer::demo::demo_scene();
     let pool = planner::build::pool(None).expect("a thread pool");
     let model = viewer::session::build_character(
@@ -132,9 +132,20 @@ fn library_plan(
         &octree_core::BuildLimits::default(),
     )
     .expect("the character builds");
-    let at = |m: &str| scene.to_world(scene.marker(m).expect("demo markers").position);
-    let plan = model.plan(at("S"), at("T"), options).expect("a plan");
-    (model.tree().leaf_count(), plan)
+    f(&scene, &model)
+}
+
+/// What the planner itself gives on the demo scene from S to T: leaves of
+/// the character's octree and the plan (the oracle of the edit test).
+fn library_plan(
+    character: &planner::character::Character,
+    options: &planner::plan::PlanOptions,
+) -> (usize, planner::plan::PlanOutput) {
+    with_library_model(character, |scene, model| {
+        let at = |m: &str| scene.to_world(scene.marker(m).expect("demo markers").position);
+        let plan = model.plan(at("S"), at("T"), options).expect("a plan");
+        (model.tree().leaf_count(), plan)
+    })
 }
 
 fn assert_same_plan(a: &planner::plan::PlanOutput, b: &planner::plan::PlanOutput) {
@@ -253,18 +264,9 @@ fn library_plan_between(
     start: glam::DVec3,
     goal: glam::DVec3,
 ) -> planner::plan::PlanOutput {
-    let scene = viewer::demo::demo_scene();
-    let pool = planner::build::pool(None).expect("a thread pool");
-    let model = viewer::session::build_character(
-        &scene,
-        octree_core::UpAxis::Y,
-        character,
-        planner::flight::DEFAULT_REFINE,
-        &pool,
-        &octree_core::BuildLimits::default(),
-    )
-    .expect("the character builds");
-    model.plan(start, goal, options).expect("a plan")
+    with_library_model(character, |_, model| {
+        model.plan(start, goal, options).expect("a plan")
+    })
 }
 
 #[test]

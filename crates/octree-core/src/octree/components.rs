@@ -28,6 +28,7 @@ use rayon::prelude::*;
 
 use super::{CURVE_END, InvariantError, LinearOctree, RootCube, fill_gap};
 use crate::morton::{MAX_LEVEL, MortonKey, decode};
+use crate::union_find::{dense_labels, union};
 
 /// Levels between a bucket and the deepest cells (64 cells a side).
 pub const BUCKET_LEVELS: u8 = 6;
@@ -140,26 +141,6 @@ struct BucketLabels {
 struct BucketSummary {
     count: u32,
     faces: [Vec<FaceRun>; 6],
-}
-
-fn find(parent: &mut [u32], mut x: u32) -> u32 {
-    while parent[x as usize] != x {
-        let up = parent[parent[x as usize] as usize];
-        parent[x as usize] = up;
-        x = up;
-    }
-    x
-}
-
-/// Joins the sets of `a` and `b`, keeping the smaller root (so roots are
-/// the first member in order, whatever the order of the unions).
-fn union(parent: &mut [u32], a: u32, b: u32) {
-    let (ra, rb) = (find(parent, a), find(parent, b));
-    if ra < rb {
-        parent[rb as usize] = ra;
-    } else if rb < ra {
-        parent[ra as usize] = rb;
-    }
 }
 
 /// Sets the gray bits of the deepest cells `octants` (bit `i` for octant
@@ -441,20 +422,10 @@ fn join_faces(parent: &mut [u32], (na, a): (u32, &[FaceRun]), (nb, b): (u32, &[F
 /// Components ranked by their first node along the curve: each node's
 /// component, and per component whether one of its nodes is open.
 fn ranked(parent: &mut [u32], node_open: &[bool]) -> (Vec<u32>, Vec<bool>) {
-    let nodes = parent.len();
-    let mut labels = vec![0u32; nodes];
-    let mut open = Vec::new();
-    for n in 0..nodes {
-        let root = find(parent, n as u32) as usize;
-        labels[n] = if root == n {
-            open.push(false);
-            (open.len() - 1) as u32
-        } else {
-            labels[root]
-        };
-        if node_open[n] {
-            open[labels[n] as usize] = true;
-        }
+    let (labels, count) = dense_labels(parent);
+    let mut open = vec![false; count];
+    for (n, &o) in node_open.iter().enumerate() {
+        open[labels[n] as usize] |= o;
     }
     (labels, open)
 }
