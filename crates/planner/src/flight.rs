@@ -192,6 +192,10 @@ pub fn check_character_size(character: &Character) -> Result<(), FlightError> {
     .into())
 }
 
+/// How far inside a leaf, as a share of its size, a point is placed so that
+/// it locates there: the first that does in `f32`.
+const INSETS: [f64; 4] = [1e-6, 1e-4, 1e-2, 0.25];
+
 /// Which free leaves a snap may end in.
 #[derive(Clone, Copy)]
 enum Want {
@@ -398,7 +402,7 @@ impl FlightModel {
         // The box's cells are free; the leaf holding a point a hair inside
         // is one of them, and then the point nearest `p` in that leaf.
         let mid = ((lo + hi) * 0.5).as_vec3();
-        let leaf = [1e-6, 1e-4, 1e-2, 0.25]
+        let leaf = INSETS
             .into_iter()
             .map(|f| {
                 let inset = (hi - lo) * f;
@@ -416,7 +420,7 @@ impl FlightModel {
     /// leaf is below the precision, so the hair grows until it does).
     fn point_in(&self, p: Vec3, key: MortonKey) -> Option<Vec3> {
         let (lo, hi) = self.bounds(key);
-        [1e-6, 1e-4, 1e-2, 0.25].into_iter().find_map(|f| {
+        INSETS.into_iter().find_map(|f| {
             let inset = (hi - lo) * f;
             let q = p.as_dvec3().clamp(lo + inset, hi - inset).as_vec3();
             (self.tree.locate(q).key == key).then_some(q)
@@ -471,13 +475,16 @@ impl FlightModel {
                 open.or_else(|| self.snap(p, snap, Want::Any))
                     .ok_or((status, Reason::InsideGeometry))
             });
+        let finish = |mut path: FlightPath| {
+            path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+            Ok(path)
+        };
         let (mut s, mut g) = match ends {
             [Ok(s), Ok(g)] => (s, g),
             [Err((status, reason)), _] | [_, Err((status, reason))] => {
                 path.status = status;
                 path.reason = Some(reason);
-                path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
-                return Ok(path);
+                return finish(path);
             }
         };
         // Components are those of face adjacency; with edges and corners
@@ -489,22 +496,15 @@ impl FlightModel {
                 Ends::Blocked(status) => {
                     path.status = status;
                     path.reason = Some(Reason::Sealed);
-                    path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
-                    return Ok(path);
+                    return finish(path);
                 }
-                Ends::Apart(cs) => {
-                    if !options.partial {
-                        path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
-                        return Ok(path);
-                    }
-                    // The partial path ends at the point of the start's
-                    // component nearest the goal, found without a search.
-                    let Some(end) = self.nearest_in(cs, g.0) else {
-                        path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
-                        return Ok(path);
-                    };
-                    partial_end = Some(end);
-                }
+                // No path (`unreachable`); a partial path ends at the point
+                // of the start's component nearest the goal, found without
+                // a search.
+                Ends::Apart(cs) => match options.partial.then(|| self.nearest_in(cs, g.0)) {
+                    Some(Some(end)) => partial_end = Some(end),
+                    _ => return finish(path),
+                },
             }
         }
         path.start_snap = s.2;
@@ -518,8 +518,7 @@ impl FlightModel {
         } else {
             self.search(s.0, s.1, g.0, g.1, options, &mut path);
         }
-        path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
-        Ok(path)
+        finish(path)
     }
 
     /// Brings free ends `s` and `g` (snapped from `start` and `goal`) into
