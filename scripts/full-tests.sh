@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The long versions of the benchmark-scale checks, in the test command's
 # optimised profile: 1,000 random flights a scene (200 in
-# scripts/test.sh), every path validated, and all 10,000 of Detour's
-# dungeon rows (1,000 in scripts/test.sh). Prints each test's figures.
+# scripts/test.sh), every path validated, beside all 10,000 of Detour's
+# dungeon rows (as in scripts/test.sh). Prints each test's figures.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FLIGHT_QUERIES=${FLIGHT_QUERIES:-1000} DETOUR_ROWS=${DETOUR_ROWS:-10000} \

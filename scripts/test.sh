@@ -4,8 +4,8 @@
 # dependency graph is compiled once for the unit, integration, UI and doc
 # tests and for the benchmark-scale checks (every Moving AI problem of two
 # maps and spread problems of the other four; random flights on dungeon
-# and munich, each path checked against the triangles; 1,000 walks on
-# Recast's dungeon against Detour's answers; the paper's scenes with the
+# and munich, each path checked against the triangles; all 10,000 walks
+# on Recast's dungeon against Detour's answers; the paper's scenes with the
 # grid oracle at L/4). Tests that read ../shared/assets skip with a note
 # when it is missing, and fail instead when REQUIRE_SHARED_ASSETS=1 (as in
 # CI). `scripts/full-tests.sh` runs the long versions.

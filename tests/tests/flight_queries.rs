@@ -1,16 +1,20 @@
 //! Seeded random flight queries on shared scenes; every returned path is
 //! validated by sweeping the character's box against the triangles (an
 //! `obvhs` BVH finds the candidates, no octree involved; every 10th path is
-//! also checked against every triangle). `scripts/test.sh` runs 200
-//! queries a scene optimised (the `ci` profile), `scripts/full-tests.sh`
-//! 1,000; an unoptimised build runs 10 with a smaller node
-//! budget. `FLIGHT_QUERIES=N` sets the count.
+//! also checked against every triangle), and every blocked end is
+//! confirmed against the triangles: an end `inside_geometry` has its box
+//! meeting a triangle, and an end `sealed` is boxed in (the box swept from
+//! it along each of the six axes out of the scene meets a triangle).
+//! `scripts/test.sh` runs 200 queries a scene optimised (the `ci`
+//! profile), `scripts/full-tests.sh` 1,000; an unoptimised build runs 10
+//! with a smaller node budget and checks no shares. `FLIGHT_QUERIES=N`
+//! sets the count.
 
 use glam::{DVec3, Vec3};
 use octree_core::octree::Adjacency;
 use octree_core::{LoadOptions, Scene, load};
 use planner::character::{Character, Role};
-use planner::flight::{FlightModel, FlightOptions, Status};
+use planner::flight::{FlightModel, FlightOptions, Reason, Status};
 use planner::validate::{TriangleBvh, first_collision};
 use tests::SplitMix64;
 
@@ -18,7 +22,39 @@ fn uniform(rng: &mut SplitMix64) -> f64 {
     (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64
 }
 
-fn run(file: &str, size: f32, refine: u8, queries: usize, adjacency: Adjacency) {
+/// What a run must find, as shares of its queries (optimised builds).
+struct Expect {
+    /// The least share found (the README's 1,000-query figures, less a
+    /// margin for the smaller seeded samples).
+    found: f64,
+    /// The most share partial.
+    partial: f64,
+}
+
+/// Confirms a blocked end against the triangles, without the octree.
+fn confirm_blocked(bvh: &TriangleBvh, scene: &Scene, half: Vec3, end: Vec3, reason: Reason) {
+    match reason {
+        Reason::InsideGeometry => {
+            assert!(
+                bvh.sweep_hits(end, end, half),
+                "{end}: {reason:?} but its box is free"
+            );
+        }
+        Reason::Sealed => {
+            let b = scene.bounds();
+            let far = b.diagonal() + half.max_element() * 4.0;
+            for axis in [Vec3::X, Vec3::Y, Vec3::Z, -Vec3::X, -Vec3::Y, -Vec3::Z] {
+                assert!(
+                    bvh.sweep_hits(end, end + axis * far, half),
+                    "{end}: sealed, but the box leaves the scene along {axis} untouched"
+                );
+            }
+        }
+        _ => panic!("{end}: a flyer blocked for {reason:?}"),
+    }
+}
+
+fn run(file: &str, size: f32, refine: u8, queries: usize, adjacency: Adjacency, expect: &Expect) {
     let Some(assets) = tests::shared_assets() else {
         return;
     };
@@ -76,12 +112,24 @@ fn run(file: &str, size: f32, refine: u8, queries: usize, adjacency: Adjacency) 
             }
             validated += 1;
         }
+        let half = character.half_extents();
+        match (path.status, path.reason) {
+            (Status::StartBlocked, Some(r)) => confirm_blocked(&bvh, &scene, half, start, r),
+            (Status::GoalBlocked, Some(r)) => confirm_blocked(&bvh, &scene, half, goal, r),
+            (Status::StartBlocked | Status::GoalBlocked, None) => panic!("query {q}: no reason"),
+            _ => {}
+        }
     }
     eprintln!("{file}: {counts:?}, {validated} paths validated");
-    assert!(
-        counts.get("found").copied().unwrap_or(0) >= queries / 4,
-        "{counts:?}"
-    );
+    if cfg!(optimized) {
+        let share = |s: &str| f64::from(counts.get(s).copied().unwrap_or(0)) / queries as f64;
+        assert!(share("found") >= expect.found, "{file}: {counts:?}");
+        assert!(share("partial") <= expect.partial, "{file}: {counts:?}");
+        // A million leaves suffice for every query of these scenes, and
+        // the ends are in one open component whenever both are free.
+        assert_eq!(share("budget_exhausted"), 0.0, "{file}: {counts:?}");
+        assert_eq!(share("unreachable"), 0.0, "{file}: {counts:?}");
+    }
 }
 
 fn queries() -> usize {
@@ -93,15 +141,52 @@ fn queries() -> usize {
 
 #[test]
 fn dungeon_random_flights_are_collision_free() {
-    run("recast/dungeon.obj", 1.0, 2, queries(), Adjacency::Face);
+    // README: 993 of 1,000 found, none partial.
+    let expect = Expect {
+        found: 0.97,
+        partial: 0.01,
+    };
+    run(
+        "recast/dungeon.obj",
+        1.0,
+        2,
+        queries(),
+        Adjacency::Face,
+        &expect,
+    );
 }
 
 #[test]
 fn dungeon_flights_across_edges_and_corners_are_collision_free() {
-    run("recast/dungeon.obj", 1.0, 2, queries() / 5, Adjacency::All);
+    // README: 198 of 200 found, one partial.
+    let expect = Expect {
+        found: 0.95,
+        partial: 0.03,
+    };
+    run(
+        "recast/dungeon.obj",
+        1.0,
+        2,
+        queries() / 5,
+        Adjacency::All,
+        &expect,
+    );
 }
 
 #[test]
 fn munich_random_flights_are_collision_free() {
-    run("cities/munich.glb", 4.0, 1, queries(), Adjacency::Face);
+    // README: 892 of 1,000 found, none partial, the rest blocked (inside
+    // or sealed in buildings).
+    let expect = Expect {
+        found: 0.85,
+        partial: 0.01,
+    };
+    run(
+        "cities/munich.glb",
+        4.0,
+        1,
+        queries(),
+        Adjacency::Face,
+        &expect,
+    );
 }

@@ -225,7 +225,7 @@ fn the_eagle_flies_from_s_to_t_near_the_grid_optimum() {
         .plan(s, t, &PlanOptions::default())
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(out.status, "found");
-    assert!(out.validated);
+    assert_eq!(out.validated, Some("swept_box"));
     let length = out.length.unwrap_or(f64::NAN);
     let l = f64::from(eagle.largest_edge());
     let cell = if cfg!(optimized) { l / 4.0 } else { l / 2.0 };

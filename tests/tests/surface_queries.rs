@@ -2,9 +2,11 @@
 //! Detour's own answers, query by query, and a crawler in the Cornell box
 //! from the floor to the ceiling by a wall. Every returned path is checked
 //! by the planner itself (allowed faces, moves on faces, the body's
-//! clearance) before it is handed out. `scripts/test.sh` runs 1,000
-//! Detour rows (optimised, the `ci` profile); an unoptimised build runs 100. `DETOUR_ROWS=N` sets
-//! the count (every `10000 / N`-th row).
+//! clearance) before it is handed out. `scripts/test.sh` runs all 10,000
+//! Detour rows (optimised, the `ci` profile: under a minute); an
+//! unoptimised build runs 100. `DETOUR_ROWS=N` sets the count (every
+//! `10000 / N`-th row). The bounds are two-sided, near the README's
+//! figures.
 
 use glam::DVec3;
 use octree_core::{BuildLimits, LoadOptions, Scene, UpAxis, load};
@@ -52,6 +54,23 @@ fn rows(text: &str) -> Vec<Row> {
         .collect()
 }
 
+/// The rubble mound that Recast's filters remove and we climb: every
+/// Detour-partial row we find passes over it (README, walking section).
+const MOUND: [f64; 3] = [26.3, 15.6, -82.5];
+/// How near to [`MOUND`] such a path must pass, metres.
+const MOUND_RADIUS: f64 = 2.0;
+
+/// The distance from `p` to the segment `a..b`.
+fn segment_distance(a: DVec3, b: DVec3, p: DVec3) -> f64 {
+    let d = b - a;
+    let t = if d.length_squared() > 0.0 {
+        ((p - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (a + d * t).distance(p)
+}
+
 #[test]
 fn dungeon_walks_match_detour() {
     let Some(assets) = tests::shared_assets() else {
@@ -69,7 +88,7 @@ fn dungeon_walks_match_detour() {
     let wanted: usize = std::env::var("DETOUR_ROWS")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(if cfg!(optimized) { 1_000 } else { 100 });
+        .unwrap_or(if cfg!(optimized) { 10_000 } else { 100 });
     let step = (all.len() / wanted.clamp(1, all.len())).max(1);
     let agent = profiles();
     let agent = agent.get("recast-agent").expect("recast-agent profile");
@@ -94,52 +113,117 @@ fn dungeon_walks_match_detour() {
         },
         ..PlanOptions::default()
     };
-    let (mut complete, mut found, mut partial_found) = (0, 0, 0);
-    let mut ratios = Vec::new();
-    let mut times = Vec::new();
+    let mut tally = Tally::default();
     for (i, row) in all.iter().enumerate().step_by(step) {
         let out = planner
             .plan(row.start, row.goal, &options)
             .unwrap_or_else(|e| panic!("row {i}: {e}"));
-        times.push(out.plan_ms);
+        if out.status == "found" || out.status == "partial" {
+            assert_eq!(out.validated, Some("surface_body"), "row {i}");
+        }
+        tally.add(i, row, &out);
+    }
+    eprintln!(
+        "dungeon, recast-agent: graph {} nodes in {:.0} ms",
+        graph.nodes, graph.build_ms
+    );
+    tally.check();
+}
+
+/// Our answers to Detour's rows, as the README's walking table counts them.
+#[derive(Default)]
+struct Tally {
+    /// Rows Detour answered `complete`, and those of them we found.
+    complete: u32,
+    found: u32,
+    /// Rows Detour answered `partial`, and those of them we found.
+    detour_partial: u32,
+    partial_found: u32,
+    /// Detour-partial rows we found whose path passes farther than
+    /// [`MOUND_RADIUS`] from [`MOUND`] (row, metres), and the farthest
+    /// passing distance of any.
+    away_from_mound: Vec<(usize, f64)>,
+    farthest_from_mound: f64,
+    /// Our length over Detour's, on the complete rows we found.
+    ratios: Vec<f64>,
+    /// Search times, milliseconds.
+    times: Vec<f64>,
+}
+
+impl Tally {
+    fn add(&mut self, i: usize, row: &Row, out: &planner::plan::PlanOutput) {
+        self.times.push(out.plan_ms);
         let ours = out.status == "found";
         if row.complete {
-            complete += 1;
+            self.complete += 1;
             if ours {
-                found += 1;
-                ratios.push(out.length.unwrap_or(f64::NAN) / row.length);
+                self.found += 1;
+                self.ratios
+                    .push(out.length.unwrap_or(f64::NAN) / row.length);
             } else {
                 eprintln!(
                     "row {i}: Detour complete, ours {} {:?}",
                     out.status, out.reason
                 );
             }
-        } else if ours {
-            partial_found += 1;
+            return;
         }
-        if out.status == "found" || out.status == "partial" {
-            assert!(out.validated, "row {i}");
+        self.detour_partial += 1;
+        if ours {
+            self.partial_found += 1;
+            let mound = DVec3::from(MOUND);
+            let near = out
+                .waypoints
+                .windows(2)
+                .map(|w| segment_distance(DVec3::from(w[0]), DVec3::from(w[1]), mound))
+                .fold(f64::INFINITY, f64::min);
+            self.farthest_from_mound = self.farthest_from_mound.max(near);
+            if near > MOUND_RADIUS {
+                self.away_from_mound.push((i, near));
+            }
         }
     }
-    ratios.sort_by(f64::total_cmp);
-    times.sort_by(f64::total_cmp);
-    let share = f64::from(found) / f64::from(complete);
-    let (p50, p95) = (percentile(&ratios, 0.5), percentile(&ratios, 0.95));
-    eprintln!(
-        "dungeon, recast-agent, {} rows: graph {} nodes in {:.0} ms; Detour complete {complete}, \
-         ours found {found} ({:.1}%); length / Detour p50 {p50:.4} p95 {p95:.4} min {:.4} max {:.4}; \
-         Detour partial but ours found {partial_found}; plan p50 {:.2} ms p95 {:.2} ms",
-        times.len(),
-        graph.nodes,
-        graph.build_ms,
-        100.0 * share,
-        ratios[0],
-        ratios[ratios.len() - 1],
-        percentile(&times, 0.5),
-        percentile(&times, 0.95),
-    );
-    assert!(share >= 0.98, "found {found} of {complete}");
-    assert!(p50 <= 1.01 && p95 <= 1.05, "p50 {p50}, p95 {p95}");
+
+    /// Prints the figures and bounds them on both sides, near the README's
+    /// 10,000-row figures: 99.96 % found; median 1.0050, p95 1.0304, min
+    /// 0.953, max 1.446; 244 of 1,847 partial rows found, over the mound.
+    fn check(mut self) {
+        self.ratios.sort_by(f64::total_cmp);
+        self.times.sort_by(f64::total_cmp);
+        let (complete, found) = (self.complete, self.found);
+        let share = f64::from(found) / f64::from(complete);
+        let ratios = &self.ratios;
+        let (p50, p95) = (percentile(ratios, 0.5), percentile(ratios, 0.95));
+        let (min, max) = (ratios[0], ratios[ratios.len() - 1]);
+        let (partial_found, detour_partial) = (self.partial_found, self.detour_partial);
+        eprintln!(
+            "{} rows: Detour complete {complete}, ours found {found} ({:.2}%); length / Detour \
+             p50 {p50:.4} p95 {p95:.4} min {min:.4} max {max:.4}; Detour partial \
+             {detour_partial}, ours found {partial_found} (at most {:.2} m from the mound); \
+             plan p50 {:.2} ms p95 {:.2} ms",
+            self.times.len(),
+            100.0 * share,
+            self.farthest_from_mound,
+            percentile(&self.times, 0.5),
+            percentile(&self.times, 0.95),
+        );
+        assert!(share >= 0.995, "found {found} of {complete}");
+        assert!(p50 <= 1.01 && p95 <= 1.05, "p50 {p50}, p95 {p95}");
+        // Much shorter than Detour's would mean through a wall or snapped
+        // far; much longer, a detour that Detour's mesh does not need.
+        assert!(min >= 0.95, "shortest ratio {min}");
+        assert!(max <= 1.5, "longest ratio {max}");
+        assert!(
+            self.away_from_mound.is_empty(),
+            "Detour-partial rows found away from the mound (row, metres): {:?}",
+            self.away_from_mound
+        );
+        let partial_share = f64::from(partial_found) / f64::from(detour_partial);
+        assert!(
+            (0.08..=0.2).contains(&partial_share),
+            "{partial_found} of {detour_partial} Detour-partial rows found"
+        );
+    }
 }
 
 #[test]
@@ -179,7 +263,7 @@ fn cornell_box_crawl_from_floor_to_ceiling_by_a_wall() {
         .plan(start, goal, &PlanOptions::default())
         .unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(out.status, "found");
-    assert!(out.validated);
+    assert_eq!(out.validated, Some("surface_body"));
     // Up a wall: some waypoint halfway up, on the box's own faces.
     assert!(
         out.waypoints

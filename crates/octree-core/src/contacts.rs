@@ -69,7 +69,7 @@ pub fn contacts_between_groups(
         pairs
     };
     let leaves = tree.gray_count();
-    let mut pairs: Vec<(u32, u32)> = if leaves >= PARALLEL_LEAVES {
+    let mut pairs: Vec<(u32, u32)> = if crate::parallel::take(leaves >= PARALLEL_LEAVES) {
         (0..leaves)
             .into_par_iter()
             .flat_map_iter(pairs_in)
@@ -89,7 +89,7 @@ pub fn contacts_between_groups(
         let tb = scene.triangle(b as usize).map(Vec3::as_dvec3);
         triangle_triangle(ta, tb, eps).map(|shape| Contact { a, b, shape })
     };
-    if pairs.len() >= PARALLEL_LEAVES {
+    if crate::parallel::take(pairs.len() >= PARALLEL_LEAVES) {
         pairs.par_iter().filter_map(test).collect()
     } else {
         pairs.iter().filter_map(test).collect()

@@ -6,6 +6,7 @@ mod geometry;
 mod import;
 pub mod morton;
 pub mod octree;
+pub mod parallel;
 pub mod predicates;
 mod scene;
 pub mod union_find;

@@ -183,6 +183,18 @@ pub struct PlanOptions {
     pub surface: SurfaceOptions,
 }
 
+/// [`PlanOutput::validated`] for flyers: the character's box, shrunk by the
+/// scene's tolerance, swept along every segment of the path against the
+/// scene's triangles (exact separating axes; candidates from a BVH).
+pub const CHECK_SWEPT_BOX: &str = "swept_box";
+
+/// [`PlanOutput::validated`] for walkers and crawlers
+/// ([`SurfaceModel::check_path`]): every waypoint on an allowed face, links
+/// within the step or reach, and the body clear of the triangles (a
+/// walker's lifted box swept along the path; a crawler's marker segment
+/// above each face).
+pub const CHECK_SURFACE_BODY: &str = "surface_body";
+
 /// One planned path, as `planner plan --json` prints it (DESIGN section 5)
 /// and the exporters write it. Points are in the scene's frame.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -223,9 +235,11 @@ pub struct PlanOutput {
     pub waypoint_objects: Vec<Option<String>>,
     /// The octree leaf (octal Morton code) holding each waypoint.
     pub waypoint_leaves: Vec<String>,
-    /// Whether the swept-box check against the scene's triangles ran on
-    /// the path and found nothing (a path that fails it is never returned).
-    pub validated: bool,
+    /// The independent check that ran on the path and passed (a path that
+    /// fails it is never returned: [`PlanError::Collision`]), `None` when
+    /// there was no path to check. [`CHECK_SWEPT_BOX`] for flyers;
+    /// [`CHECK_SURFACE_BODY`] for walkers and crawlers.
+    pub validated: Option<&'static str>,
 }
 
 /// A role's search structure.
@@ -430,13 +444,13 @@ impl<'s> Planner<'s> {
         };
         let path = model.plan(scene.to_local(start), scene.to_local(goal), &options.flight)?;
         let clock = Instant::now();
-        let has_path = matches!(path.status, Status::Found | Status::Partial);
-        if has_path
-            && let Some((segment, triangle)) = self
-                .bvh
-                .first_collision(&path.waypoints, self.character.half_extents())
-        {
-            return Err(PlanError::Collision { segment, triangle });
+        let mut validated = None;
+        if matches!(path.status, Status::Found | Status::Partial) {
+            let half = self.character.half_extents();
+            if let Some((segment, triangle)) = self.bvh.first_collision(&path.waypoints, half) {
+                return Err(PlanError::Collision { segment, triangle });
+            }
+            validated = Some(CHECK_SWEPT_BOX);
         }
         let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
         let answer = Answer {
@@ -449,6 +463,7 @@ impl<'s> Planner<'s> {
             expanded: path.expanded,
             tests: path.los_tests,
             snaps: (path.start_snap, path.goal_snap),
+            validated,
         };
         let objects = vec![None; path.waypoints.len()];
         Ok(self.output(model.tree(), answer, start, goal, &path.waypoints, objects))
@@ -465,9 +480,12 @@ impl<'s> Planner<'s> {
         let scene = self.scene;
         let path = model.plan(scene.to_local(start), scene.to_local(goal), options);
         let clock = Instant::now();
-        let has_path = matches!(path.status, Status::Found | Status::Partial);
-        if has_path && let Err((segment, triangle)) = model.check_path(&path) {
-            return Err(PlanError::Collision { segment, triangle });
+        let mut validated = None;
+        if matches!(path.status, Status::Found | Status::Partial) {
+            if let Err((segment, triangle)) = model.check_path(&path) {
+                return Err(PlanError::Collision { segment, triangle });
+            }
+            validated = Some(CHECK_SURFACE_BODY);
         }
         let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
         let answer = Answer {
@@ -484,6 +502,7 @@ impl<'s> Planner<'s> {
             expanded: path.expanded,
             tests: path.move_tests,
             snaps: (path.start_snap, path.goal_snap),
+            validated,
         };
         let objects = scene.triangle_objects();
         let names = path
@@ -531,7 +550,7 @@ impl<'s> Planner<'s> {
                 .iter()
                 .map(|&p| tree.locate(p).key.octal_code())
                 .collect(),
-            validated: matches!(answer.status, Status::Found | Status::Partial),
+            validated: answer.validated,
         }
     }
 }
@@ -548,6 +567,7 @@ struct Answer {
     expanded: usize,
     tests: usize,
     snaps: (f32, f32),
+    validated: Option<&'static str>,
 }
 
 /// One line of a `batch` answer.

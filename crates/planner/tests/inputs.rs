@@ -1,6 +1,7 @@
 //! The inputs a user may throw at the library (issue: reliability), each
 //! with the answer the project gives: a result or a typed error, never a
-//! panic. Also: paths are identical with 1 and 2 threads and across runs.
+//! panic. Also: paths are identical with 1 and 2 threads and across runs
+//! (on a scene above the parallel thresholds: `parallel.rs`).
 
 #![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
@@ -400,69 +401,4 @@ fn a_tiny_character_in_a_big_scene_meets_the_memory_budget() {
         e.contains("needs about") && e.contains("memory budget of 67108864 bytes"),
         "{e}"
     );
-}
-
-/// Flyers, walkers and crawlers on the bundled paper scene 2 (51,604
-/// triangles, far above every parallel threshold: 64 triangles for the
-/// occupancy and triangle builds, 256 gray leaves for the contact pass, 16
-/// buckets for the components) give the same structures and the same
-/// answers on 1 and 2 threads.
-#[test]
-fn every_role_answers_the_same_on_one_and_two_threads_above_the_thresholds() {
-    let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let scene = octree_core::load(
-        root.join("assets/scenes/paper_scene2.glb"),
-        &octree_core::LoadOptions::default(),
-    )
-    .unwrap();
-    let thresholds = [
-        OccupancyParams::agent(1.0).parallel_threshold,
-        TriangleParams::default().parallel_threshold,
-        256,
-    ];
-    assert!(scene.triangles().len() >= 100 * thresholds.iter().max().unwrap());
-    let profiles = planner::character::Profiles::load(root.join("assets/characters.toml")).unwrap();
-    let pools = [1, 2].map(|n| {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .unwrap()
-    });
-    let marker = |name: &str| scene.to_world(scene.marker(name).unwrap().position);
-    for who in ["drone", "rabbit", "squirrel"] {
-        let c = profiles.get(who).unwrap();
-        let planners: Vec<Planner> = pools
-            .iter()
-            .map(|pool| {
-                Planner::new(&scene, UpAxis::Y, c, 2, None, pool, &BuildLimits::default()).unwrap()
-            })
-            .collect();
-        assert_eq!(planners[0].tree(), planners[1].tree(), "{who}");
-        assert!(planners[0].tree().gray_count() >= 256, "{who}");
-        if let [Some(a), Some(b)] = [0, 1].map(|i| planners[i].flight_model()) {
-            assert_eq!(a.components(), b.components(), "{who}");
-            assert!(a.components().count() > 1, "{who}");
-        }
-        if let [Some(a), Some(b)] = [0, 1].map(|i| planners[i].surface_model()) {
-            let (mut sa, mut sb) = (a.stats, b.stats);
-            (sa.build_ms, sb.build_ms, sa.contacts_ms, sb.contacts_ms) = (0.0, 0.0, 0.0, 0.0);
-            assert_eq!(sa, sb, "{who}");
-        }
-        for (from, to) in [("S1", "T1"), ("S2", "T2"), ("T2", "S1")] {
-            let runs: Vec<_> = [0, 1]
-                .iter()
-                .map(|&i| {
-                    let mut out = pools[i]
-                        .install(|| {
-                            planners[i].plan(marker(from), marker(to), &PlanOptions::default())
-                        })
-                        .unwrap();
-                    out.plan_ms = 0.0;
-                    out.validate_ms = 0.0;
-                    out
-                })
-                .collect();
-            assert_eq!(runs[0], runs[1], "{who} {from} -> {to}");
-        }
-    }
 }

@@ -120,7 +120,7 @@ fn a_drone_between_two_points_under_the_ground_is_answered_quickly() {
         "--json",
     ]);
     assert_eq!(out["status"], "found", "{out}");
-    assert_eq!(out["validated"], true);
+    assert_eq!(out["validated"], "swept_box");
     assert!(out["expanded"].as_u64().unwrap() <= 5_000, "{out}");
     // Both ends stay within the drone's snap distance (its 0.6 m edge).
     assert!(out["snap_distance"].as_f64().unwrap() <= 0.6, "{out}");

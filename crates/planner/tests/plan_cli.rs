@@ -153,7 +153,7 @@ fn plan_by_markers_goes_round_the_wall_and_exports() {
         assert!(plan.get(key).is_some(), "{key} missing: {plan}");
     }
     assert_eq!(plan["status"], "found");
-    assert_eq!(plan["validated"], true);
+    assert_eq!(plan["validated"], "swept_box");
     let scene = load(&scene_path);
     assert_collision_free(&scene, &plan);
     // The shortest way is over the wall: the box's centre must stay above
@@ -569,6 +569,8 @@ fn plan_errors_and_answers() {
     assert_eq!(v["status"], "start_blocked");
     assert_eq!(v["reason"], "inside_geometry");
     assert!(v["length"].is_null());
+    // No path, so nothing was checked.
+    assert!(v["validated"].is_null(), "{v}");
     let args = run(&[
         "--character",
         "bird",

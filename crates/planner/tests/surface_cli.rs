@@ -96,7 +96,7 @@ fn walkers_and_crawlers_plan_from_the_command_line() {
     let hare = plan("hare");
     assert_eq!(hare["status"], "found");
     assert_eq!(hare["role"], "walk");
-    assert_eq!(hare["validated"], true);
+    assert_eq!(hare["validated"], "surface_body");
     // Round the rock's open end: longer than over it, on the floor only.
     let walked = hare["length"].as_f64().unwrap();
     assert!(walked > 2.0 * 4.0f64.hypot(9.0), "{walked}");
@@ -225,4 +225,5 @@ fn walker_batches_saved_octrees_and_reasons() {
     assert_eq!(off["status"], "start_blocked");
     assert_eq!(off["reason"], "off_surface");
     assert!(off["length"].is_null());
+    assert!(off["validated"].is_null(), "{off}");
 }

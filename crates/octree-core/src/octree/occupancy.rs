@@ -186,7 +186,7 @@ impl LinearOctree {
     ) -> Result<Self, OctreeError> {
         let (root, depth) = params.resolution.root_and_depth(scene)?;
         let depth = depth.saturating_add(params.refine).min(MAX_LEVEL);
-        let parallel = scene.triangles().len() >= params.parallel_threshold;
+        let parallel = crate::parallel::take(scene.triangles().len() >= params.parallel_threshold);
         match params.marking {
             Marking::Voxelize => {
                 let keys = voxel_keys(scene, root, depth, params.inflate, parallel, limits)?;

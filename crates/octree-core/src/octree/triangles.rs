@@ -98,7 +98,7 @@ impl Builder<'_> {
         if self.root.cell_size(key.level() + 1) < 2.0 * self.slack {
             return None;
         }
-        let parallel = triangles.len() >= self.params.parallel_threshold;
+        let parallel = crate::parallel::take(triangles.len() >= self.params.parallel_threshold);
         let child = |octant: u8| {
             let child = key.child(octant).unwrap_or(key);
             let b = self.root.cell_bounds(child);
@@ -139,11 +139,12 @@ impl Builder<'_> {
         while !frontier.is_empty() {
             self.limits.check_cancel()?;
             let work: usize = frontier.iter().map(|c| c.1.len()).sum();
-            let steps: Vec<Option<Leaves>> = if work >= self.params.parallel_threshold {
-                frontier.par_iter().map(|(k, t)| self.step(*k, t)).collect()
-            } else {
-                frontier.iter().map(|(k, t)| self.step(*k, t)).collect()
-            };
+            let steps: Vec<Option<Leaves>> =
+                if crate::parallel::take(work >= self.params.parallel_threshold) {
+                    frontier.par_iter().map(|(k, t)| self.step(*k, t)).collect()
+                } else {
+                    frontier.iter().map(|(k, t)| self.step(*k, t)).collect()
+                };
             let new_cells: usize = steps.iter().flatten().map(Vec::len).sum();
             let staying = steps.iter().filter(|s| s.is_none()).count();
             let level_bytes: u64 = steps
@@ -174,7 +175,7 @@ impl Builder<'_> {
             frontier = next;
         }
         // Disjoint cells: their curve starts give the curve order.
-        if leaves.len() >= self.params.parallel_threshold {
+        if crate::parallel::take(leaves.len() >= self.params.parallel_threshold) {
             leaves.par_sort_unstable_by_key(|c| c.0.curve_start());
         } else {
             leaves.sort_unstable_by_key(|c| c.0.curve_start());

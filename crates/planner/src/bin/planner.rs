@@ -631,11 +631,10 @@ impl PlanReport {
             let _ = write!(out, " ({r})");
         }
         if let Some(len) = p.length {
-            let _ = write!(
-                out,
-                ", {len:.3} m, {} waypoints, validated",
-                p.waypoints.len()
-            );
+            let _ = write!(out, ", {len:.3} m, {} waypoints", p.waypoints.len());
+        }
+        if let Some(check) = p.validated {
+            let _ = write!(out, ", validated ({})", check.replace('_', " "));
         }
         let _ = write!(
             out,

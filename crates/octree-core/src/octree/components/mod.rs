@@ -172,18 +172,19 @@ impl FreeComponents {
             scratch.fill(keys[u], &gray[range.clone()], depth);
             scratch.summary()
         };
-        let summaries: Vec<BucketSummary> = if parallel && bucket_ids.len() >= PARALLEL_BUCKETS {
-            bucket_ids
-                .par_iter()
-                .map_init(BucketLabels::empty, summarise)
-                .collect()
-        } else {
-            let mut scratch = BucketLabels::empty();
-            bucket_ids
-                .iter()
-                .map(|u| summarise(&mut scratch, u))
-                .collect()
-        };
+        let summaries: Vec<BucketSummary> =
+            if crate::parallel::take(parallel && bucket_ids.len() >= PARALLEL_BUCKETS) {
+                bucket_ids
+                    .par_iter()
+                    .map_init(BucketLabels::empty, summarise)
+                    .collect()
+            } else {
+                let mut scratch = BucketLabels::empty();
+                bucket_ids
+                    .iter()
+                    .map(|u| summarise(&mut scratch, u))
+                    .collect()
+            };
         let mut summary_of = vec![u32::MAX; kinds.len()];
         for (s, &u) in bucket_ids.iter().enumerate() {
             summary_of[u] = s as u32;
