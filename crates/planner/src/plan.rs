@@ -16,7 +16,9 @@ use crate::character::{Character, Role};
 use crate::flight::{FlightError, FlightModel, FlightOptions, Status};
 use crate::forbidden::ForbiddenSet;
 use crate::store::{self, StoreError, StoreHeader};
-use crate::surface_plan::{DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions, SurfaceStats};
+use crate::surface_plan::{
+    DEFAULT_MAX_NODES, PathFault, SurfaceModel, SurfaceOptions, SurfaceStats,
+};
 use crate::validate::TriangleBvh;
 use octree_core::octree::FreeComponents;
 use octree_core::{LinearOctree, OctreeError, TriangleParams};
@@ -56,6 +58,9 @@ pub enum PlanError {
         /// Triangle index.
         triangle: u32,
     },
+    /// A walker's or crawler's path failed its independent check (a bug).
+    #[error("internal error: the planned path fails its check: {0} (please report this)")]
+    SurfaceCheck(PathFault),
 }
 
 /// A start or goal as the command line takes it.
@@ -144,7 +149,8 @@ pub struct Setup {
     pub store_read_ms: Option<f64>,
     /// Writing it, milliseconds.
     pub store_write_ms: Option<f64>,
-    /// Building the validation BVH, milliseconds.
+    /// Building the validation BVH, milliseconds (walkers and crawlers:
+    /// the surface model's, which checks their paths).
     pub bvh_ms: f64,
     /// Flyers: labelling the free leaves' connected components,
     /// milliseconds (0 when read from a saved octree).
@@ -160,7 +166,8 @@ pub struct Setup {
     pub threads: usize,
     /// Walkers and crawlers: the surface graph.
     pub surface: Option<SurfaceStats>,
-    /// Forbidden patterns that match no object, with the closest names.
+    /// Forbidden patterns that match no object, with the closest names; for
+    /// flyers, a forbidden list that is ignored.
     pub warnings: Vec<String>,
 }
 
@@ -244,8 +251,9 @@ pub struct PlanOutput {
 
 /// A role's search structure.
 enum Model<'s> {
-    /// Flyers: the configuration-space octree.
-    Flight(Box<FlightModel>),
+    /// Flyers: the configuration-space octree, and the BVH their paths are
+    /// checked with (walkers and crawlers check with their model's).
+    Flight(Box<FlightModel>, TriangleBvh<'s>),
     /// Walkers and crawlers: the surface graph (with its triangle octree).
     Surface(Box<SurfaceModel<'s>>),
 }
@@ -255,7 +263,6 @@ pub struct Planner<'s> {
     scene: &'s Scene,
     character: Character,
     model: Model<'s>,
-    bvh: TriangleBvh<'s>,
     /// How it was set up.
     pub setup: Setup,
 }
@@ -332,9 +339,6 @@ impl<'s> Planner<'s> {
             setup.build_ms = ms;
             t
         };
-        let clock = Instant::now();
-        let bvh = TriangleBvh::new(scene);
-        setup.bvh_ms = clock.elapsed().as_secs_f64() * 1e3;
         let save = |setup: &mut Setup, tree: &LinearOctree, c: Option<&FreeComponents>| {
             if let Some(path) = saved.filter(|_| write) {
                 let clock = Instant::now();
@@ -344,14 +348,18 @@ impl<'s> Planner<'s> {
             Ok::<(), PlanError>(())
         };
         let model = if character.role == Role::Fly {
+            let clock = Instant::now();
+            let bvh = TriangleBvh::new(scene);
+            setup.bvh_ms = clock.elapsed().as_secs_f64() * 1e3;
             let (half, edge) = (character.half_extents(), character.largest_edge());
             let model = match components {
                 Some(c) => FlightModel::from_parts(tree, c, half, edge),
                 None => pool.install(|| FlightModel::from_tree(tree, half, edge)),
             };
             setup.note_components(&model);
+            setup.warnings.extend(ignored_forbidden_list(character));
             save(&mut setup, model.tree(), Some(model.components()))?;
-            Model::Flight(Box::new(model))
+            Model::Flight(Box::new(model), bvh)
         } else {
             save(&mut setup, &tree, None)?;
             let forbidden = ForbiddenSet::resolve(scene, &character.forbidden);
@@ -369,6 +377,7 @@ impl<'s> Planner<'s> {
                 })
                 .map_err(PlanError::Surface)?;
             setup.build_ms += surface.stats.build_ms;
+            setup.bvh_ms = surface.stats.bvh_ms;
             setup.surface = Some(surface.stats);
             Model::Surface(Box::new(surface))
         };
@@ -376,7 +385,6 @@ impl<'s> Planner<'s> {
             scene,
             character: character.clone(),
             model,
-            bvh,
             setup,
         })
     }
@@ -391,7 +399,7 @@ impl<'s> Planner<'s> {
     #[must_use]
     pub fn flight_model(&self) -> Option<&FlightModel> {
         match &self.model {
-            Model::Flight(m) => Some(m),
+            Model::Flight(m, _) => Some(m),
             Model::Surface(_) => None,
         }
     }
@@ -400,7 +408,7 @@ impl<'s> Planner<'s> {
     #[must_use]
     pub fn surface_model(&self) -> Option<&SurfaceModel<'s>> {
         match &self.model {
-            Model::Flight(_) => None,
+            Model::Flight(..) => None,
             Model::Surface(m) => Some(m),
         }
     }
@@ -410,7 +418,7 @@ impl<'s> Planner<'s> {
     #[must_use]
     pub fn tree(&self) -> &LinearOctree {
         match &self.model {
-            Model::Flight(m) => m.tree(),
+            Model::Flight(m, _) => m.tree(),
             Model::Surface(m) => m.tree(),
         }
     }
@@ -436,8 +444,8 @@ impl<'s> Planner<'s> {
             }
         }
         let scene = self.scene;
-        let model = match &self.model {
-            Model::Flight(m) => m,
+        let (model, bvh) = match &self.model {
+            Model::Flight(m, bvh) => (m, bvh),
             Model::Surface(m) => {
                 return self.plan_surface(m, start, goal, &options.surface);
             }
@@ -447,7 +455,7 @@ impl<'s> Planner<'s> {
         let mut validated = None;
         if matches!(path.status, Status::Found | Status::Partial) {
             let half = self.character.half_extents();
-            if let Some((segment, triangle)) = self.bvh.first_collision(&path.waypoints, half) {
+            if let Some((segment, triangle)) = bvh.first_collision(&path.waypoints, half) {
                 return Err(PlanError::Collision { segment, triangle });
             }
             validated = Some(CHECK_SWEPT_BOX);
@@ -482,9 +490,7 @@ impl<'s> Planner<'s> {
         let clock = Instant::now();
         let mut validated = None;
         if matches!(path.status, Status::Found | Status::Partial) {
-            if let Err((segment, triangle)) = model.check_path(&path) {
-                return Err(PlanError::Collision { segment, triangle });
-            }
+            model.check_path(&path).map_err(PlanError::SurfaceCheck)?;
             validated = Some(CHECK_SURFACE_BODY);
         }
         let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
@@ -553,6 +559,18 @@ impl<'s> Planner<'s> {
             validated: answer.validated,
         }
     }
+}
+
+/// The warning for a flyer with a forbidden list: flyers avoid every
+/// object, so the list has nothing to forbid.
+fn ignored_forbidden_list(character: &Character) -> Option<String> {
+    (character.role == Role::Fly && !character.forbidden.is_empty()).then(|| {
+        format!(
+            "{}: flyers avoid every object, so the forbidden list ({} patterns) is not used",
+            character.name,
+            character.forbidden.len()
+        )
+    })
 }
 
 /// What either search answered, before it becomes a [`PlanOutput`].

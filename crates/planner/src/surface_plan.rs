@@ -100,6 +100,41 @@ pub struct SurfacePath {
     pub plan_ms: f64,
 }
 
+/// Why a walker's or crawler's path fails [`SurfaceModel::check_path`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PathFault {
+    /// A waypoint's face is one the character may not use.
+    #[error("waypoint {waypoint} is on face {face}, which the character may not use")]
+    NotAllowed {
+        /// Waypoint index.
+        waypoint: usize,
+        /// Triangle index.
+        face: u32,
+    },
+    /// A waypoint (or a segment's start) is not on the face it names.
+    #[error("waypoint {waypoint} is off its face {face}")]
+    OffFace {
+        /// Waypoint index.
+        waypoint: usize,
+        /// Triangle index.
+        face: u32,
+    },
+    /// A link between faces is longer than the step or reach allows.
+    #[error("segment {segment} is a link longer than the step or reach")]
+    LinkTooLong {
+        /// Segment index.
+        segment: usize,
+    },
+    /// The body swept along a segment meets a triangle.
+    #[error("segment {segment} meets triangle {triangle}")]
+    Collision {
+        /// Segment index.
+        segment: usize,
+        /// Triangle index.
+        triangle: u32,
+    },
+}
+
 /// What the graph holds.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct SurfaceStats {
@@ -125,6 +160,9 @@ pub struct SurfaceStats {
     pub components: usize,
     /// Contact pass, milliseconds.
     pub contacts_ms: f64,
+    /// The triangle BVH (step links, the crawlers' marker tests and the
+    /// path check), milliseconds.
+    pub bvh_ms: f64,
     /// Everything, milliseconds.
     pub build_ms: f64,
 }
@@ -508,7 +546,9 @@ impl<'s> SurfaceModel<'s> {
         let contacts = contacts_between_groups(scene, tree, &mesh.contact_groups(scene), eps);
         stats.contacts_ms = clock_contacts.elapsed().as_secs_f64() * 1e3;
         stats.contacts = nodes.add_contacts(&contacts, &allowed, spacing);
+        let clock_bvh = Instant::now();
         let bvh = TriangleBvh::new(scene);
+        stats.bvh_ms = clock_bvh.elapsed().as_secs_f64() * 1e3;
         let links = nodes.add_links(&LinkInput {
             scene,
             mesh: &mesh,
@@ -992,12 +1032,12 @@ impl<'s> SurfaceModel<'s> {
     /// move between two points of one face, or a link within the step (or
     /// gap) reach; a walker's lifted box swept along the path meets no
     /// triangle (the same test as [`TriangleBvh::first_collision`]); a
-    /// crawler's feet, just above each face, cross no triangle. The error
-    /// names the segment (or waypoint) and the triangle.
+    /// crawler's feet, just above each face, cross no triangle.
     ///
     /// # Errors
-    /// The first failure as (segment, triangle).
-    pub fn check_path(&self, path: &SurfacePath) -> Result<(), (usize, u32)> {
+    /// The first failure, as a [`PathFault`] naming the waypoint or
+    /// segment and the face or triangle.
+    pub fn check_path(&self, path: &SurfacePath) -> Result<(), PathFault> {
         let scene = self.scene;
         let tol = 1e-4 * f64::from(scene.bounds().diagonal());
         let on = |p: Vec3, f: u32| {
@@ -1006,8 +1046,17 @@ impl<'s> SurfaceModel<'s> {
         };
         let w = &path.waypoints;
         for (i, (&p, &f)) in w.iter().zip(&path.faces).enumerate() {
-            if !self.allowed[f as usize] || !on(p, f) {
-                return Err((i.saturating_sub(1), f));
+            if !self.allowed[f as usize] {
+                return Err(PathFault::NotAllowed {
+                    waypoint: i,
+                    face: f,
+                });
+            }
+            if !on(p, f) {
+                return Err(PathFault::OffFace {
+                    waypoint: i,
+                    face: f,
+                });
             }
         }
         for i in 1..w.len() {
@@ -1022,12 +1071,15 @@ impl<'s> SurfaceModel<'s> {
                         && f64::from(d.x.hypot(d.z)) <= reach
                 };
                 if !ok {
-                    return Err((i - 1, f));
+                    return Err(PathFault::LinkTooLong { segment: i - 1 });
                 }
                 continue;
             }
             if !on(a, f) {
-                return Err((i - 1, f));
+                return Err(PathFault::OffFace {
+                    waypoint: i - 1,
+                    face: f,
+                });
             }
             if self.body.crawl {
                 let n = self.normal[f as usize] * self.body.heights[0];
@@ -1051,16 +1103,19 @@ impl<'s> SurfaceModel<'s> {
                         crosses
                     },
                 );
-                if let Some(t) = hit {
-                    return Err((i - 1, t));
+                if let Some(triangle) = hit {
+                    return Err(PathFault::Collision {
+                        segment: i - 1,
+                        triangle,
+                    });
                 }
             }
         }
         if !self.body.crawl {
             let up = Vec3::Y * self.body.lift_centre;
             let lifted: Vec<Vec3> = w.iter().map(|&p| p + up).collect();
-            if let Some(hit) = self.bvh.first_collision(&lifted, self.body.half) {
-                return Err(hit);
+            if let Some((segment, triangle)) = self.bvh.first_collision(&lifted, self.body.half) {
+                return Err(PathFault::Collision { segment, triangle });
             }
         }
         Ok(())

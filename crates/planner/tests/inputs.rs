@@ -402,3 +402,46 @@ fn a_tiny_character_in_a_big_scene_meets_the_memory_budget() {
         "{e}"
     );
 }
+
+#[test]
+fn a_flyers_forbidden_list_is_ignored_with_a_warning() {
+    let scene = floor_and_post(DVec3::ZERO, 10.0);
+    let mut c = Character::new("kite", Role::Fly, Vec3::splat(0.5));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let plain = Planner::new(
+        &scene,
+        UpAxis::Y,
+        &c,
+        0,
+        None,
+        &pool,
+        &BuildLimits::default(),
+    )
+    .unwrap();
+    assert!(
+        plain.setup.warnings.is_empty(),
+        "{:?}",
+        plain.setup.warnings
+    );
+    c.forbidden = vec!["post".to_owned(), "floor*".to_owned()];
+    let p = Planner::new(
+        &scene,
+        UpAxis::Y,
+        &c,
+        0,
+        None,
+        &pool,
+        &BuildLimits::default(),
+    )
+    .unwrap();
+    assert_eq!(p.setup.warnings.len(), 1, "{:?}", p.setup.warnings);
+    assert!(
+        p.setup.warnings[0].contains("kite") && p.setup.warnings[0].contains("2 patterns"),
+        "{:?}",
+        p.setup.warnings
+    );
+    assert_eq!(p.tree(), plain.tree());
+}

@@ -57,7 +57,9 @@ fn every_role_answers_the_same_on_one_and_two_threads_above_the_thresholds() {
         }
         if let [Some(a), Some(b)] = [0, 1].map(|i| planners[i].surface_model()) {
             let (mut sa, mut sb) = (a.stats, b.stats);
-            (sa.build_ms, sb.build_ms, sa.contacts_ms, sb.contacts_ms) = (0.0, 0.0, 0.0, 0.0);
+            for s in [&mut sa, &mut sb] {
+                (s.build_ms, s.contacts_ms, s.bvh_ms) = (0.0, 0.0, 0.0);
+            }
             assert_eq!(sa, sb, "{who}");
         }
         for (from, to) in [("S1", "T1"), ("S2", "T2"), ("T2", "S1")] {

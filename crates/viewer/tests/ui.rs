@@ -232,8 +232,20 @@ fn ui_picks_start_and_goal_by_clicks() {
         );
     }
     assert!(start.distance(goal) > 1.0);
+    // The plan is the library's between the held points, whatever its
+    // status (the corners may lie outside the free space).
     let plan = app.current_plan().expect("a plan after the second click");
-    assert!(!plan.status.is_empty());
+    assert_eq!(plan.start, start.to_array());
+    assert_eq!(plan.goal, goal.to_array());
+    let options = app.settings.search.options();
+    let library = library_plan_between(&app.character().unwrap(), &options, start, goal);
+    assert_eq!((plan.status, plan.reason), (library.status, library.reason));
+    assert_eq!(plan.expanded, library.expanded);
+    assert_eq!(plan.waypoints.len(), library.waypoints.len());
+    for (a, b) in plan.waypoints.iter().zip(&library.waypoints) {
+        let (a, b) = (glam::DVec3::from(*a), glam::DVec3::from(*b));
+        assert!(a.distance(b) < 1e-9, "{a} vs {b}");
+    }
 }
 
 /// The ray through `pixel` of the view, scene frame, in `f64` from the

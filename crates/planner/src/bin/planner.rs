@@ -106,8 +106,9 @@ struct PlanArgs {
     /// Which axis of the file points up.
     #[arg(long, value_enum, default_value = "y")]
     up: Up,
-    /// Snap distance for a start or goal in geometry (default: the
-    /// character's largest edge).
+    /// Snap distance for a start or goal in geometry or off the surface
+    /// (default: flyers and crawlers the character's largest edge,
+    /// walkers 0.5 m).
     #[arg(long)]
     snap: Option<f32>,
     /// Answer `unreachable` instead of a partial path.

@@ -539,7 +539,7 @@ fn build_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
     let before = *search;
     ui.add_enabled_ui(flyer, |ui| {
         ui.checkbox(&mut search.any_angle, "any-angle paths (Theta*)")
-            .on_hover_text("Flyers: off gives leaf-to-leaf A* (planner plan --no-any-angle)");
+            .on_hover_text("Flyers: off gives leaf-to-leaf A* (planner plan --grid-paths)");
         ui.horizontal(|ui| {
             let label = ui.label("leaves joined across");
             egui::ComboBox::from_id_salt("adjacency")
