@@ -134,12 +134,20 @@ pub fn csv(plan: &PlanOutput, speed: f32) -> String {
 }
 
 /// The rotation that turns a node's forward (+Z) to `dir`, keeping its up
-/// (+Y) as close to the world's up as possible.
-fn facing(dir: Vec3) -> Quat {
-    let f = dir.normalize();
-    let up = if f.y.abs() > 0.999 { Vec3::Z } else { Vec3::Y };
+/// (+Y) as close to the world's up as possible; the identity for a zero
+/// (or non-finite) direction.
+fn facing(dir: DVec3) -> Quat {
+    let Some(f) = dir.try_normalize() else {
+        return Quat::IDENTITY;
+    };
+    let up = if f.y.abs() > 0.999 {
+        DVec3::Z
+    } else {
+        DVec3::Y
+    };
     let right = up.cross(f).normalize();
-    Quat::from_mat3(&Mat3::from_cols(right, f.cross(right), f)).normalize()
+    let m = Mat3::from_cols(right.as_vec3(), f.cross(right).as_vec3(), f.as_vec3());
+    Quat::from_mat3(&m).normalize()
 }
 
 /// Little-endian bytes of `values`.
@@ -168,8 +176,12 @@ pub fn gltf(plan: &PlanOutput, character: &Character, binary: bool) -> Option<Ve
     }
     let n = points.len();
     let times = times(&points, character.speed);
-    let positions: Vec<Vec3> = points.iter().map(|p| p.as_vec3()).collect();
-    let rotations: Vec<Quat> = positions.windows(2).map(|w| facing(w[1] - w[0])).collect();
+    // Positions relative to the first point, which the `origin` node holds
+    // in full precision: world coordinates far from zero lose centimetres
+    // in `f32`, offsets along a path do not.
+    let origin = points[0];
+    let positions: Vec<Vec3> = points.iter().map(|p| (*p - origin).as_vec3()).collect();
+    let rotations: Vec<Quat> = points.windows(2).map(|w| facing(w[1] - w[0])).collect();
     let (pmin, pmax) = positions.iter().fold(
         (Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)),
         |(lo, hi), &p| (lo.min(p), hi.max(p)),
@@ -237,11 +249,12 @@ pub fn gltf(plan: &PlanOutput, character: &Character, binary: bool) -> Option<Ve
     let mut doc = json!({
         "asset": {"version": "2.0", "generator": concat!("octree planner ", env!("CARGO_PKG_VERSION"))},
         "scene": 0,
-        "scenes": [{"name": "planned path", "nodes": [0, 1]}],
+        "scenes": [{"name": "planned path", "nodes": [2]}],
         "nodes": [
             {"name": "path", "mesh": 0},
             {"name": character.name, "mesh": 1,
              "translation": positions[0].to_array(), "rotation": rotations[0].to_array()},
+            {"name": "origin", "translation": origin.to_array(), "children": [0, 1]},
         ],
         "materials": [
             {"name": "path", "pbrMetallicRoughness": {"baseColorFactor": [1.0, 0.1, 0.6, 1.0],
@@ -311,11 +324,75 @@ mod tests {
             Vec3::Y,
             Vec3::NEG_Y,
         ] {
-            let q = facing(d);
+            let q = facing(d.as_dvec3());
             assert!((q * Vec3::Z).distance(d.normalize()) < 1e-5, "{d}");
             assert!((q.length() - 1.0).abs() < 1e-6);
         }
         // Level flight keeps the node upright.
-        assert!((facing(Vec3::new(1.0, 0.0, 1.0)) * Vec3::Y).distance(Vec3::Y) < 1e-5);
+        assert!((facing(DVec3::new(1.0, 0.0, 1.0)) * Vec3::Y).distance(Vec3::Y) < 1e-5);
+        // No direction, no turn (never a NaN rotation).
+        assert_eq!(facing(DVec3::ZERO), Quat::IDENTITY);
+        assert_eq!(facing(DVec3::splat(f64::NAN)), Quat::IDENTITY);
+    }
+
+    /// A path 10 km from the scene's origin with centimetre steps: in
+    /// `f32` world coordinates the steps would round away (and the
+    /// rotations become NaN); offsets from the `origin` node keep them.
+    #[test]
+    fn a_path_far_from_the_origin_keeps_its_centimetres() {
+        let base = DVec3::new(1.0e4, 2.0, -1.0e4);
+        let steps = [
+            DVec3::ZERO,
+            DVec3::new(0.01, 0.0, 0.0),
+            DVec3::new(0.01, 0.0, 0.013),
+        ];
+        let waypoints: Vec<[f64; 3]> = steps.iter().map(|s| (base + *s).to_array()).collect();
+        let plan = PlanOutput {
+            character: "c".to_owned(),
+            role: "fly",
+            status: "found",
+            reason: None,
+            length: Some(0.023),
+            plan_ms: 0.0,
+            validate_ms: 0.0,
+            expanded: 0,
+            los_tests: 0,
+            start: waypoints[0],
+            goal: waypoints[2],
+            start_snapped: false,
+            goal_snapped: false,
+            snap_distance: 0.0,
+            waypoint_objects: vec![None; 3],
+            waypoint_leaves: vec![String::new(); 3],
+            waypoints,
+            validated: Some(crate::plan::CHECK_SWEPT_BOX),
+        };
+        let character = Character::new("c", crate::character::Role::Fly, Vec3::splat(0.1));
+        let text = gltf(&plan, &character, false).expect("two distinct points");
+        let doc: serde_json::Value = serde_json::from_slice(&text).expect("JSON");
+        let origin = &doc["nodes"][2];
+        assert_eq!(origin["name"], "origin");
+        assert_eq!(origin["children"], json!([0, 1]));
+        let at: Vec<f64> = (0..3)
+            .map(|a| origin["translation"][a].as_f64().expect("a number"))
+            .collect();
+        assert_eq!(DVec3::from_slice(&at), base);
+        let uri = doc["buffers"][0]["uri"].as_str().expect("a data URI");
+        let bytes = base64::engine::general_purpose::STANDARD
+            .decode(uri.split_once("base64,").expect("base64").1)
+            .expect("base64 data");
+        let floats: Vec<f32> = bytes
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        // View 0: the line's positions; view 2 (after 3 times): rotations.
+        for (i, s) in steps.iter().enumerate() {
+            let p = Vec3::from_slice(&floats[3 * i..3 * i + 3]).as_dvec3();
+            assert!(p.distance(*s) < 1e-7, "{p} vs {s}");
+        }
+        let rotations = &floats[9 + 3..9 + 3 + 8];
+        assert!(rotations.iter().all(|r| r.is_finite()), "{rotations:?}");
+        let q = Quat::from_slice(&rotations[4..8]);
+        assert!((q * Vec3::Z).distance(Vec3::Z) < 1e-6, "{q}");
     }
 }

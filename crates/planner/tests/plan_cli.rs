@@ -274,10 +274,18 @@ fn check_gltf(path: &Path, waypoints: &[Value], duration: f64) {
         .read_positions()
         .unwrap()
         .collect();
+    // The line and the animated node are children of `origin`, which
+    // holds the first waypoint.
+    let origin = gltf.nodes().find(|n| n.name() == Some("origin")).unwrap();
+    assert_eq!(origin.children().count(), 2);
+    let gltf::scene::Transform::Decomposed { translation, .. } = origin.transform() else {
+        panic!("origin by translation")
+    };
     assert_eq!(points.len(), waypoints.len());
     for (p, w) in points.iter().zip(waypoints) {
         for a in 0..3 {
-            assert!((f64::from(p[a]) - w[a].as_f64().unwrap()).abs() < 1e-4);
+            let world = f64::from(translation[a]) + f64::from(p[a]);
+            assert!((world - w[a].as_f64().unwrap()).abs() < 1e-4);
         }
     }
     let bird = gltf.nodes().find(|n| n.name() == Some("bird")).unwrap();
