@@ -4,6 +4,7 @@
 use std::path::PathBuf;
 
 pub mod paper;
+pub mod surface_check;
 
 /// The shared asset folder (`SHARED_ASSETS`, else
 /// `<workspace>/../shared/assets`), or `None` with a printed note when it is

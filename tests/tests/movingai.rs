@@ -1,7 +1,8 @@
 //! Grid A* reproduces the Moving AI 3D benchmark's optimal lengths. In an
 //! optimised build (as `scripts/test.sh` runs it, the `ci` profile): every
 //! problem of Simple and Complex and 20 evenly spread problems of each
-//! other map. Unoptimised, smaller spreads of the same files.
+//! other map (`MOVINGAI_PROBLEMS=N` or `all` for more). Unoptimised,
+//! smaller spreads of the same files.
 
 use octree_core::octree::Adjacency;
 use planner::movingai::{VoxelMap, grid_astar, load_scenarios, run_octree, spread};
@@ -41,10 +42,26 @@ fn complex_all_problems() {
     check("Complex.3dmap", if release() { None } else { Some(100) });
 }
 
+/// Problems per Warframe map: `MOVINGAI_PROBLEMS` if set (a count, or
+/// `all`), else 20 optimised and 3 otherwise. Grid A* on 1,000 of each
+/// takes minutes, so the default stays small.
+fn warframe_problems() -> Option<usize> {
+    match std::env::var("MOVINGAI_PROBLEMS") {
+        Ok(v) if v == "all" => None,
+        Ok(v) => Some(
+            v.parse()
+                .unwrap_or_else(|_| panic!("MOVINGAI_PROBLEMS={v:?}: expected a count or `all`")),
+        ),
+        Err(_) => Some(if release() { 20 } else { 3 }),
+    }
+}
+
 #[test]
 fn warframe_maps_spread_problems() {
+    let count = warframe_problems();
+    assert_ne!(count, Some(0), "MOVINGAI_PROBLEMS=0 checks nothing");
     for map in ["A1.3dmap", "BC1.3dmap", "DA1.3dmap", "EB1.3dmap"] {
-        check(map, Some(if release() { 20 } else { 3 }));
+        check(map, count);
     }
 }
 

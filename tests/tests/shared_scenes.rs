@@ -138,8 +138,11 @@ fn surface_pieces_of_the_shared_scenes() {
     let Some(assets) = tests::shared_assets() else {
         return;
     };
-    // Counts as measured (the welding itself is checked against brute force
-    // in the planner's unit tests).
+    // Each scene against the oracle below, and the counts as measured. On
+    // these two files every pair of positions within eps is identical (the
+    // dungeon has none, CornellBox's split vertices are copies), so welding
+    // of near but different positions is left to the brute-force check in
+    // the planner's unit tests.
     for (file, pieces, welded) in [
         ("recast/dungeon.obj", 9, 5101),
         ("bevy/CornellBox/CornellBox.glb", 4, 28),
@@ -154,10 +157,28 @@ fn surface_pieces_of_the_shared_scenes() {
             mesh.vertex_count(),
             mesh.piece_count()
         );
+        let (vertex, piece) = weld_and_pieces_by_sweep(&scene);
+        let count = |labels: &[u32]| labels.iter().map(|&l| l as usize + 1).max().unwrap_or(0);
+        assert_eq!(
+            (mesh.piece_count(), mesh.vertex_count()),
+            (count(&piece), count(&vertex)),
+            "{file}: (pieces, welded vertices) against the oracle"
+        );
+        // Not only the counts: the same classes (both number them in order
+        // of first member).
+        let corners: Vec<[u32; 3]> = scene
+            .triangles()
+            .iter()
+            .map(|t| t.map(|i| vertex[i as usize]))
+            .collect();
+        for t in 0..corners.len() {
+            assert_eq!(mesh.corners(t), corners[t], "{file}: face {t}");
+            assert_eq!(mesh.piece(t), piece[t], "{file}: face {t}");
+        }
         assert_eq!(
             (mesh.piece_count(), mesh.vertex_count()),
             (pieces, welded),
-            "{file}"
+            "{file}: as measured"
         );
         // Where the pieces (and objects) meet: the doorways of the surface
         // graph. Each contact joins two different pieces or objects.
@@ -180,4 +201,76 @@ fn surface_pieces_of_the_shared_scenes() {
                 .all(|c| groups[c.a as usize] != groups[c.b as usize])
         );
     }
+}
+
+/// A plain union-find with path halving, for the oracle below.
+struct Sets(Vec<usize>);
+
+impl Sets {
+    fn root(&mut self, mut x: usize) -> usize {
+        while self.0[x] != x {
+            self.0[x] = self.0[self.0[x]];
+            x = self.0[x];
+        }
+        x
+    }
+
+    fn join(&mut self, a: usize, b: usize) {
+        let (a, b) = (self.root(a), self.root(b));
+        self.0[a.max(b)] = a.min(b);
+    }
+
+    /// Each member's set, numbered in order of first member.
+    fn labels(&mut self) -> Vec<u32> {
+        let mut number = vec![u32::MAX; self.0.len()];
+        let mut next = 0;
+        (0..self.0.len())
+            .map(|i| {
+                let r = self.root(i);
+                if number[r] == u32::MAX {
+                    number[r] = next;
+                    next += 1;
+                }
+                number[r]
+            })
+            .collect()
+    }
+}
+
+/// Oracle for `SurfaceMesh`: positions welded by brute force (every pair
+/// within the scene's `eps`, Euclidean, transitively), found by sorting on x
+/// and sweeping a window of `eps`; then pieces as the classes of faces that
+/// share an edge between two different welded vertices, whatever their
+/// objects. Returns each position's welded vertex and each face's piece,
+/// numbered in order of first member.
+fn weld_and_pieces_by_sweep(scene: &Scene) -> (Vec<u32>, Vec<u32>) {
+    let points: Vec<DVec3> = scene.positions().iter().map(|p| p.as_dvec3()).collect();
+    let tol = f64::from(scene.eps());
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&i, &j| points[i].x.total_cmp(&points[j].x));
+    let mut welds = Sets((0..points.len()).collect());
+    for (k, &i) in order.iter().enumerate() {
+        for &j in &order[k + 1..] {
+            if points[j].x - points[i].x > tol {
+                break;
+            }
+            if points[i].distance_squared(points[j]) <= tol * tol {
+                welds.join(i, j);
+            }
+        }
+    }
+    let vertex = welds.labels();
+    let mut first_face = std::collections::BTreeMap::new();
+    let mut faces = Sets((0..scene.triangles().len()).collect());
+    for (t, corners) in scene.triangles().iter().enumerate() {
+        let v = corners.map(|i| vertex[i as usize]);
+        for k in 0..3 {
+            let (a, b) = (v[k], v[(k + 1) % 3]);
+            if a != b {
+                let first = *first_face.entry((a.min(b), a.max(b))).or_insert(t);
+                faces.join(first, t);
+            }
+        }
+    }
+    (vertex, faces.labels())
 }

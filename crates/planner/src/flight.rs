@@ -327,8 +327,12 @@ impl FlightModel {
         let (ad, bd) = (a.as_dvec3(), b.as_dvec3());
         let root = self.tree.root();
         let finest = root.cell_size(self.tree.depth());
+        // Stretches shorter than this (a length, not a parameter: a long
+        // segment's 1e-9 of its length can clip a corner) only touch.
+        let tol = finest * 1e-9;
+        let length = ad.distance(bd);
         self.tree.walk_segment(a, b, |c| {
-            if c.leaf.is_empty() || c.t_exit - c.t_enter <= 1e-9 {
+            if c.leaf.is_empty() || (c.t_exit - c.t_enter) * length <= tol {
                 return true;
             }
             // A stretch inside a blocked leaf's closed cube: allowed only
@@ -338,7 +342,6 @@ impl FlightModel {
             let (p, q) = (ad.lerp(bd, c.t_enter), ad.lerp(bd, c.t_exit));
             let m = 0.5 * (p + q);
             let (lo, hi) = self.bounds(c.leaf.key);
-            let tol = finest * 1e-9;
             let mut out = DVec3::ZERO;
             for i in 0..3 {
                 if (m[i] - lo[i]).abs() <= tol {
@@ -351,12 +354,13 @@ impl FlightModel {
                 return false;
             }
             let nudge = out * (finest * 1e-3);
+            let stretch = p.distance(q);
             let (p, q) = ((p + nudge).as_vec3(), (q + nudge).as_vec3());
             root.contains(p)
                 && root.contains(q)
-                && self
-                    .tree
-                    .walk_segment(p, q, |d| d.leaf.is_empty() || d.t_exit - d.t_enter <= 1e-9)
+                && self.tree.walk_segment(p, q, |d| {
+                    d.leaf.is_empty() || (d.t_exit - d.t_enter) * stretch <= tol
+                })
         })
     }
 

@@ -516,24 +516,75 @@ pub fn voxel_octree(map: &VoxelMap) -> LinearOctree {
     LinearOctree::from_cells(root, depth, cells).unwrap_or_else(|e| unreachable!("{e}"))
 }
 
-/// Whether the segment between two points (voxel units) passes through the
-/// interior of a blocked voxel, by walking the voxels it crosses.
+/// Whether the segment between two points (voxel units, voxel `(i, j, k)`
+/// the cube `[i, i+1) x [j, j+1) x [k, k+1)`) passes through the interior
+/// of a blocked voxel; outside the map counts as blocked.
+///
+/// Exact, by a voxel walk (Amanatides–Woo) in `f64`: the segment is cut at
+/// every integer plane it crosses, and each piece lies in one closed voxel.
+/// A piece enters that voxel iff its midpoint has no coordinate within
+/// 1e-9 of an integer; otherwise it lies in a face or edge plane (or within
+/// 2e-9 of one) and only touches. So running along faces and edges,
+/// passing through edges and corners, or grazing by less than 1e-9 does
+/// not count. A zero-length segment enters the voxel containing its point;
+/// a point that is not finite or lies 2^40 voxels out counts as entering.
+/// Cost: one step per plane crossed.
 #[must_use]
 pub fn segment_enters_blocked(map: &VoxelMap, a: DVec3, b: DVec3) -> bool {
+    // How close to an integer a midpoint coordinate may be and still lie
+    // in a grid plane.
+    const PLANE: f64 = 1e-9;
+    // Far outside any map (sides are below 2^32 voxels).
+    const FAR: f64 = (1u64 << 40) as f64;
+    // The comparison is false for NaN too.
+    let near = |p: DVec3| p.abs().cmplt(DVec3::splat(FAR)).all();
+    if !near(a) || !near(b) {
+        return true;
+    }
     let d = b - a;
-    let length = d.length();
-    if length == 0.0 {
+    if d == DVec3::ZERO {
         return map.is_blocked(a.floor().as_i64vec3().to_array());
     }
-    // Sample well below the voxel size; a point counts only when it is
-    // inside a voxel by more than a hair (touching faces is allowed).
-    let steps = (length / 0.01).ceil() as usize + 1;
-    (0..=steps).any(|s| {
-        let p = a + d * (s as f64 / steps as f64);
-        let f = p - p.floor();
-        let inside = f.cmpgt(DVec3::splat(1e-6)).all() && f.cmplt(DVec3::splat(1.0 - 1e-6)).all();
-        inside && map.is_blocked(p.floor().as_i64vec3().to_array())
-    })
+    let (a, d) = (a.to_array(), d.to_array());
+    // Per axis: the next integer plane ahead, the direction, and the segment
+    // parameter there (infinite along a constant coordinate).
+    let mut plane = [0.0; 3];
+    let mut step = [0.0; 3];
+    let mut next = [f64::INFINITY; 3];
+    for k in 0..3 {
+        if d[k] > 0.0 {
+            (plane[k], step[k]) = (a[k].floor() + 1.0, 1.0);
+        } else if d[k] < 0.0 {
+            (plane[k], step[k]) = (a[k].ceil() - 1.0, -1.0);
+        } else {
+            continue;
+        }
+        next[k] = (plane[k] - a[k]) / d[k];
+    }
+    let mut t0 = 0.0;
+    loop {
+        let t1 = next[0].min(next[1]).min(next[2]).min(1.0);
+        if t1 > t0 {
+            let t = 0.5 * (t0 + t1);
+            let m = [0, 1, 2].map(|k| a[k] + d[k] * t);
+            let interior = m.iter().all(|&c| (c - c.round()).abs() > PLANE);
+            if interior && map.is_blocked(m.map(|c| c.floor() as i64)) {
+                return true;
+            }
+        }
+        if t1 >= 1.0 {
+            return false;
+        }
+        // Cross every plane at t1 together (an edge or a corner); near ties
+        // leave pieces too short to count.
+        for k in 0..3 {
+            if next[k] == t1 {
+                plane[k] += step[k];
+                next[k] = (plane[k] - a[k]) / d[k];
+            }
+        }
+        t0 = t1;
+    }
 }
 
 /// Runs the octree flight planner (any-angle, point character, leaves

@@ -308,10 +308,12 @@ pub fn closest_on_triangle(p: DVec3, t: [DVec3; 3]) -> DVec3 {
     a + ab * (vb * denom) + ac * (vc * denom)
 }
 
-/// Whether segment `a..b` crosses triangle `tri` strictly: its ends lie on
-/// opposite sides of the plane, each farther than `eps`, and the crossing
-/// point is inside the triangle grown by `grow` (shrunk when negative).
-/// Touching the plane is no crossing.
+/// Whether segment `a..b` crosses triangle `tri`: one end lies behind the
+/// plane (against the winding normal) by more than `eps` and the other does
+/// not, and the crossing point (or the end within `eps` of the plane) is
+/// inside the triangle grown by `grow` (shrunk when negative). Touching the
+/// plane from the front, or running within `eps` of it, is no crossing;
+/// going from touching it to behind it is (into a solid from its surface).
 #[must_use]
 pub fn segment_crosses(a: DVec3, b: DVec3, tri: [DVec3; 3], eps: f64, grow: f64) -> bool {
     let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
@@ -321,10 +323,10 @@ pub fn segment_crosses(a: DVec3, b: DVec3, tri: [DVec3; 3], eps: f64, grow: f64)
     }
     let n = n / len;
     let (da, db) = (n.dot(a - tri[0]), n.dot(b - tri[0]));
-    if !((da > eps && db < -eps) || (da < -eps && db > eps)) {
+    if (da < -eps) == (db < -eps) {
         return false;
     }
-    let x = a + (b - a) * (da / (da - db));
+    let x = a + (b - a) * (da / (da - db)).clamp(0.0, 1.0);
     (0..3).all(|k| {
         let e = tri[(k + 1) % 3] - tri[k];
         n.dot(e.cross(x - tri[k])) >= -grow * e.length()
@@ -1951,7 +1953,8 @@ mod tests {
             e,
             -e
         ));
-        // Ends on the plane, or beside the triangle.
+        // An end on the plane and the other in front (the normal is -y),
+        // or beside the triangle: no crossing.
         assert!(!segment_crosses(
             DVec3::new(0.5, 0.0, 0.5),
             DVec3::new(0.5, -1.0, 0.5),
@@ -1959,6 +1962,14 @@ mod tests {
             e,
             e
         ));
+        // From on the plane (within eps) to behind it, either way: into
+        // the solid the triangle bounds.
+        for start in [0.0, 0.5 * e, -0.5 * e] {
+            let on = DVec3::new(0.5, start, 0.5);
+            let behind = DVec3::new(0.5, 1.0, 0.5);
+            assert!(segment_crosses(on, behind, t, e, e), "{start}");
+            assert!(segment_crosses(behind, on, t, e, e), "{start}");
+        }
         assert!(!segment_crosses(
             DVec3::new(3.0, 1.0, 3.0),
             DVec3::new(3.0, -1.0, 3.0),

@@ -99,12 +99,19 @@ fn assert_on_surface(scene: &Scene, path: &SurfacePath, forbidden: &[&str]) {
     }
 }
 
-fn within(length: f64, expected: f64, tolerance: f64) {
+/// Asserts that `length` is what the README quotes: at most `claimed` (its
+/// ratio to the analytic shortest length `expected`, to four decimals) plus
+/// 5e-4, a few millimetres on these paths, for float-level changes in where
+/// nodes fall; and at least `expected` less 1e-4 of it, since the
+/// waypoints are `f32` and may sit within the scene's eps (1e-5 of its
+/// diagonal) off their faces, while any real shortcut (through the
+/// obstacle, inside the footprint, up a riser on the slant) is over 1 %.
+fn within(length: f64, expected: f64, claimed: f64) {
     let ratio = length / expected;
-    eprintln!("length {length:.4}, analytic {expected:.4}, ratio {ratio:.5}");
+    eprintln!("length {length:.5}, analytic {expected:.5}, ratio {ratio:.6} (claimed {claimed})");
     assert!(
-        (1.0 - tolerance..=1.0 + tolerance).contains(&ratio),
-        "length {length}, expected {expected} (ratio {ratio})"
+        ratio >= 1.0 - 1e-4 && ratio <= claimed + 5e-4,
+        "length {length}, expected {expected} (ratio {ratio}, claimed {claimed})"
     );
 }
 
@@ -145,7 +152,7 @@ fn crawler_over_a_box_takes_the_unfolded_shortest_path() {
     assert_on_surface(&scene, &path, &[]);
     // Unfolded, the strip ground - side - top - side - ground is 2 + 0.5 +
     // 2 + 0.5 + 2 = 7 m long and the ends are 4 m apart across it.
-    within(path.length.unwrap(), 65f64.sqrt(), 0.01);
+    within(path.length.unwrap(), 65f64.sqrt(), 1.0006);
     // It went over: a waypoint on the top.
     assert!(path.waypoints.iter().any(|p| scene.to_world(*p).y > 0.49));
     // Never under the ground or inside the box.
@@ -177,8 +184,7 @@ fn walker_goes_round_a_box_on_the_eroded_shortest_path() {
     // from the start to two of its corners and on to the goal.
     let c = 1.0 + r;
     let expected = 2.0 * ((4.0 - c).hypot(c)) + 2.0 * c;
-    within(path.length.unwrap(), expected, 0.02);
-    assert!(path.length.unwrap() >= expected * (1.0 - 1e-3));
+    within(path.length.unwrap(), expected, 1.0018);
 }
 
 #[test]
@@ -206,7 +212,7 @@ fn walker_climbs_a_gentle_ramp_and_not_a_steep_one() {
             assert_on_surface(&scene, &path, &[]);
             // Unfolded along x: 3 + 4 / cos + 3 long, 2 across.
             let along = 6.0 + 4.0 / degrees.to_radians().cos();
-            within(path.length.unwrap(), along.hypot(2.0), 0.02);
+            within(path.length.unwrap(), along.hypot(2.0), 1.0);
         } else {
             assert_eq!(path.status, Status::Unreachable, "{path:?}");
             assert!(path.waypoints.is_empty());
@@ -244,8 +250,10 @@ fn walker_climbs_stairs_by_step_links() {
     let path = plan(&m, &scene, [-2.0, 0.0, 0.0], [6.0, top, 0.0], false);
     assert_eq!(path.status, Status::Found, "{path:?}");
     assert_on_surface(&scene, &path, &[]);
-    // Straight along x, up every riser: 8 m across plus 0.8 m up.
-    within(path.length.unwrap(), 8.0 + top, 0.02);
+    // Straight along x, up every riser: 8 m across plus 0.8 m up (a step
+    // link joins a border node to the nearest point of the next tread,
+    // straight above it, so no path on the treads and links is shorter).
+    within(path.length.unwrap(), 8.0 + top, 1.0003);
     // With a step too low for the risers the top is out of reach.
     let m = model(&scene, &walker(0.15, 0.3, 0.05, 30.0), &[]);
     let path = plan(&m, &scene, [-2.0, 0.0, 0.0], [6.0, top, 0.0], false);
@@ -269,7 +277,7 @@ fn crawler_climbs_from_the_ground_onto_a_trunk_through_their_contact() {
     let path = plan(&m, &scene, [-3.0, 0.0, 0.0], [-0.5, 2.0, 0.0], false);
     assert_eq!(path.status, Status::Found, "{path:?}");
     assert_on_surface(&scene, &path, &[]);
-    within(path.length.unwrap(), 2.5 + 2.0, 0.01);
+    within(path.length.unwrap(), 2.5 + 2.0, 1.0);
     let trunk = scene.object_by_name("trunk").unwrap();
     let on_trunk = |f: u32| scene.triangle_objects()[f as usize] == trunk;
     // The path leaves the ground where the trunk meets it (each waypoint
@@ -310,7 +318,8 @@ fn forbidden_objects_are_never_touched() {
     let m = model(&scene, &crawler(), &[]);
     let straight = plan(&m, &scene, s, g, false);
     assert_eq!(straight.status, Status::Found);
-    within(straight.length.unwrap(), 10.0, 0.01);
+    // Straight lines: the optimum itself.
+    within(straight.length.unwrap(), 10.0, 1.0);
     let m = model(&scene, &crawler(), &["river"]);
     let path = plan(&m, &scene, s, g, false);
     assert_eq!(path.status, Status::Found);
@@ -361,7 +370,7 @@ fn a_tunnel_lower_than_the_walker_blocks_it() {
         let path = plan(&m, &scene, [-4.0, 0.0, 0.0], [4.0, 0.0, 0.0], false);
         if passes {
             assert_eq!(path.status, Status::Found);
-            within(path.length.unwrap(), 8.0, 0.01);
+            within(path.length.unwrap(), 8.0, 1.0);
         } else {
             assert_eq!(path.status, Status::Unreachable, "clearance {clearance}");
         }
@@ -377,7 +386,7 @@ fn starts_off_the_surface_are_snapped_or_refused() {
     let path = plan(&m, &scene, [-3.0, 0.3, 0.0], [3.0, 0.0, 0.0], false);
     assert_eq!(path.status, Status::Found);
     assert!((path.start_snap - 0.3).abs() < 1e-4);
-    within(path.length.unwrap(), 6.0, 1e-3);
+    within(path.length.unwrap(), 6.0, 1.0);
     let path = plan(&m, &scene, [-3.0, 2.0, 0.0], [3.0, 0.0, 0.0], false);
     assert_eq!(path.status, Status::StartBlocked);
     assert_eq!(

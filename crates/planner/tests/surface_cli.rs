@@ -64,6 +64,29 @@ fn setup(dir: &Path) -> (PathBuf, PathBuf) {
     (scene, profiles)
 }
 
+/// Length of the shortest path on the floor from (4, 5) to (16, 5) round the
+/// rock's open end (x 8..12, z up to 14) for a body whose centre keeps
+/// `clearance` off the rock's faces: the polyline through the corners of the
+/// rock grown by it, (8 - c, 14 + c) and (12 + c, 14 + c).
+fn round_the_rock(clearance: f64) -> f64 {
+    let (x0, x1, z) = (8.0 - clearance, 12.0 + clearance, 14.0 + clearance);
+    (x0 - 4.0).hypot(z - 5.0) + (x1 - x0) + (16.0 - x1).hypot(z - 5.0)
+}
+
+/// Asserts that `length` is no shorter than the analytic optimum `expected`
+/// less 1e-4 of it (waypoints are `f32` and may sit within the scene's eps
+/// off their faces; ignoring the hare's footprint is 2.5 % shorter) and
+/// at most `measured` + 5e-4 times it (`measured`: the ratio measured, to
+/// four decimals; the margin is for float-level changes in node placement).
+fn near_optimal(who: &str, length: f64, expected: f64, measured: f64) {
+    let ratio = length / expected;
+    eprintln!("{who}: length {length:.5}, analytic {expected:.5}, ratio {ratio:.6}");
+    assert!(
+        ratio >= 1.0 - 1e-4 && ratio <= measured + 5e-4,
+        "{who}: length {length}, analytic {expected} (ratio {ratio})"
+    );
+}
+
 fn objects(plan: &Value) -> Vec<String> {
     plan["waypoint_objects"]
         .as_array()
@@ -100,6 +123,10 @@ fn walkers_and_crawlers_plan_from_the_command_line() {
     // Round the rock's open end: longer than over it, on the floor only.
     let walked = hare["length"].as_f64().unwrap();
     assert!(walked > 2.0 * 4.0f64.hypot(9.0), "{walked}");
+    // The hare's 0.4 m square footprint keeps its centre 0.2 m off the
+    // rock's faces: the optimum runs by the corners of the rock grown by
+    // 0.2 (measured: 1.000000 x).
+    near_optimal("hare", walked, round_the_rock(0.2), 1.0);
     assert!(objects(&hare).iter().all(|o| o == "floor"));
     let gecko = plan("gecko");
     assert_eq!(gecko["role"], "crawl");
@@ -108,6 +135,16 @@ fn walkers_and_crawlers_plan_from_the_command_line() {
     assert!((crawled - 18.0).abs() < 0.05, "{crawled}");
     assert!(objects(&gecko).iter().any(|o| o == "rock"));
     let shy = plan("shy-gecko");
+    // A crawler's body is its marker segments and columns along the face
+    // normal, with no width: it may brush the rock's sides, so the optimum
+    // runs by the rock's own corners (measured: 1.0047 x; the path's corner
+    // waypoints sit 0.08 and 0.1 m off the rock's corners).
+    near_optimal(
+        "shy-gecko",
+        shy["length"].as_f64().unwrap(),
+        round_the_rock(0.0),
+        1.0047,
+    );
     assert!(objects(&shy).iter().all(|o| o == "floor"), "{shy}");
     assert!(shy["length"].as_f64().unwrap() > crawled + 1.0);
 

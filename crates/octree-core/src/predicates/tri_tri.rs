@@ -57,7 +57,13 @@ pub fn triangle_triangle(a: [DVec3; 3], b: [DVec3; 3], eps: f64) -> Option<Trian
         return None;
     }
     if da.iter().all(|&d| d == 0.0) || db.iter().all(|&d| d == 0.0) {
-        return coplanar(a, b, na, eps).map(TriangleContact::Coplanar);
+        // Coplanar triangles that only touch (at tolerance 0: along an edge
+        // or at a corner) overlap in fewer than three corners.
+        return coplanar(a, b, na, eps).and_then(|poly| match poly.len() {
+            0 => None,
+            1 | 2 => Some(TriangleContact::Segment([poly[0], poly[poly.len() - 1]])),
+            _ => Some(TriangleContact::Coplanar(poly)),
+        });
     }
     // Both sections lie on the planes' common line: overlap their intervals
     // along it.
