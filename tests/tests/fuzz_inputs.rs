@@ -7,7 +7,8 @@
 //! octrees written here, hand-made API inputs), seeded mutations of them
 //! (bit flips, byte writes, insertions, deletions, truncations, copied runs,
 //! odd little-endian words and numbers; edits of a glTF's parsed JSON; a
-//! saved octree's body resealed) and every file in `fuzz/regressions/NAME/`.
+//! saved octree's body, resealed by the check's own mode) and every file
+//! in `fuzz/regressions/NAME/`.
 //! An input that panics is written out (its path is in the message) so
 //! that it can be kept in `fuzz/regressions/NAME/`; an input slower than
 //! `libFuzzer`'s `-timeout=10` of the CI smoke run fails too.
@@ -72,9 +73,6 @@ enum Framing {
     /// correct lengths for a GLB, so they reach the document walk and the
     /// accessor reads instead of stopping at JSON syntax or the container.
     Gltf,
-    /// Half of the mutations change a saved octree's body and then fix its
-    /// length and checksum, so they reach the decoder behind the checksum.
-    SavedOctree,
 }
 
 /// Mutation `k` of `seed`.
@@ -94,11 +92,6 @@ fn mutated(framing: Framing, k: usize, seed: &[u8], rng: &mut SplitMix64) -> Vec
                         None => json,
                     };
                 }
-            }
-            Framing::SavedOctree => {
-                let mut body = saved_body(seed).to_vec();
-                mutate_stacked(rng, &mut body);
-                return seal_saved(&body);
             }
         }
     }
@@ -500,33 +493,11 @@ fn saved_body(file: &[u8]) -> &[u8] {
     &file[SAVED_PREFIX..file.len() - 8]
 }
 
-/// A saved octree around `body`: magic, version, length, body, and the
-/// store's checksum (FNV-1a 64 over little-endian words, the tail
-/// zero-padded, the length last). `saved_octree_seeds` checks that this
-/// reproduces the store's own files.
-fn seal_saved(body: &[u8]) -> Vec<u8> {
-    const PRIME: u64 = 0x0000_0100_0000_01b3;
-    let mut out = Vec::with_capacity(SAVED_PREFIX + body.len() + 8);
-    out.extend(store::MAGIC);
-    out.extend(store::FORMAT_VERSION.to_le_bytes());
-    out.extend((body.len() as u64).to_le_bytes());
-    out.extend(body);
-    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-    let mut chunks = out.chunks_exact(8);
-    for c in &mut chunks {
-        let w = u64::from_le_bytes(c.try_into().expect("8 bytes"));
-        h = (h ^ w).wrapping_mul(PRIME);
-    }
-    let mut tail = [0u8; 8];
-    tail[..chunks.remainder().len()].copy_from_slice(chunks.remainder());
-    h = (h ^ u64::from_le_bytes(tail)).wrapping_mul(PRIME);
-    h = (h ^ out.len() as u64).wrapping_mul(PRIME);
-    out.extend(h.to_le_bytes());
-    out
-}
-
 /// Saved octrees of the small sample OBJ, one per build mode, written by
-/// `planner::store::save` into a temporary folder and read back.
+/// `planner::store::save` into a temporary folder and read back; each as
+/// two inputs of `checks::saved_octree`: the file (mode byte 0) and its
+/// body, which the check seals (mode byte 1), so that mutations of it
+/// reach the decoder behind the checksum.
 fn saved_octree_seeds() -> Vec<Input> {
     let scene = load_slice(
         tests::SAMPLE_OBJ.as_bytes(),
@@ -564,7 +535,7 @@ fn saved_octree_seeds() -> Vec<Input> {
     ];
     let seeds: Vec<Input> = requests
         .iter()
-        .map(|(label, request)| {
+        .flat_map(|(label, request)| {
             let (_, tree, components) =
                 planner::build::run(&scene, request, Some(1), &BuildLimits::default())
                     .expect("the sample builds");
@@ -572,12 +543,18 @@ fn saved_octree_seeds() -> Vec<Input> {
             let path = dir.join(format!("{label}.octree"));
             store::save(&path, &header, &tree, components.as_ref()).expect("the octree saves");
             let bytes = std::fs::read(&path).expect("the saved octree reads");
-            // The seeds reach the end of the check, and the mutations'
-            // checksum is the store's.
+            // The seeds reach the end of the check, and the check's seal is
+            // the store's.
             let stored = store::decode(&path, bytes.clone()).expect("the saved octree decodes");
             assert!(stored.octree(100).is_ok(), "{label}");
-            assert_eq!(seal_saved(saved_body(&bytes)), bytes, "{label}");
-            Input::new(format!("saved {label} octree"), bytes)
+            assert_eq!(checks::seal_saved(saved_body(&bytes)), bytes, "{label}");
+            [
+                Input::new(format!("saved {label} octree"), [&[0], &bytes[..]].concat()),
+                Input::new(
+                    format!("saved {label} octree's body"),
+                    [&[1], saved_body(&bytes)].concat(),
+                ),
+            ]
         })
         .collect();
     std::fs::remove_dir_all(&dir).expect("remove the temporary folder");
@@ -815,6 +792,28 @@ fn flight_api_seeds() -> Vec<Input> {
             "non-finite size",
             flight([nan, 1.0, -1.0], [1.0; 3], [2.0; 3], 1.0, [0, 1, 0]),
         ),
+        // Round the wedge the two triangles make (local frame): paths of
+        // several waypoints for `check_flight`.
+        Input::new(
+            "30 cm character round the wedge, any-angle",
+            flight(
+                [0.3; 3],
+                [0.0, 1.5, -4.0],
+                [0.0, -1.5, -1.0],
+                0.5,
+                [0, 255, 0],
+            ),
+        ),
+        Input::new(
+            "1 m character round the wedge, grid, refined once",
+            flight(
+                [1.0; 3],
+                [0.0, -2.0, 0.0],
+                [0.0, 2.0, -4.0],
+                0.5,
+                [1, 255, 1],
+            ),
+        ),
     ];
     seeds
 }
@@ -909,7 +908,7 @@ fn saved_octree() {
         "saved_octree",
         checks::saved_octree,
         &saved_octree_seeds(),
-        Framing::SavedOctree,
+        Framing::Raw,
     );
 }
 

@@ -61,12 +61,13 @@ pub fn glob_match(pattern: &str, name: &str) -> bool {
     // the name: backtrack there on a mismatch.
     let mut star: Option<(usize, usize)> = None;
     while j < s.len() {
-        if i < p.len() && (p[i] == '?' || p[i] == s[j]) {
-            i += 1;
-            j += 1;
-        } else if i < p.len() && p[i] == '*' {
+        // A `*` is a glob even where the name holds a `*`.
+        if i < p.len() && p[i] == '*' {
             star = Some((i + 1, j));
             i += 1;
+        } else if i < p.len() && (p[i] == '?' || p[i] == s[j]) {
+            i += 1;
+            j += 1;
         } else if let Some((after, from)) = star {
             i = after;
             j = from + 1;
@@ -165,6 +166,7 @@ mod tests {
         assert!(glob_match("*", ""));
         assert!(glob_match("mesh-Frauen*", "mesh-Frauenkirche-itu_marble"));
         assert!(glob_match("box#2", "box#2"));
+        assert!(glob_match("tree-*", "tree-*?ab"));
         assert!(glob_match("é?", "éa"));
     }
 

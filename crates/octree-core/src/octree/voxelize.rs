@@ -66,8 +66,12 @@ pub(super) fn voxel_keys(
     let scale = f64::from(1u32 << depth) / f64::from(root.size);
     let origin = root.min.as_dvec3();
     // Every cell is grown by the inflation (configuration space) and the
-    // rounding slack, in cell units.
-    let grow = inflate.as_dvec3().max(DVec3::ZERO) * scale + CELL_SLACK;
+    // rounding slack, in cell units. Growth past the root's side changes no
+    // answer (every triangle lies inside the root) but would drown a cell's
+    // position in rounding (a 1e20 m character lost every cell): capped.
+    let side = f64::from(1u32 << depth);
+    let grow =
+        (inflate.as_dvec3().max(DVec3::ZERO) * scale).min(DVec3::splat(side + 2.0)) + CELL_SLACK;
     let max_cell = f64::from((1u32 << depth) - 1);
     let to_cells = |t: usize| scene.triangle(t).map(|p| (p.as_dvec3() - origin) * scale);
     // (bucket code, triangle) for every bucket a triangle's bounds reach.

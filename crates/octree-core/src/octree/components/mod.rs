@@ -404,7 +404,7 @@ impl FreeComponents {
             for r in 0..local.side * local.side {
                 let (z, y) = (r / local.side, r % local.side);
                 for i in local.row(r) {
-                    if self.labels[(self.first[u] + local.run_label[i]) as usize] != c {
+                    if self.upper_labels(u).get(local.run_label[i] as usize) != Some(&c) {
                         continue;
                     }
                     let (s, e) = local.runs[i];
@@ -470,7 +470,10 @@ impl ComponentLookup<'_> {
                 let cell = deep - (key.cell() << (fc.depth - key.level()));
                 local
                     .label_at(cell)
-                    .map(|l| fc.labels[(fc.first[u] + l) as usize])
+                    // `get`: a saved file whose bucket holds fewer labels
+                    // than its labelling has components (it passed the
+                    // checksum, not a relabelling) answers `None`.
+                    .and_then(|l| labels.get(l as usize).copied())
             }
         }
     }
