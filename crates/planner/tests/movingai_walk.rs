@@ -17,30 +17,8 @@ use std::path::Path;
 use glam::DVec3;
 use planner::movingai::{VoxelMap, segment_enters_blocked};
 
-/// `SplitMix64`: a tiny seeded generator (the `tests` crate's is out of
-/// reach from here).
-struct Rng(u64);
-
-impl Rng {
-    /// The next 64 random bits.
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `[0, 1)`.
-    fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    /// A uniform integer in `0..n` (`n > 0`).
-    fn below(&mut self, n: u64) -> u64 {
-        self.next_u64() % n
-    }
-}
+mod rng;
+use rng::Rng;
 
 /// The blocked voxels as the oracles see them: a plain list and the size,
 /// with the map built from the same list through the file parser.
