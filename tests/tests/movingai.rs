@@ -89,3 +89,42 @@ fn octree_mode_paths_are_shorter_and_never_enter_blocked_voxels() {
         }
     }
 }
+
+/// Four Complex problems whose octree paths clipped a blocked voxel's
+/// corner by 3-9e-9 voxel when the line of sight let a blocked leaf pass
+/// for a stretch under 1e-9 of the segment's parameter (found by the exact
+/// voxel walk); the tolerance is a length now, and none may clip.
+#[test]
+fn octree_paths_that_clipped_corners_no_longer_do() {
+    let Some(assets) = tests::shared_assets() else {
+        return;
+    };
+    let dir = assets.join("movingai");
+    let voxels =
+        VoxelMap::load(dir.join("maps").join("Complex.3dmap")).unwrap_or_else(|e| panic!("{e}"));
+    let problems = load_scenarios(dir.join("scenarios").join("Complex.3dmap.3dscen"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let pick = |start: [u32; 3], goal: [u32; 3]| {
+        problems
+            .iter()
+            .find(|p| p.start == start && p.goal == goal)
+            .copied()
+            .unwrap_or_else(|| panic!("{start:?} -> {goal:?} not in the file"))
+    };
+    for (adjacency, ends) in [
+        (Adjacency::Face, vec![([156, 85, 130], [64, 52, 66])]),
+        (
+            Adjacency::All,
+            vec![
+                ([128, 91, 101], [158, 86, 136]),
+                ([160, 76, 139], [93, 75, 97]),
+                ([110, 97, 128], [69, 58, 79]),
+            ],
+        ),
+    ] {
+        let sample: Vec<_> = ends.iter().map(|&(s, g)| pick(s, g)).collect();
+        let report = run_octree(&voxels, &sample, 0.0, adjacency);
+        assert_eq!(report.solved, sample.len(), "{adjacency:?}: {report:?}");
+        assert_eq!(report.mismatches, 0, "{adjacency:?}: {report:?}");
+    }
+}
