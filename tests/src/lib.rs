@@ -31,6 +31,29 @@ pub fn shared_assets() -> Option<PathBuf> {
     None
 }
 
+/// The planner of `who` on `scene` as the command line builds it (the
+/// default refinement, no saved octree, default limits), on `pool`.
+///
+/// # Panics
+/// When the build fails: the tests that call it expect a planner.
+#[must_use]
+pub fn planner<'s>(
+    scene: &'s octree_core::Scene,
+    who: &planner::character::Character,
+    pool: &rayon::ThreadPool,
+) -> planner::plan::Planner<'s> {
+    planner::plan::Planner::new(
+        scene,
+        octree_core::UpAxis::Y,
+        who,
+        planner::flight::DEFAULT_REFINE,
+        None,
+        pool,
+        &octree_core::BuildLimits::default(),
+    )
+    .unwrap_or_else(|e| panic!("{}: {e}", who.name))
+}
+
 /// `SplitMix64`: a tiny seeded generator, the same sequence everywhere.
 #[derive(Clone, Debug)]
 pub struct SplitMix64(pub u64);

@@ -16,12 +16,13 @@ use std::time::Instant;
 
 use glam::{DVec2, DVec3, Vec3};
 use octree_core::predicates::{segment_triangle, triangle_box_overlap};
-use octree_core::{BuildLimits, LoadOptions, Scene, UpAxis, load};
+use octree_core::{LoadOptions, Scene, UpAxis, load};
 use planner::character::{Character, Profiles};
 use planner::flight::Status;
-use planner::plan::{PlanOptions, Planner};
+use planner::plan::PlanOptions;
 use planner::surface_plan::SurfaceOptions;
 use planner::validate::TriangleBvh;
+use tests::planner;
 use tests::surface_check::{Checker, lattice_path};
 
 fn scenes_dir() -> PathBuf {
@@ -51,19 +52,6 @@ fn marker(scene: &Scene, name: &str) -> DVec3 {
             .unwrap_or_else(|| panic!("no marker {name}"))
             .position,
     )
-}
-
-fn planner<'s>(scene: &'s Scene, who: &Character, pool: &rayon::ThreadPool) -> Planner<'s> {
-    Planner::new(
-        scene,
-        UpAxis::Y,
-        who,
-        planner::flight::DEFAULT_REFINE,
-        None,
-        pool,
-        &BuildLimits::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]

@@ -9,11 +9,12 @@
 #![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use glam::{DVec3, Vec3};
-use octree_core::{BuildLimits, LoadOptions, Scene, SceneBuilder, UpAxis, load};
+use octree_core::{LoadOptions, Scene, SceneBuilder, UpAxis, load};
 use planner::character::{Character, Profiles, Role};
 use planner::flight::Status;
 use planner::plan::Planner;
 use planner::surface_plan::{SurfaceOptions, SurfacePath};
+use tests::planner;
 use tests::surface_check::{
     Checker, PathError, glob, point_triangle_distance, segment_triangle_distance,
     triangle_intersection,
@@ -25,19 +26,6 @@ fn profiles() -> Profiles {
         "/../assets/characters.toml"
     ))
     .unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn planner<'s>(scene: &'s Scene, who: &Character, pool: &rayon::ThreadPool) -> Planner<'s> {
-    Planner::new(
-        scene,
-        UpAxis::Y,
-        who,
-        planner::flight::DEFAULT_REFINE,
-        None,
-        pool,
-        &BuildLimits::default(),
-    )
-    .unwrap_or_else(|e| panic!("{}: {e}", who.name))
 }
 
 /// The path of `p`'s character from `s` to `g` (local frame).
