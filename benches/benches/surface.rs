@@ -13,7 +13,7 @@ use octree_core::{BuildLimits, LinearOctree, LoadOptions, Scene, TriangleParams}
 use planner::character::{Character, Profiles, Role};
 use planner::forbidden::ForbiddenSet;
 use planner::surface::SurfaceMesh;
-use planner::surface_plan::{DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions};
+use planner::surface::{DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions};
 
 fn profiles() -> Profiles {
     Profiles::load(concat!(

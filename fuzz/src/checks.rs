@@ -13,11 +13,12 @@ use octree_core::{
     load_slice,
 };
 use planner::character::{Character, Profiles, Role};
-use planner::flight::{FlightModel, FlightOptions, FlightPath, Status};
+use planner::collide::first_collision;
+use planner::flight::{FlightModel, FlightOptions, FlightPath};
 use planner::forbidden::{ForbiddenSet, glob_match, parse_forbidden};
+use planner::outcome::Status;
 use planner::store::{self, decode, encode};
-use planner::surface_plan::{SurfaceModel, SurfaceOptions};
-use planner::validate::first_collision;
+use planner::surface::{SurfaceModel, SurfaceOptions};
 
 /// The `i`-th little-endian `f32` of `data`, missing bytes read as zero.
 fn f32_at(data: &[u8], i: usize) -> f32 {

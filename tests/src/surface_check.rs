@@ -80,9 +80,9 @@ use std::collections::{BinaryHeap, HashMap};
 use glam::{DVec3, Vec3};
 use octree_core::Scene;
 use planner::character::{Character, Role};
-use planner::flight::Status;
-use planner::surface_plan::SurfacePath;
-use planner::validate::TriangleBvh;
+use planner::collide::TriangleBvh;
+use planner::outcome::Status;
+use planner::surface::SurfacePath;
 
 /// Why a path fails the checker. `segment` `i` is the move from waypoint
 /// `i - 1` to waypoint `i` (the move that `faces[i]` and `links[i]`

@@ -14,8 +14,9 @@ use glam::{DVec3, Vec3};
 use octree_core::octree::Adjacency;
 use octree_core::{LoadOptions, Scene, load};
 use planner::character::{Character, Role};
-use planner::flight::{FlightModel, FlightOptions, Reason, Status};
-use planner::validate::{TriangleBvh, first_collision};
+use planner::collide::{TriangleBvh, first_collision};
+use planner::flight::{FlightModel, FlightOptions};
+use planner::outcome::{Reason, Status};
 use tests::SplitMix64;
 
 fn uniform(rng: &mut SplitMix64) -> f64 {

@@ -18,10 +18,10 @@ use glam::{DVec2, DVec3, Vec3};
 use octree_core::predicates::{segment_triangle, triangle_box_overlap};
 use octree_core::{LoadOptions, Scene, UpAxis, load};
 use planner::character::{Character, Profiles};
-use planner::flight::Status;
+use planner::collide::TriangleBvh;
+use planner::outcome::Status;
 use planner::plan::PlanOptions;
-use planner::surface_plan::SurfaceOptions;
-use planner::validate::TriangleBvh;
+use planner::surface::SurfaceOptions;
 use tests::planner;
 use tests::surface_check::{Checker, lattice_path};
 
@@ -217,7 +217,7 @@ fn the_eagle_flies_from_s_to_t_near_the_grid_optimum() {
     let out = p
         .plan(s, t, &PlanOptions::default())
         .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(out.status, "found");
+    assert_eq!(out.status, Status::Found);
     assert_eq!(out.validated, Some("swept_box"));
     let length = out.length.unwrap_or(f64::NAN);
     let l = f64::from(eagle.largest_edge());
@@ -261,7 +261,7 @@ fn walk(
     to: &str,
     extra: &[&str],
     partial: &[bool],
-) -> Vec<planner::surface_plan::SurfacePath> {
+) -> Vec<planner::surface::SurfacePath> {
     let mut c = character(who);
     c.forbidden.extend(extra.iter().map(|s| (*s).to_owned()));
     let pool = planner::build::pool(None).unwrap_or_else(|e| panic!("{e}"));
@@ -295,7 +295,7 @@ fn object_of(scene: &Scene, face: u32) -> &str {
 }
 
 /// Whether a path segment, lifted 1 cm, passes through a face of `object`.
-fn crosses_object(scene: &Scene, path: &planner::surface_plan::SurfacePath, object: &str) -> bool {
+fn crosses_object(scene: &Scene, path: &planner::surface::SurfacePath, object: &str) -> bool {
     let id = scene
         .object_by_name(object)
         .unwrap_or_else(|| panic!("{object}"));
@@ -370,7 +370,7 @@ fn object_bounds(scene: &Scene, name: &str) -> (DVec3, DVec3) {
 }
 
 /// A path's points in the world x-z plane.
-fn plan_view(scene: &Scene, path: &planner::surface_plan::SurfacePath) -> Vec<DVec2> {
+fn plan_view(scene: &Scene, path: &planner::surface::SurfacePath) -> Vec<DVec2> {
     path.waypoints
         .iter()
         .map(|&p| {

@@ -11,9 +11,9 @@
 use glam::{DVec3, Vec3};
 use octree_core::{LoadOptions, Scene, SceneBuilder, UpAxis, load};
 use planner::character::{Character, Profiles, Role};
-use planner::flight::Status;
+use planner::outcome::Status;
 use planner::plan::Planner;
-use planner::surface_plan::{SurfaceOptions, SurfacePath};
+use planner::surface::{SurfaceOptions, SurfacePath};
 use tests::planner;
 use tests::surface_check::{
     Checker, PathError, glob, point_triangle_distance, segment_triangle_distance,

@@ -12,7 +12,7 @@ use glam::DVec3;
 use octree_core::{BuildLimits, LoadOptions, Scene, UpAxis, load};
 use planner::character::Profiles;
 use planner::plan::{PlanOptions, Planner};
-use planner::surface_plan::SurfaceOptions;
+use planner::surface::SurfaceOptions;
 
 fn profiles() -> Profiles {
     Profiles::load(concat!(
@@ -118,7 +118,9 @@ fn dungeon_walks_match_detour() {
         let out = planner
             .plan(row.start, row.goal, &options)
             .unwrap_or_else(|e| panic!("row {i}: {e}"));
-        if out.status == "found" || out.status == "partial" {
+        if out.status == planner::outcome::Status::Found
+            || out.status == planner::outcome::Status::Partial
+        {
             assert_eq!(out.validated, Some("surface_body"), "row {i}");
         }
         tally.add(i, row, &out);
@@ -153,7 +155,7 @@ struct Tally {
 impl Tally {
     fn add(&mut self, i: usize, row: &Row, out: &planner::plan::PlanOutput) {
         self.times.push(out.plan_ms);
-        let ours = out.status == "found";
+        let ours = out.status == planner::outcome::Status::Found;
         if row.complete {
             self.complete += 1;
             if ours {
@@ -262,7 +264,7 @@ fn cornell_box_crawl_from_floor_to_ceiling_by_a_wall() {
     let out = planner
         .plan(start, goal, &PlanOptions::default())
         .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(out.status, "found");
+    assert_eq!(out.status, planner::outcome::Status::Found);
     assert_eq!(out.validated, Some("surface_body"));
     // Up a wall: some waypoint halfway up, on the box's own faces.
     assert!(

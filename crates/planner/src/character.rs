@@ -22,7 +22,7 @@ use serde::Deserialize;
 use crate::forbidden::{ForbiddenError, parse_forbidden};
 
 /// How a character moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Role {
     /// Flies: free space, no gravity (eagle, drone).
@@ -31,6 +31,24 @@ pub enum Role {
     Walk,
     /// Crawls on any surface of any object (squirrel, gecko).
     Crawl,
+}
+
+impl Role {
+    /// The role's name in profiles and JSON.
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Fly => "fly",
+            Self::Walk => "walk",
+            Self::Crawl => "crawl",
+        }
+    }
+}
+
+impl std::fmt::Display for Role {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
 }
 
 /// A character: how it moves and how big it is. Lengths in metres, angles in

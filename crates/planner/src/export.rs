@@ -29,7 +29,7 @@ pub enum ExportError {
         /// The file.
         path: PathBuf,
         /// The plan's status.
-        status: &'static str,
+        status: crate::outcome::Status,
     },
     /// Writing failed.
     #[error("{path}: cannot write: {source}", path = path.display())]
@@ -349,8 +349,8 @@ mod tests {
         let waypoints: Vec<[f64; 3]> = steps.iter().map(|s| (base + *s).to_array()).collect();
         let plan = PlanOutput {
             character: "c".to_owned(),
-            role: "fly",
-            status: "found",
+            role: crate::character::Role::Fly,
+            status: crate::outcome::Status::Found,
             reason: None,
             length: Some(0.023),
             plan_ms: 0.0,

@@ -20,8 +20,6 @@
 //! mesh) or inside geometry moves, within the snap distance, into the other
 //! end's component; beyond it the end is blocked with the reason `sealed`.
 
-use std::cmp::Ordering;
-use std::collections::{BinaryHeap, HashMap};
 use std::time::Instant;
 
 use glam::{DVec3, Vec3};
@@ -29,6 +27,8 @@ use octree_core::octree::{Adjacency, FreeComponents};
 use octree_core::{Aabb, BuildLimits, Leaf, LinearOctree, MortonKey, OctreeError, Scene};
 
 use crate::character::Character;
+use crate::outcome::{Reason, Status};
+use crate::search::{self, BinaryOpen, HashTable, Limits, Settled, Space, Step, Table};
 
 /// Search options.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,70 +57,6 @@ impl Default for FlightOptions {
             snap: None,
             partial: true,
             adjacency: Adjacency::Face,
-        }
-    }
-}
-
-/// The answer's kind (DESIGN section 6).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
-    /// A path to the goal.
-    Found,
-    /// The goal is unreachable; the path ends at the reached point nearest it.
-    Partial,
-    /// The start is not in free space (see the reason).
-    StartBlocked,
-    /// The goal is not in free space (see the reason).
-    GoalBlocked,
-    /// No path, and partial paths were not asked for.
-    Unreachable,
-    /// The node budget ran out.
-    BudgetExhausted,
-}
-
-impl Status {
-    /// The status's name in JSON.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::Found => "found",
-            Self::Partial => "partial",
-            Self::StartBlocked => "start_blocked",
-            Self::GoalBlocked => "goal_blocked",
-            Self::Unreachable => "unreachable",
-            Self::BudgetExhausted => "budget_exhausted",
-        }
-    }
-}
-
-/// Why a start or goal is blocked.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Reason {
-    /// Outside the scene's root cube.
-    OutsideScene,
-    /// Inside geometry (for the character's size), beyond the snap distance.
-    InsideGeometry,
-    /// No surface the character may stand on within the snap distance
-    /// (walkers and crawlers).
-    OffSurface,
-    /// The nearest surface belongs to a forbidden object.
-    Forbidden,
-    /// In free space sealed from the other end (a closed pocket, such as
-    /// the inside of a closed mesh), with no free space connected to the
-    /// other end within the snap distance.
-    Sealed,
-}
-
-impl Reason {
-    /// The reason's name in JSON.
-    #[must_use]
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Self::OutsideScene => "outside_scene",
-            Self::InsideGeometry => "inside_geometry",
-            Self::OffSurface => "off_surface",
-            Self::Forbidden => "forbidden",
-            Self::Sealed => "sealed",
         }
     }
 }
@@ -674,7 +610,9 @@ impl FlightModel {
         }
     }
 
-    #[allow(clippy::too_many_lines, reason = "one search loop reads best whole")]
+    /// The search from `start` in `start_leaf` to `goal` in `goal_leaf`,
+    /// the path shortened; fills `path`'s status, waypoints, length and
+    /// counts.
     fn search(
         &self,
         start: Vec3,
@@ -684,146 +622,56 @@ impl FlightModel {
         options: &FlightOptions,
         path: &mut FlightPath,
     ) {
-        struct Node {
-            g: f64,
-            point: DVec3,
-            parent: Option<u64>,
-            closed: bool,
-        }
-        #[derive(PartialEq)]
-        struct Open(f64, u64);
-        impl Eq for Open {}
-        impl Ord for Open {
-            fn cmp(&self, other: &Self) -> Ordering {
-                other.0.total_cmp(&self.0).then(other.1.cmp(&self.1))
-            }
-        }
-        impl PartialOrd for Open {
-            fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-                Some(self.cmp(other))
-            }
-        }
         let goal_d = goal.as_dvec3();
-        let mut nodes: HashMap<u64, Node> = HashMap::new();
-        let mut open = BinaryHeap::new();
-        let start_key = start_leaf.key.raw();
-        nodes.insert(
-            start_key,
-            Node {
-                g: 0.0,
-                point: start.as_dvec3(),
-                parent: None,
-                closed: false,
-            },
-        );
-        open.push(Open(start.as_dvec3().distance(goal_d), start_key));
-        let mut nearest = (start.as_dvec3().distance(goal_d), start_key);
-        let mut reached = None;
-        while let Some(Open(_, key)) = open.pop() {
-            let Some(node) = nodes.get_mut(&key) else {
-                continue;
-            };
-            if node.closed {
-                continue;
-            }
-            node.closed = true;
-            let (g_here, p_here, parent) = (node.g, node.point, node.parent);
-            let d = p_here.distance(goal_d);
-            if d < nearest.0 {
-                nearest = (d, key);
-            }
-            if key == goal_leaf.key.raw() {
-                reached = Some(key);
-                break;
-            }
-            path.expanded += 1;
-            if path.expanded > options.node_budget {
-                path.status = Status::BudgetExhausted;
-                return;
-            }
-            let Some(here_key) = MortonKey::from_raw(key) else {
-                continue;
-            };
-            let (lo_a, hi_a) = self.bounds(here_key);
-            for next in self.tree.all_neighbors(here_key, options.adjacency) {
-                if !next.is_empty() {
-                    continue;
-                }
-                let nk = next.key.raw();
-                if nodes.get(&nk).is_some_and(|n| n.closed) {
-                    continue;
-                }
-                let (lo_b, hi_b) = self.bounds(next.key);
-                // The shared face (edge, corner), and its point nearest the
-                // current point.
-                let (flo, fhi) = (lo_a.max(lo_b), hi_a.min(hi_b));
-                let cross = p_here.clamp(flo, fhi);
-                let mut best = (g_here + p_here.distance(cross), Some(key), cross);
-                if options.any_angle
-                    && let Some(pk) = parent
-                    && let Some(pn) = nodes.get(&pk)
-                {
-                    path.los_tests += 1;
-                    if self.line_of_sight(pn.point.as_vec3(), cross.as_vec3()) {
-                        let via = pn.g + pn.point.distance(cross);
-                        if via < best.0 {
-                            best = (via, Some(pk), cross);
-                        }
-                    }
-                }
-                let entry = nodes.entry(nk).or_insert(Node {
-                    g: f64::INFINITY,
-                    point: cross,
-                    parent: None,
-                    closed: false,
-                });
-                if best.0 < entry.g {
-                    entry.g = best.0;
-                    entry.parent = best.1;
-                    entry.point = best.2;
-                    open.push(Open(best.0 + best.2.distance(goal_d), nk));
-                }
-            }
-        }
-        let (end_key, end_point) = match reached {
-            Some(k) => (k, goal_d),
-            None if options.partial => {
-                path.status = Status::Partial;
-                (nearest.1, nodes[&nearest.1].point)
-            }
-            None => {
-                path.status = Status::Unreachable;
-                return;
-            }
+        let mut leaves = Leaves {
+            model: self,
+            options,
+            goal: goal_d,
+            goal_key: goal_leaf.key.raw(),
+            los_tests: 0,
         };
-        if reached.is_some() {
-            path.status = Status::Found;
-        }
-        // Walk back; the last leg goes from the end leaf's entry point to the
-        // end point (inside one free leaf), or straight from its parent when
-        // that is in sight.
-        let mut points = vec![end_point];
-        let end_node = &nodes[&end_key];
-        let mut at;
-        if options.any_angle
-            && let Some(pk) = end_node.parent
-            && {
-                path.los_tests += 1;
-                self.line_of_sight(nodes[&pk].point.as_vec3(), end_point.as_vec3())
-            }
-        {
-            at = Some(pk);
-        } else if end_node.point != end_point {
-            points.push(end_node.point);
-            at = end_node.parent;
+        let mut table = HashTable::default();
+        let mut open = BinaryOpen::default();
+        let limits = Limits {
+            budget: options.node_budget,
+            partial: options.partial,
+        };
+        let outcome = search::run::<_, _, _, Settled<u64>>(
+            &mut leaves,
+            &mut table,
+            &mut open,
+            (start_leaf.key.raw(), start.as_dvec3()),
+            &limits,
+        );
+        path.expanded = outcome.expanded;
+        path.los_tests = leaves.los_tests;
+        path.status = outcome.status;
+        let Some(end) = outcome.end else {
+            return;
+        };
+        let chain = search::walk_back(&mut table, end);
+        // The goal, or the entry point of the leaf nearest it.
+        let end_point = if outcome.status == Status::Found {
+            goal_d
         } else {
-            at = end_node.parent;
+            table.record(end).label
+        };
+        // Walk back; the last leg goes from the end leaf's entry point to
+        // the end point (inside one free leaf), or straight from its
+        // parent when that is in sight.
+        let (&(_, entry), before) = chain
+            .split_last()
+            .unwrap_or_else(|| unreachable!("a walk back holds its end"));
+        let from_parent = options.any_angle
+            && before.last().is_some_and(|&(_, p)| {
+                path.los_tests += 1;
+                self.line_of_sight(p.as_vec3(), end_point.as_vec3())
+            });
+        let mut points = vec![end_point];
+        if !from_parent && entry != end_point {
+            points.push(entry);
         }
-        while let Some(k) = at {
-            let n = &nodes[&k];
-            points.push(n.point);
-            at = n.parent;
-        }
+        points.extend(before.iter().rev().map(|&(_, p)| p));
         points.reverse();
         points.dedup();
         if options.any_angle {
@@ -834,5 +682,62 @@ impl FlightModel {
         let length = points.windows(2).map(|w| w[0].distance(w[1])).sum();
         path.length = Some(length);
         path.waypoints = points.into_iter().map(DVec3::as_vec3).collect();
+    }
+}
+
+/// The free leaves of a flight model as a search space: a node is a leaf
+/// (its raw Morton key), its label the point where the path enters it.
+/// Each step goes from that point to the point of the shared face (edge,
+/// corner) nearest it, so it stays inside one free leaf.
+struct Leaves<'a> {
+    model: &'a FlightModel,
+    options: &'a FlightOptions,
+    goal: DVec3,
+    goal_key: u64,
+    los_tests: usize,
+}
+
+impl Space for Leaves<'_> {
+    type Node = u64;
+    type Label = DVec3;
+    type Cost = f64;
+
+    fn heuristic(&self, _: u64, point: &DVec3) -> f64 {
+        point.distance(self.goal)
+    }
+
+    fn is_goal(&self, key: u64) -> bool {
+        key == self.goal_key
+    }
+
+    fn successors(&mut self, key: u64, point: &DVec3, out: &mut Vec<Step<u64, DVec3, f64>>) {
+        out.clear();
+        let Some(here) = MortonKey::from_raw(key) else {
+            return;
+        };
+        let (lo_a, hi_a) = self.model.bounds(here);
+        for next in self.model.tree.all_neighbors(here, self.options.adjacency) {
+            if !next.is_empty() {
+                continue;
+            }
+            let (lo_b, hi_b) = self.model.bounds(next.key);
+            let cross = point.clamp(lo_a.max(lo_b), hi_a.min(hi_b));
+            out.push(Step {
+                to: next.key.raw(),
+                label: cross,
+                cost: point.distance(cross),
+            });
+        }
+    }
+
+    fn any_angle(&self) -> bool {
+        self.options.any_angle
+    }
+
+    fn straight(&mut self, (_, from): (u64, &DVec3), (_, to): (u64, &DVec3)) -> Option<f64> {
+        self.los_tests += 1;
+        self.model
+            .line_of_sight(from.as_vec3(), to.as_vec3())
+            .then(|| from.distance(*to))
     }
 }

@@ -11,15 +11,16 @@
 
 pub mod build;
 pub mod character;
+pub mod collide;
 pub mod export;
 pub mod flight;
 pub mod forbidden;
 pub mod movingai;
+pub mod outcome;
 pub mod plan;
+pub mod search;
 pub mod store;
 pub mod summary;
 pub mod surface;
-pub mod surface_plan;
-pub mod validate;
 
 pub use octree_core;

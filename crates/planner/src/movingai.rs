@@ -12,7 +12,9 @@ use glam::{DVec3, UVec3, Vec3};
 use octree_core::octree::Adjacency;
 use octree_core::{LinearOctree, MortonKey, RootCube};
 
-use crate::flight::{FlightModel, FlightOptions, Status};
+use crate::flight::{FlightModel, FlightOptions};
+use crate::outcome::Status;
+use crate::search::{self, Limits, PagedTable, RadixOpen, Settled, Space, Step, Table};
 
 /// A bad map or scenario file.
 #[derive(Debug, thiserror::Error)]
@@ -263,90 +265,6 @@ pub fn octile(a: [u32; 3], b: [u32; 3]) -> f64 {
     (3f64.sqrt() - 2f64.sqrt()) * lo as f64 + (2f64.sqrt() - 1.0) * mid as f64 + hi as f64
 }
 
-/// Voxels a page of the search table.
-const PAGE_BITS: u32 = 12;
-
-/// Best costs and closed flags of the voxels a search touches, in pages of
-/// 4,096 voxels allocated on first touch: direct indexing like a dense
-/// array, memory like a hash map. Only the page pointers (one per 4,096
-/// voxels) are allocated per search; nothing map-sized is cleared.
-struct Table {
-    pages: Vec<Option<Page>>,
-}
-
-/// Best cost and closed flag of 4,096 voxels.
-type Page = Box<[(f64, bool)]>;
-
-impl Table {
-    fn new(voxels: usize) -> Self {
-        Self {
-            pages: vec![None; voxels.div_ceil(1 << PAGE_BITS)],
-        }
-    }
-
-    fn get_mut(&mut self, index: u32) -> &mut (f64, bool) {
-        let page = self.pages[(index >> PAGE_BITS) as usize]
-            .get_or_insert_with(|| vec![(f64::INFINITY, false); 1 << PAGE_BITS].into_boxed_slice());
-        &mut page[(index & ((1 << PAGE_BITS) - 1)) as usize]
-    }
-}
-
-/// A monotone min-priority queue on `f64 >= 0` keys (a radix heap over
-/// their bit patterns, which order like the numbers): A* with a consistent
-/// heuristic pops keys in non-decreasing order, so each key moves down
-/// the 65 buckets at most a few times instead of sifting through a binary
-/// heap of millions. Equal keys pop last in, first out (the deepest node
-/// first, which breaks A*'s many ties in open space well).
-struct RadixHeap {
-    last: u64,
-    len: usize,
-    buckets: [Vec<(u64, u32)>; 65],
-}
-
-impl RadixHeap {
-    fn new() -> Self {
-        Self {
-            last: 0,
-            len: 0,
-            buckets: std::array::from_fn(|_| Vec::new()),
-        }
-    }
-
-    fn bucket(&self, key: u64) -> usize {
-        (64 - (key ^ self.last).leading_zeros()) as usize
-    }
-
-    /// Pushes `value` at `key`; a key below the last popped one (only by
-    /// rounding in a consistent search) is raised to it.
-    fn push(&mut self, key: f64, value: u32) {
-        let key = key.to_bits().max(self.last);
-        let b = self.bucket(key);
-        self.buckets[b].push((key, value));
-        self.len += 1;
-    }
-
-    fn pop(&mut self) -> Option<u32> {
-        if self.len == 0 {
-            return None;
-        }
-        if self.buckets[0].is_empty() {
-            let i = self.buckets.iter().position(|b| !b.is_empty())?;
-            let moved = std::mem::take(&mut self.buckets[i]);
-            self.last = moved.iter().map(|&(k, _)| k).min()?;
-            for &(k, v) in &moved {
-                let b = self.bucket(k);
-                self.buckets[b].push((k, v));
-            }
-            // Keep the allocation of the emptied bucket.
-            let mut moved = moved;
-            moved.clear();
-            self.buckets[i] = moved;
-        }
-        self.len -= 1;
-        self.buckets[0].pop().map(|(_, v)| v)
-    }
-}
-
 /// A move: offset, cost, and the bits (in the 3 x 3 x 3 neighbourhood mask
 /// of [`neighbourhood_bit`]) of the target and of every other voxel of its
 /// bounding box, all of which must be free.
@@ -400,7 +318,72 @@ pub struct GridResult {
     pub expanded: usize,
 }
 
-/// A* on the voxels under the benchmark's move model. Memory follows the
+/// The voxel grid as a search space: 26 moves, a diagonal one only when
+/// every voxel of its bounding box is free.
+struct Grid<'m> {
+    map: &'m VoxelMap,
+    moves: Vec<Move>,
+    /// Index offset of each move.
+    offsets: Vec<i64>,
+    size: [i64; 3],
+    goal: [u32; 3],
+    goal_index: u32,
+}
+
+impl Space for Grid<'_> {
+    type Node = u32;
+    type Label = ();
+    type Cost = f64;
+
+    fn heuristic(&self, node: u32, (): &()) -> f64 {
+        octile(self.map.coords(node), self.goal)
+    }
+
+    fn is_goal(&self, node: u32) -> bool {
+        node == self.goal_index
+    }
+
+    fn successors(&mut self, index: u32, (): &(), out: &mut Vec<Step<u32, (), f64>>) {
+        out.clear();
+        let [sx, sy, sz] = self.size;
+        let here = self.map.coords(index).map(i64::from);
+        let interior = here[0] > 0
+            && here[1] > 0
+            && here[2] > 0
+            && here[0] + 1 < sx
+            && here[1] + 1 < sy
+            && here[2] + 1 < sz;
+        let mut blocked = 0u32;
+        for (m, &off) in self.moves.iter().zip(&self.offsets) {
+            let b = if interior {
+                self.map.bit(u64::from(index).wrapping_add_signed(off))
+            } else {
+                self.map.is_blocked([
+                    here[0] + m.delta[0],
+                    here[1] + m.delta[1],
+                    here[2] + m.delta[2],
+                ])
+            };
+            if b {
+                blocked |= neighbourhood_bit(m.delta);
+            }
+        }
+        out.extend(
+            self.moves
+                .iter()
+                .zip(&self.offsets)
+                .filter(|(m, _)| blocked & m.need == 0)
+                .map(|(m, &off)| Step {
+                    to: (i64::from(index) + off) as u32,
+                    label: (),
+                    cost: m.cost,
+                }),
+        );
+    }
+}
+
+/// A* on the voxels under the benchmark's move model (the workspace's
+/// search core with a radix heap and a paged table). Memory follows the
 /// voxels the search touches (pages of 4,096), never the map's size.
 #[must_use]
 pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult {
@@ -415,69 +398,33 @@ pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult
         return unreachable;
     }
     let moves = moves();
-    let [sx, sy, sz] = map.size.map(i64::from);
-    let offsets: Vec<i64> = moves
+    let size = map.size.map(i64::from);
+    let offsets = moves
         .iter()
-        .map(|m| m.delta[0] + sx * (m.delta[1] + sy * m.delta[2]))
+        .map(|m| m.delta[0] + size[0] * (m.delta[1] + size[1] * m.delta[2]))
         .collect();
+    let mut grid = Grid {
+        map,
+        moves,
+        offsets,
+        size,
+        goal,
+        goal_index: g,
+    };
     let voxels = map.size.iter().map(|&v| v as usize).product();
-    let mut best = Table::new(voxels);
-    let mut open = RadixHeap::new();
-    *best.get_mut(s) = (0.0, false);
-    open.push(octile(start, goal), s);
-    let mut expanded = 0;
-    while let Some(index) = open.pop() {
-        // Keys pop in order, so the first pop of a voxel carries its best
-        // cost; later (stale) pops find it closed.
-        let entry = best.get_mut(index);
-        if entry.1 {
-            continue;
-        }
-        entry.1 = true;
-        let cost = entry.0;
-        if index == g {
-            return GridResult {
-                length: Some(cost),
-                expanded,
-            };
-        }
-        expanded += 1;
-        let here = map.coords(index).map(i64::from);
-        let interior = here[0] > 0
-            && here[1] > 0
-            && here[2] > 0
-            && here[0] + 1 < sx
-            && here[1] + 1 < sy
-            && here[2] + 1 < sz;
-        let mut blocked = 0u32;
-        for (m, &off) in moves.iter().zip(&offsets) {
-            let b = if interior {
-                map.bit(u64::from(index).wrapping_add_signed(off))
-            } else {
-                map.is_blocked([
-                    here[0] + m.delta[0],
-                    here[1] + m.delta[1],
-                    here[2] + m.delta[2],
-                ])
-            };
-            if b {
-                blocked |= neighbourhood_bit(m.delta);
-            }
-        }
-        for (m, &off) in moves.iter().zip(&offsets) {
-            if blocked & m.need != 0 {
-                continue;
-            }
-            let ti = (i64::from(index) + off) as u32;
-            let next = cost + m.cost;
-            let slot = best.get_mut(ti);
-            if !slot.1 && next < slot.0 {
-                slot.0 = next;
-                open.push(next + octile(map.coords(ti), goal), ti);
-            }
-        }
+    let mut table = PagedTable::new(voxels);
+    let mut open = RadixOpen::default();
+    let outcome = search::run::<_, _, _, Settled<u32>>(
+        &mut grid,
+        &mut table,
+        &mut open,
+        (s, ()),
+        &Limits::EXACT,
+    );
+    GridResult {
+        length: outcome.end.map(|end| table.record(end).g),
+        expanded: outcome.expanded,
     }
-    unreachable
 }
 
 /// The map as an occupancy octree of unit voxels: blocked voxels are gray
@@ -766,40 +713,6 @@ mod tests {
         assert_eq!(m.len(), 26);
         let sizes = |n: u32| m.iter().filter(|m| m.need.count_ones() == n).count();
         assert_eq!((sizes(1), sizes(3), sizes(7)), (6, 12, 8));
-    }
-
-    #[test]
-    fn radix_heap_pops_like_a_sorted_list() {
-        // A monotone workload: each push is at least the last popped key.
-        let mut heap = RadixHeap::new();
-        let mut oracle: Vec<(f64, u32)> = Vec::new();
-        let mut state = 7u64;
-        let mut rand = move || {
-            state = state
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1);
-            (state >> 33) as u32
-        };
-        let mut last = 0.0;
-        for round in 0..20_000u32 {
-            if rand() % 3 != 0 || oracle.is_empty() {
-                let key = last + f64::from(rand() % 50) * 0.25;
-                heap.push(key, round);
-                oracle.push((key, round));
-            } else {
-                let v = heap.pop().unwrap();
-                let min = oracle.iter().map(|e| e.0).fold(f64::INFINITY, f64::min);
-                let at = oracle.iter().position(|e| e.1 == v).unwrap();
-                assert_eq!(oracle[at].0, min, "popped a key above the minimum");
-                last = min;
-                oracle.swap_remove(at);
-            }
-        }
-        while let Some(v) = heap.pop() {
-            let at = oracle.iter().position(|e| e.1 == v).unwrap();
-            oracle.swap_remove(at);
-        }
-        assert!(oracle.is_empty());
     }
 
     #[test]

@@ -13,13 +13,12 @@ use serde::Serialize;
 
 use crate::build::{BuildError, BuildRequest, build_tree};
 use crate::character::{Character, Role};
-use crate::flight::{FlightError, FlightModel, FlightOptions, Status};
+use crate::collide::TriangleBvh;
+use crate::flight::{FlightError, FlightModel, FlightOptions};
 use crate::forbidden::ForbiddenSet;
+use crate::outcome::{Reason, Status};
 use crate::store::{self, StoreError, StoreHeader};
-use crate::surface_plan::{
-    DEFAULT_MAX_NODES, PathFault, SurfaceModel, SurfaceOptions, SurfaceStats,
-};
-use crate::validate::TriangleBvh;
+use crate::surface::{DEFAULT_MAX_NODES, PathFault, SurfaceModel, SurfaceOptions, SurfaceStats};
 use octree_core::octree::FreeComponents;
 use octree_core::{LinearOctree, OctreeError, TriangleParams};
 
@@ -209,12 +208,12 @@ pub struct PlanOutput {
     /// The character's profile name.
     pub character: String,
     /// Its role.
-    pub role: &'static str,
-    /// `found`, `partial`, `start_blocked`, `goal_blocked`, `unreachable`,
-    /// `budget_exhausted`.
-    pub status: &'static str,
+    pub role: Role,
+    /// What happened: `found`, `partial`, `start_blocked`, `goal_blocked`,
+    /// `unreachable`, `budget_exhausted` in JSON.
+    pub status: Status,
     /// Why a start or goal is blocked.
-    pub reason: Option<&'static str>,
+    pub reason: Option<Reason>,
     /// Metres from the (snapped) start, `null` without a path.
     pub length: Option<f64>,
     /// Search time, milliseconds.
@@ -453,7 +452,7 @@ impl<'s> Planner<'s> {
         let path = model.plan(scene.to_local(start), scene.to_local(goal), &options.flight)?;
         let clock = Instant::now();
         let mut validated = None;
-        if matches!(path.status, Status::Found | Status::Partial) {
+        if path.status.has_path() {
             let half = self.character.half_extents();
             if let Some((segment, triangle)) = bvh.first_collision(&path.waypoints, half) {
                 return Err(PlanError::Collision { segment, triangle });
@@ -462,7 +461,7 @@ impl<'s> Planner<'s> {
         }
         let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
         let answer = Answer {
-            role: "fly",
+            role: Role::Fly,
             status: path.status,
             reason: path.reason,
             length: path.length,
@@ -489,17 +488,13 @@ impl<'s> Planner<'s> {
         let path = model.plan(scene.to_local(start), scene.to_local(goal), options);
         let clock = Instant::now();
         let mut validated = None;
-        if matches!(path.status, Status::Found | Status::Partial) {
+        if path.status.has_path() {
             model.check_path(&path).map_err(PlanError::SurfaceCheck)?;
             validated = Some(CHECK_SURFACE_BODY);
         }
         let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
         let answer = Answer {
-            role: if self.character.role == Role::Walk {
-                "walk"
-            } else {
-                "crawl"
-            },
+            role: self.character.role,
             status: path.status,
             reason: path.reason,
             length: path.length,
@@ -535,8 +530,8 @@ impl<'s> Planner<'s> {
         PlanOutput {
             character: self.character.name.clone(),
             role: answer.role,
-            status: answer.status.as_str(),
-            reason: answer.reason.map(super::flight::Reason::as_str),
+            status: answer.status,
+            reason: answer.reason,
             length: answer.length,
             plan_ms: answer.plan_ms,
             validate_ms: answer.validate_ms,
@@ -576,9 +571,9 @@ fn ignored_forbidden_list(character: &Character) -> Option<String> {
 /// What either search answered, before it becomes a [`PlanOutput`].
 #[derive(Clone, Copy)]
 struct Answer {
-    role: &'static str,
+    role: Role,
     status: Status,
-    reason: Option<super::flight::Reason>,
+    reason: Option<Reason>,
     length: Option<f64>,
     plan_ms: f64,
     validate_ms: f64,
@@ -592,7 +587,7 @@ struct Answer {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BatchResult {
     /// As in [`PlanOutput::status`].
-    pub status: &'static str,
+    pub status: Status,
     /// As in [`PlanOutput::length`].
     pub length: Option<f64>,
     /// As in [`PlanOutput::plan_ms`].
@@ -631,12 +626,12 @@ impl BatchSummary {
                 times[((times.len() - 1) as f64 * p).round() as usize]
             }
         };
-        let count = |s: &str| results.iter().filter(|r| r.status == s).count();
+        let count = |s| results.iter().filter(|r| r.status == s).count();
         Self {
             queries: results.len(),
-            found: count("found"),
-            partial: count("partial"),
-            failed: results.len() - count("found") - count("partial"),
+            found: count(Status::Found),
+            partial: count(Status::Partial),
+            failed: results.len() - count(Status::Found) - count(Status::Partial),
             p50_ms: at(0.5),
             p95_ms: at(0.95),
             max_ms: times.last().copied().unwrap_or(0.0),
@@ -734,7 +729,11 @@ mod tests {
             length: None,
             plan_ms: ms,
         };
-        let s = BatchSummary::new(&[r("found", 3.0), r("partial", 1.0), r("goal_blocked", 2.0)]);
+        let s = BatchSummary::new(&[
+            r(Status::Found, 3.0),
+            r(Status::Partial, 1.0),
+            r(Status::GoalBlocked, 2.0),
+        ]);
         assert_eq!((s.queries, s.found, s.partial, s.failed), (3, 1, 1, 1));
         assert_eq!((s.p50_ms, s.max_ms), (2.0, 3.0));
     }

@@ -7,8 +7,9 @@
 use glam::{DVec3, Vec3};
 use octree_core::{Scene, SceneBuilder, UpAxis};
 use planner::character::{Character, Role};
-use planner::flight::{DEFAULT_REFINE, FlightModel, FlightOptions, Reason, Status};
-use planner::validate::first_collision;
+use planner::collide::first_collision;
+use planner::flight::{DEFAULT_REFINE, FlightModel, FlightOptions};
+use planner::outcome::{Reason, Status};
 
 /// Adds an axis-aligned box as its own object.
 fn add_box(b: &mut SceneBuilder, name: &str, min: DVec3, max: DVec3) {

@@ -11,9 +11,10 @@ use octree_core::{
     UpAxis,
 };
 use planner::character::{Character, Role};
-use planner::flight::{FlightError, FlightModel, FlightOptions, Reason, Status};
+use planner::collide::first_collision;
+use planner::flight::{FlightError, FlightModel, FlightOptions};
+use planner::outcome::{Reason, Status};
 use planner::plan::{PlanOptions, Planner};
-use planner::validate::first_collision;
 
 /// Adds an axis-aligned box as its own object.
 fn add_box(b: &mut SceneBuilder, name: &str, min: DVec3, max: DVec3) {

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 
 use base64::Engine;
 use glam::{DVec3, Vec3};
-use planner::validate::first_collision;
+use planner::collide::first_collision;
 use serde_json::{Value, json};
 
 use common::{ok_json, one_error, planner, validate_with_gltf_transform};

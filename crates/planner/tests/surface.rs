@@ -9,10 +9,11 @@
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
 use planner::character::{Character, Role};
-use planner::flight::Status;
+use planner::collide::closest_on_triangle;
 use planner::forbidden::ForbiddenSet;
-use planner::surface_plan::{
-    DEFAULT_MAX_NODES, MarkerSearch, SurfaceModel, SurfaceOptions, SurfacePath, closest_on_triangle,
+use planner::outcome::Status;
+use planner::surface::{
+    DEFAULT_MAX_NODES, MarkerSearch, SurfaceModel, SurfaceOptions, SurfacePath,
 };
 
 /// A quad `a b c d`, counter-clockwise seen from its front.
@@ -335,7 +336,7 @@ fn forbidden_objects_are_never_touched() {
     let on_river = plan(&m, &scene, [0.0, 0.0, 0.0], g, false);
     assert_eq!(on_river.status, Status::StartBlocked);
     assert_eq!(
-        on_river.reason.map(planner::flight::Reason::as_str),
+        on_river.reason.map(planner::outcome::Reason::as_str),
         Some("forbidden")
     );
     let m = model(&scene, &crawler(), &["river", "bridge"]);
@@ -390,13 +391,13 @@ fn starts_off_the_surface_are_snapped_or_refused() {
     let path = plan(&m, &scene, [-3.0, 2.0, 0.0], [3.0, 0.0, 0.0], false);
     assert_eq!(path.status, Status::StartBlocked);
     assert_eq!(
-        path.reason.map(planner::flight::Reason::as_str),
+        path.reason.map(planner::outcome::Reason::as_str),
         Some("off_surface")
     );
     let path = plan(&m, &scene, [-3.0, 0.0, 0.0], [30.0, 0.0, 0.0], false);
     assert_eq!(path.status, Status::GoalBlocked);
     assert_eq!(
-        path.reason.map(planner::flight::Reason::as_str),
+        path.reason.map(planner::outcome::Reason::as_str),
         Some("outside_scene")
     );
 }
@@ -404,7 +405,7 @@ fn starts_off_the_surface_are_snapped_or_refused() {
 /// What a path is, without its time.
 type Answer = (
     Status,
-    Option<planner::flight::Reason>,
+    Option<planner::outcome::Reason>,
     Vec<Vec3>,
     Vec<u32>,
     Vec<bool>,

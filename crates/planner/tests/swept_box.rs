@@ -17,7 +17,7 @@ use parry3d_f64::query::details::{
     intersection_test_support_map_support_map,
 };
 use parry3d_f64::shape::{Cuboid, SupportMap, Triangle};
-use planner::validate::swept_box_meets_triangle;
+use planner::collide::swept_box_meets_triangle;
 
 mod rng;
 use rng::Rng;

@@ -73,7 +73,7 @@ fn the_path_is_drawn_where_the_test_projects_it() {
     };
     let prepared = screenshot::prepare(&options(false)).unwrap();
     let plan = prepared.plan.as_ref().expect("a plan ran");
-    assert_eq!(plan.status, "found", "{plan:?}");
+    assert_eq!(plan.status, planner::outcome::Status::Found, "{plan:?}");
     assert!(plan.waypoints.len() >= 2);
     let scene = viewer::demo::demo_scene();
     let camera = camera_of(&scene);

@@ -80,7 +80,7 @@ fn ui_plans_switches_character_and_layers() {
     };
     settle(&mut h);
     let eagle = h.state().current_plan().cloned().expect("eagle planned");
-    assert_eq!(eagle.status, "found");
+    assert_eq!(eagle.status, planner::outcome::Status::Found);
     h.get_by_label("found");
     assert!(h.state().stats.leaves > 0 && h.state().stats.build_ms.is_some());
     mask_timings(&mut h);
@@ -93,7 +93,7 @@ fn ui_plans_switches_character_and_layers() {
     settle(&mut h);
     assert_eq!(h.state().settings.character.as_deref(), Some("drone"));
     let drone = h.state().current_plan().cloned().expect("drone planned");
-    assert_eq!(drone.status, "found");
+    assert_eq!(drone.status, planner::outcome::Status::Found);
     assert_ne!(
         drone.expanded, eagle.expanded,
         "stats change with the character"
@@ -358,7 +358,12 @@ fn ui_lifts_a_flyers_clicks_by_the_fly_height() {
     assert_eq!(plan.goal, held[1].to_array());
     let options = app.settings.search.options();
     let library = library_plan_between(&app.character().unwrap(), &options, held[0], held[1]);
-    assert_eq!(plan.status, "found", "{}", app.status);
+    assert_eq!(
+        plan.status,
+        planner::outcome::Status::Found,
+        "{}",
+        app.status
+    );
     assert_same_plan(plan, &library);
     assert_eq!(plan.expanded, library.expanded);
     for (a, b) in plan.waypoints.iter().zip(&library.waypoints) {

@@ -18,7 +18,7 @@ use planner::plan::{
     BatchResult, BatchSummary, Endpoint, PlanOptions, PlanOutput, Planner, Setup, parse_queries,
 };
 use planner::summary::SceneSummary;
-use planner::surface_plan::SurfaceOptions;
+use planner::surface::SurfaceOptions;
 use serde::Serialize;
 
 #[derive(Parser)]

@@ -647,7 +647,7 @@ fn stats_section(app: &ViewerApp, ui: &mut egui::Ui) {
         ),
         (
             "status",
-            plan.map_or_else(|| "-".to_owned(), |p| p.status.to_owned()),
+            plan.map_or_else(|| "-".to_owned(), |p| p.status.to_string()),
         ),
         (
             "3D frame",

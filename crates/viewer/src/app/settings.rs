@@ -8,7 +8,7 @@ use octree_core::octree::Adjacency;
 use planner::character::{Character, Role};
 use planner::flight::FlightOptions;
 use planner::plan::PlanOptions;
-use planner::surface_plan::SurfaceOptions;
+use planner::surface::SurfaceOptions;
 
 use crate::draw_data::BoxFilter;
 use crate::render::Layers;

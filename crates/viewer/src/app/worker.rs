@@ -536,7 +536,7 @@ mod tests {
                 }
             }
         }
-        assert_eq!(planned.unwrap().status, "found");
+        assert_eq!(planned.unwrap().status, planner::outcome::Status::Found);
     }
 
     /// Waits for reports until `stop` returns `Some`.
@@ -623,6 +623,6 @@ f {c} {d} {a}"
             Report::Failed { stage, message } => panic!("{stage}: {message}"),
             _ => None,
         });
-        assert_eq!(planned.status, "found");
+        assert_eq!(planned.status, planner::outcome::Status::Found);
     }
 }

@@ -1,0 +1,336 @@
+//! One best-first search (A*) for every role: flight over free octree
+//! leaves, walking and crawling over the surface graph, and the Moving AI
+//! voxel grid.
+//!
+//! A [`Space`] says what the search explores: a node's successors with
+//! their step costs, the heuristic, and the goal. Two hooks change the
+//! search without copying it:
+//! * [`Space::straight`] makes it any-angle (Theta*): a successor is
+//!   reached straight from the current node's parent when that move is
+//!   free and cheaper;
+//! * lazy items ([`Arrival`]) make it lazy: a move is tested with
+//!   [`Space::move_free`] only when it pops, and a node whose move fails
+//!   is reopened from its closed neighbours.
+//!
+//! The open list ([`open`]) and the per-node records ([`table`]) are
+//! chosen per space: a binary heap or a monotone radix heap, a hash map,
+//! a reusable dense array or pages allocated on first touch. [`run`]
+//! holds what every search shares: the budget, the best-so-far node for
+//! partial answers, and the statuses; [`walk_back`] the path.
+
+pub mod open;
+pub mod table;
+
+use std::cmp::Ordering;
+use std::hash::Hash;
+use std::ops::Add;
+
+use rustc_hash::FxHashSet;
+
+pub use open::{Arrival, BinaryOpen, Item, Open, RadixOpen, Settled};
+pub use table::{DenseTable, HashTable, PagedTable, Record, Table};
+
+use crate::outcome::Status;
+
+/// A path cost: `f32` (the surface graph) or `f64`.
+pub trait Cost: Copy + PartialOrd + Add<Output = Self> {
+    /// No cost.
+    const ZERO: Self;
+    /// Not reached.
+    const INFINITY: Self;
+    /// A total order (costs are never NaN; ties of equal costs compare
+    /// equal).
+    fn total_cmp(&self, other: &Self) -> Ordering;
+}
+
+impl Cost for f32 {
+    const ZERO: Self = 0.0;
+    const INFINITY: Self = Self::INFINITY;
+    fn total_cmp(&self, other: &Self) -> Ordering {
+        Self::total_cmp(self, other)
+    }
+}
+
+impl Cost for f64 {
+    const ZERO: Self = 0.0;
+    const INFINITY: Self = Self::INFINITY;
+    fn total_cmp(&self, other: &Self) -> Ordering {
+        Self::total_cmp(self, other)
+    }
+}
+
+/// A move out of a node.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Step<N, L, C> {
+    /// The node it reaches.
+    pub to: N,
+    /// What the move carries into that node (see [`Space::Label`]).
+    pub label: L,
+    /// Its cost.
+    pub cost: C,
+}
+
+/// What a search explores.
+pub trait Space {
+    /// A node: an index or a key.
+    type Node: Copy + Eq + Ord + Hash;
+    /// What the move into a node carries and the node keeps once it is
+    /// reached: the point where a flight enters a leaf, the face a surface
+    /// move runs on, or nothing.
+    type Label: Copy + Default;
+    /// The cost type.
+    type Cost: Cost;
+
+    /// A lower bound of the cost from `node` (reached with `label`) to
+    /// the goal; consistent, so that nodes close with their best cost.
+    fn heuristic(&self, node: Self::Node, label: &Self::Label) -> Self::Cost;
+
+    /// Whether `node` is the goal.
+    fn is_goal(&self, node: Self::Node) -> bool;
+
+    /// The moves out of `node`, reached with `label`, into `out` (cleared
+    /// first). A lazy space's moves are symmetric: `a` lists `b` with the
+    /// same label and cost as `b` lists `a`.
+    fn successors(
+        &mut self,
+        node: Self::Node,
+        label: &Self::Label,
+        out: &mut Vec<Step<Self::Node, Self::Label, Self::Cost>>,
+    );
+
+    /// Whether [`Space::straight`] is asked (any-angle search); the
+    /// default is no.
+    fn any_angle(&self) -> bool {
+        false
+    }
+
+    /// Any-angle hook: the cost of the straight move from `from` (a closed
+    /// node, the parent of the one being expanded) to `to` with its
+    /// label, when that move is free; `None` (the default) when it is
+    /// not.
+    fn straight(
+        &mut self,
+        from: (Self::Node, &Self::Label),
+        to: (Self::Node, &Self::Label),
+    ) -> Option<Self::Cost> {
+        let _ = (from, to);
+        None
+    }
+
+    /// Lazy hook: whether the move `from -> to` on `label` is free, asked
+    /// when it pops (for [`Arrival`] items only; the default is free).
+    fn move_free(&mut self, from: Self::Node, to: Self::Node, label: &Self::Label) -> bool {
+        let _ = (from, to, label);
+        true
+    }
+}
+
+/// When a search stops.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Nodes expanded at most; the search is `budget_exhausted` when it
+    /// would expand one more.
+    pub budget: usize,
+    /// Whether an unreachable goal gives a partial answer (the closed
+    /// node nearest the goal by the heuristic) instead of `unreachable`.
+    pub partial: bool,
+}
+
+impl Limits {
+    /// No budget, no partial answers.
+    pub const EXACT: Self = Self {
+        budget: usize::MAX,
+        partial: false,
+    };
+}
+
+/// How a search ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Outcome<N> {
+    /// `Found`, `Partial`, `Unreachable` or `BudgetExhausted`.
+    pub status: Status,
+    /// The node the path ends at: the goal, or for a partial answer the
+    /// closed node nearest it; `None` without a path.
+    pub end: Option<N>,
+    /// Nodes expanded.
+    pub expanded: usize,
+}
+
+/// Runs A* over `space` from `start` (reached with its label), with the
+/// records in `table` (reset by the caller) and the open list `open`
+/// (empty). The item type `I` of the open list makes the search eager
+/// ([`Settled`]: a node's record is updated when a cheaper move into it
+/// is found) or lazy ([`Arrival`]: the open list carries each move, tested
+/// when it pops).
+pub fn run<S, T, O, I>(
+    space: &mut S,
+    table: &mut T,
+    open: &mut O,
+    start: (S::Node, S::Label),
+    limits: &Limits,
+) -> Outcome<S::Node>
+where
+    S: Space,
+    T: Table<S::Node, S::Label, S::Cost>,
+    O: Open<S::Cost, I>,
+    I: Item<S>,
+{
+    let (s, start_label) = start;
+    *table.record(s) = Record {
+        g: S::Cost::ZERO,
+        parent: None,
+        label: start_label,
+        closed: false,
+    };
+    let h0 = space.heuristic(s, &start_label);
+    open.push(h0, I::new(s, None, start_label, S::Cost::ZERO));
+    let mut best = (h0, s);
+    let mut expanded = 0;
+    // Lazy searches: the moves that failed their test in this search.
+    let mut failed: FxHashSet<(S::Node, S::Node)> = FxHashSet::default();
+    let mut steps = Vec::new();
+    let any_angle = space.any_angle();
+    let status = loop {
+        let Some(item) = open.pop() else {
+            break Status::Unreachable;
+        };
+        let v = item.node();
+        if table.record(v).closed {
+            continue;
+        }
+        if let Some((from, label, g)) = item.arrival() {
+            if let Some(p) = from {
+                if failed.contains(&(p, v)) {
+                    continue;
+                }
+                if !space.move_free(p, v, &label) {
+                    failed.insert((p, v));
+                    // The goal keeps every arrival it was given instead.
+                    if !space.is_goal(v) {
+                        reopen(space, table, open, &failed, v, &label, &mut steps);
+                    }
+                    continue;
+                }
+            }
+            *table.record(v) = Record {
+                g,
+                parent: from,
+                label,
+                closed: false,
+            };
+        }
+        let here = table.record(v);
+        here.closed = true;
+        let here = *here;
+        if space.is_goal(v) {
+            return Outcome {
+                status: Status::Found,
+                end: Some(v),
+                expanded,
+            };
+        }
+        let h = space.heuristic(v, &here.label);
+        if h < best.0 {
+            best = (h, v);
+        }
+        if expanded >= limits.budget {
+            break Status::BudgetExhausted;
+        }
+        expanded += 1;
+        space.successors(v, &here.label, &mut steps);
+        for step in &steps {
+            let w = step.to;
+            let there = *table.record(w);
+            if there.closed || (I::LAZY && failed.contains(&(v, w))) {
+                continue;
+            }
+            let (mut g, mut from) = (here.g + step.cost, v);
+            if let Some(p) = here.parent.filter(|_| any_angle) {
+                let up = *table.record(p);
+                if let Some(c) = space.straight((p, &up.label), (w, &step.label)) {
+                    let via = up.g + c;
+                    if via < g {
+                        (g, from) = (via, p);
+                    }
+                }
+            }
+            if I::LAZY {
+                // Every arrival at the goal is kept (it is never reopened).
+                if g < there.g || space.is_goal(w) {
+                    if g < there.g {
+                        table.record(w).g = g;
+                    }
+                    let f = g + space.heuristic(w, &step.label);
+                    open.push(f, I::new(w, Some(from), step.label, g));
+                }
+            } else if g < there.g {
+                *table.record(w) = Record {
+                    g,
+                    parent: Some(from),
+                    label: step.label,
+                    closed: false,
+                };
+                let f = g + space.heuristic(w, &step.label);
+                open.push(f, I::new(w, Some(from), step.label, g));
+            }
+        }
+    };
+    let partial = status == Status::Unreachable && limits.partial;
+    Outcome {
+        status: if partial { Status::Partial } else { status },
+        end: partial.then_some(best.1),
+        expanded,
+    }
+}
+
+/// A lazy search's node `v` whose move failed: its cost is forgotten and
+/// it is queued again from every closed neighbour whose move into it has
+/// not failed.
+fn reopen<S, T, O, I>(
+    space: &mut S,
+    table: &mut T,
+    open: &mut O,
+    failed: &FxHashSet<(S::Node, S::Node)>,
+    v: S::Node,
+    label: &S::Label,
+    steps: &mut Vec<Step<S::Node, S::Label, S::Cost>>,
+) where
+    S: Space,
+    T: Table<S::Node, S::Label, S::Cost>,
+    O: Open<S::Cost, I>,
+    I: Item<S>,
+{
+    table.record(v).g = S::Cost::INFINITY;
+    space.successors(v, label, steps);
+    for step in steps.iter() {
+        let w = step.to;
+        let there = *table.record(w);
+        if !there.closed || failed.contains(&(w, v)) {
+            continue;
+        }
+        let g = there.g + step.cost;
+        let here = table.record(v);
+        if g < here.g {
+            here.g = g;
+        }
+        let f = g + space.heuristic(v, &step.label);
+        open.push(f, I::new(v, Some(w), step.label, g));
+    }
+}
+
+/// The nodes from the start to `end` with the labels they were reached
+/// with, following the parents in `table`.
+pub fn walk_back<N: Copy, L: Copy, C: Copy>(
+    table: &mut impl Table<N, L, C>,
+    end: N,
+) -> Vec<(N, L)> {
+    let mut out = Vec::new();
+    let mut at = Some(end);
+    while let Some(v) = at {
+        let r = *table.record(v);
+        out.push((v, r.label));
+        at = r.parent;
+    }
+    out.reverse();
+    out
+}

@@ -1,0 +1,137 @@
+//! The independent check of a walker's or crawler's path.
+
+use glam::Vec3;
+
+use super::{SurfaceModel, SurfacePath};
+use crate::collide::{closest_on_triangle, segment_crosses};
+
+/// Why a walker's or crawler's path fails [`SurfaceModel::check_path`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum PathFault {
+    /// A waypoint's face is one the character may not use.
+    #[error("waypoint {waypoint} is on face {face}, which the character may not use")]
+    NotAllowed {
+        /// Waypoint index.
+        waypoint: usize,
+        /// Triangle index.
+        face: u32,
+    },
+    /// A waypoint (or a segment's start) is not on the face it names.
+    #[error("waypoint {waypoint} is off its face {face}")]
+    OffFace {
+        /// Waypoint index.
+        waypoint: usize,
+        /// Triangle index.
+        face: u32,
+    },
+    /// A link between faces is longer than the step or reach allows.
+    #[error("segment {segment} is a link longer than the step or reach")]
+    LinkTooLong {
+        /// Segment index.
+        segment: usize,
+    },
+    /// The body swept along a segment meets a triangle.
+    #[error("segment {segment} meets triangle {triangle}")]
+    Collision {
+        /// Segment index.
+        segment: usize,
+        /// Triangle index.
+        triangle: u32,
+    },
+}
+
+impl<'s> SurfaceModel<'s> {
+    /// Checks a planned path without the search's structures: every
+    /// waypoint on an allowed face (within 1e-4 of the scene's size); each
+    /// move between two points of one face, or a link within the step (or
+    /// gap) reach; a walker's lifted box swept along the path meets no
+    /// triangle (the same test as [`TriangleBvh::first_collision`]); a
+    /// crawler's feet, just above each face, cross no triangle.
+    ///
+    /// # Errors
+    /// The first failure, as a [`PathFault`] naming the waypoint or
+    /// segment and the face or triangle.
+    pub fn check_path(&self, path: &SurfacePath) -> Result<(), PathFault> {
+        let scene = self.scene;
+        let tol = 1e-4 * f64::from(scene.bounds().diagonal());
+        let on = |p: Vec3, f: u32| {
+            let tri = scene.triangle(f as usize).map(Vec3::as_dvec3);
+            closest_on_triangle(p.as_dvec3(), tri).distance(p.as_dvec3()) <= tol
+        };
+        let w = &path.waypoints;
+        for (i, (&p, &f)) in w.iter().zip(&path.faces).enumerate() {
+            if !self.allowed[f as usize] {
+                return Err(PathFault::NotAllowed {
+                    waypoint: i,
+                    face: f,
+                });
+            }
+            if !on(p, f) {
+                return Err(PathFault::OffFace {
+                    waypoint: i,
+                    face: f,
+                });
+            }
+        }
+        for i in 1..w.len() {
+            let (a, b, f) = (w[i - 1], w[i], path.faces[i]);
+            if path.links.get(i).copied().unwrap_or(false) {
+                let d = b - a;
+                let reach = f64::from(self.body.reach) + tol;
+                let ok = if self.body.crawl {
+                    f64::from(d.length()) <= reach
+                } else {
+                    f64::from(d.y.abs()) <= f64::from(self.body.max_step) + tol
+                        && f64::from(d.x.hypot(d.z)) <= reach
+                };
+                if !ok {
+                    return Err(PathFault::LinkTooLong { segment: i - 1 });
+                }
+                continue;
+            }
+            if !on(a, f) {
+                return Err(PathFault::OffFace {
+                    waypoint: i - 1,
+                    face: f,
+                });
+            }
+            if self.body.crawl {
+                let n = self.normal[f as usize] * self.body.heights[0];
+                let (pa, pb) = ((a + n).as_dvec3(), (b + n).as_dvec3());
+                let e = f64::from(self.eps);
+                let mut hit = None;
+                self.bvh.any_in_box(
+                    (a + n).min(b + n) - self.eps,
+                    (a + n).max(b + n) + self.eps,
+                    |t| {
+                        let crosses = segment_crosses(
+                            pa,
+                            pb,
+                            scene.triangle(t as usize).map(Vec3::as_dvec3),
+                            e,
+                            e,
+                        );
+                        if crosses {
+                            hit = Some(t);
+                        }
+                        crosses
+                    },
+                );
+                if let Some(triangle) = hit {
+                    return Err(PathFault::Collision {
+                        segment: i - 1,
+                        triangle,
+                    });
+                }
+            }
+        }
+        if !self.body.crawl {
+            let up = Vec3::Y * self.body.lift_centre;
+            let lifted: Vec<Vec3> = w.iter().map(|&p| p + up).collect();
+            if let Some((segment, triangle)) = self.bvh.first_collision(&lifted, self.body.half) {
+                return Err(PathFault::Collision { segment, triangle });
+            }
+        }
+        Ok(())
+    }
+}

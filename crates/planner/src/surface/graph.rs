@@ -1,0 +1,319 @@
+//! Building the surface graph: which faces the character may use, the
+//! nodes and arcs, where the body fits, and the graph's connected
+//! components.
+
+use std::sync::Mutex;
+use std::sync::atomic::AtomicU8;
+use std::time::Instant;
+
+use glam::Vec3;
+use octree_core::contacts::contacts_between_groups;
+use octree_core::union_find;
+use octree_core::{BuildLimits, LinearOctree, OctreeError, Scene};
+use rayon::prelude::*;
+
+use super::body::{Body, walkable};
+use super::moves::MOVE_UNKNOWN;
+use super::nodes::{LinkInput, NodeSet, face_arcs};
+use super::{MarkerSearch, NONE, SurfaceMesh, SurfaceModel, SurfaceStats};
+use crate::character::{Character, Role};
+use crate::collide::TriangleBvh;
+use crate::forbidden::ForbiddenSet;
+
+/// Compressed rows: `items[start[i]..start[i + 1]]`.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Rows {
+    pub(super) start: Vec<u32>,
+    pub(super) items: Vec<u32>,
+}
+
+impl Rows {
+    /// From `(row, item)` pairs; items keep their order within a row.
+    pub(super) fn from_pairs(rows: usize, pairs: &[(u32, u32)]) -> Self {
+        let mut count = vec![0u32; rows + 1];
+        for &(r, _) in pairs {
+            count[r as usize + 1] += 1;
+        }
+        for i in 0..rows {
+            count[i + 1] += count[i];
+        }
+        let mut fill = count.clone();
+        let mut items = vec![0; pairs.len()];
+        for &(r, x) in pairs {
+            items[fill[r as usize] as usize] = x;
+            fill[r as usize] += 1;
+        }
+        Self {
+            start: count,
+            items,
+        }
+    }
+
+    pub(super) fn get(&self, i: usize) -> &[u32] {
+        &self.items[self.start[i] as usize..self.start[i + 1] as usize]
+    }
+
+    pub(super) fn bytes(&self) -> usize {
+        4 * (self.start.len() + self.items.len())
+    }
+}
+
+impl<'s> SurfaceModel<'s> {
+    /// Builds the graph of `scene` for a walking or crawling `character`,
+    /// with the contacts found through `tree` (a triangle octree of the
+    /// scene) and the objects of `forbidden` closed to it.
+    ///
+    /// # Errors
+    /// A flying character, bad sizes, a graph over the memory budget, or a
+    /// cancelled build.
+    #[allow(clippy::too_many_lines)]
+    pub fn build(
+        scene: &'s Scene,
+        tree: &LinearOctree,
+        character: &Character,
+        forbidden: &ForbiddenSet,
+        max_nodes: usize,
+        limits: &BuildLimits,
+    ) -> Result<Self, OctreeError> {
+        let clock = Instant::now();
+        let invalid = |message: String| OctreeError::InvalidParameter {
+            name: format!("character {:?}", character.name),
+            message,
+        };
+        if character.role == Role::Fly {
+            return Err(invalid(
+                "flies: surface planning is for walkers and crawlers".into(),
+            ));
+        }
+        let s = character.size;
+        if !(s.is_finite() && s.min_element() > 0.0) {
+            return Err(invalid(format!(
+                "size must be finite and positive on every axis, not {s}"
+            )));
+        }
+        let eps = scene.eps();
+        let body = Body::new(character, eps);
+        let n_tri = scene.triangles().len();
+        let mesh = SurfaceMesh::new(scene);
+        let forbidden_face: Vec<bool> = scene
+            .triangle_objects()
+            .iter()
+            .map(|o| forbidden.contains(o.index()))
+            .collect();
+        let normal: Vec<Vec3> = (0..n_tri)
+            .map(|t| {
+                let [a, b, c] = scene.triangle(t).map(Vec3::as_dvec3);
+                (b - a).cross(c - a).normalize_or_zero().as_vec3()
+            })
+            .collect();
+        let allowed: Vec<bool> = (0..n_tri)
+            .map(|t| {
+                !forbidden_face[t]
+                    && normal[t] != Vec3::ZERO
+                    && (body.crawl || walkable(normal[t], body.cos_slope))
+            })
+            .collect();
+        let mut stats = SurfaceStats {
+            allowed_faces: allowed.iter().filter(|&&a| a).count(),
+            forbidden_faces: forbidden_face.iter().filter(|&&f| f).count(),
+            ..SurfaceStats::default()
+        };
+        let base = if body.crawl {
+            0.5 * s.x.min(s.z)
+        } else {
+            body.foot
+        };
+        let spacing = choose_spacing(scene, &allowed, base.max(eps * 16.0), max_nodes, limits)?;
+        stats.spacing = spacing;
+
+        let mut nodes = NodeSet::default();
+        let (vnode, edge_nodes) = nodes.add_vertices_and_edges(scene, &mesh, &allowed, spacing);
+        limits.check_cancel()?;
+        nodes.add_lattices(scene, &allowed, &normal, spacing);
+        limits.check_cancel()?;
+        let clock_contacts = Instant::now();
+        let contacts = contacts_between_groups(scene, tree, &mesh.contact_groups(scene), eps);
+        stats.contacts_ms = clock_contacts.elapsed().as_secs_f64() * 1e3;
+        stats.contacts = nodes.add_contacts(&contacts, &allowed, spacing);
+        let clock_bvh = Instant::now();
+        let bvh = TriangleBvh::new(scene);
+        stats.bvh_ms = clock_bvh.elapsed().as_secs_f64() * 1e3;
+        let links = nodes.add_links(&LinkInput {
+            scene,
+            mesh: &mesh,
+            bvh: &bvh,
+            allowed: &allowed,
+            body: &body,
+            vnode: &vnode,
+            edge_nodes: &edge_nodes,
+        });
+        limits.check_cancel()?;
+        let n_nodes = nodes.pos.len();
+        let mut membership = std::mem::take(&mut nodes.membership);
+        membership.sort_unstable();
+        membership.dedup();
+        let node_faces = Rows::from_pairs(n_nodes, &membership);
+        let by_face: Vec<(u32, u32)> = membership.iter().map(|&(n, f)| (f, n)).collect();
+        drop(membership);
+        let face_nodes = Rows::from_pairs(n_tri, &by_face);
+        drop(by_face);
+        let mut arc_list = face_arcs(&nodes.pos, &face_nodes, 1.5 * spacing);
+        stats.arcs = arc_list.len();
+        stats.links = links.len();
+        arc_list.extend(links.iter().map(|&(a, b)| (a, b, NONE)));
+        arc_list.sort_unstable();
+        arc_list.dedup();
+        let pairs: Vec<(u32, u32)> = arc_list.iter().map(|&(a, b, _)| (a, b)).collect();
+        let arcs = Rows::from_pairs(n_nodes, &pairs);
+        let arc_face: Vec<u32> = arc_list.iter().map(|&(_, _, f)| f).collect();
+        let arc_count = arc_face.len();
+        drop(arc_list);
+        let mut model = Self {
+            scene,
+            tree: tree.clone(),
+            bvh,
+            markers: MarkerSearch::default(),
+            body,
+            eps,
+            normal,
+            allowed,
+            forbidden_face,
+            pos: nodes.pos,
+            seg: nodes.seg,
+            segs: nodes.segs,
+            contact: nodes.contact,
+            contact_faces: nodes.contact_faces,
+            node_faces,
+            face_nodes,
+            arcs,
+            arc_face,
+            valid: Vec::new(),
+            move_cache: (0..arc_count)
+                .map(|_| AtomicU8::new(MOVE_UNKNOWN))
+                .collect(),
+            scratch: Mutex::new(Vec::new()),
+            component: Vec::new(),
+            stats,
+        };
+        // Where the body fits (walkers: the lifted box; crawlers: the
+        // column along each lattice node's face normal).
+        let valid: Vec<bool> = (0..n_nodes)
+            .into_par_iter()
+            .map(|n| {
+                let faces = model.node_faces.get(n);
+                match faces {
+                    [f] => model.fits(model.pos[n], *f),
+                    _ if !model.body.crawl => model.fits(model.pos[n], faces[0]),
+                    _ => true,
+                }
+            })
+            .collect();
+        model.stats.blocked_nodes = valid.iter().filter(|&&v| !v).count();
+        model.valid = valid;
+        model.component = model.graph_components();
+        model.stats.components = model.component.iter().max().map_or(0, |&c| c as usize + 1);
+        model.stats.nodes = n_nodes;
+        model.stats.bytes = model.heap_bytes();
+        model.stats.build_ms = clock.elapsed().as_secs_f64() * 1e3;
+        Ok(model)
+    }
+
+    /// The connected components of the graph over the nodes where the
+    /// body fits (a union-find over the arcs), ranked by their first node.
+    pub(super) fn graph_components(&self) -> Vec<u32> {
+        let n = self.pos.len();
+        let mut parent: Vec<u32> = (0..n as u32).collect();
+        for a in 0..n {
+            if !self.valid[a] {
+                continue;
+            }
+            for &b in self.arcs.get(a) {
+                if self.valid[b as usize] {
+                    union_find::union(&mut parent, a as u32, b);
+                }
+            }
+        }
+        union_find::dense_labels(&mut parent).0
+    }
+
+    /// The components of the nodes where the body fits on face `f`.
+    pub(super) fn face_components(&self, f: u32) -> Vec<u32> {
+        let mut c: Vec<u32> = self
+            .face_nodes
+            .get(f as usize)
+            .iter()
+            .filter(|&&v| self.valid[v as usize])
+            .map(|&v| self.component[v as usize])
+            .collect();
+        c.sort_unstable();
+        c.dedup();
+        c
+    }
+
+    /// Whether a path from a point on face `sf` to one on `gf` may exist:
+    /// the faces are the same, or some node of one shares a component with
+    /// some node of the other.
+    pub(super) fn may_join(&self, sf: u32, gf: u32) -> bool {
+        if sf == gf {
+            return true;
+        }
+        let b = self.face_components(gf);
+        self.face_components(sf)
+            .iter()
+            .any(|c| b.binary_search(c).is_ok())
+    }
+
+    /// The node where the body fits, of a component of face `f`'s nodes,
+    /// nearest `p`.
+    pub(super) fn nearest_node_joined_to(&self, f: u32, p: Vec3) -> Option<u32> {
+        let comps = self.face_components(f);
+        (0..self.pos.len() as u32)
+            .filter(|&v| {
+                self.valid[v as usize] && comps.binary_search(&self.component[v as usize]).is_ok()
+            })
+            .min_by(|&a, &b| {
+                self.pos[a as usize]
+                    .distance(p)
+                    .total_cmp(&self.pos[b as usize].distance(p))
+                    .then(a.cmp(&b))
+            })
+    }
+}
+
+/// The lattice spacing: `base`, coarsened until the estimated node count
+/// is under `max_nodes`; an error when even that is over the memory budget.
+pub(super) fn choose_spacing(
+    scene: &Scene,
+    allowed: &[bool],
+    base: f32,
+    max_nodes: usize,
+    limits: &BuildLimits,
+) -> Result<f32, OctreeError> {
+    let mut area = 0.0f64;
+    let mut edge_length = 0.0f64;
+    for t in (0..allowed.len()).filter(|&t| allowed[t]) {
+        let [a, b, c] = scene.triangle(t).map(Vec3::as_dvec3);
+        area += 0.5 * (b - a).cross(c - a).length();
+        edge_length += (b - a).length() + (c - b).length() + (a - c).length();
+    }
+    let faces = allowed.len() as f64;
+    let estimate = |d: f64| area / (d * d) + edge_length / (2.0 * d) + 3.0 * faces;
+    let max_nodes = max_nodes.max(1024) as f64;
+    let mut spacing = base;
+    while estimate(f64::from(spacing)) > max_nodes
+        && estimate(f64::from(spacing) * 1.25) < estimate(f64::from(spacing))
+    {
+        spacing *= 1.25;
+    }
+    // Positions, indices, memberships and about ten moves a node.
+    let per_node = 4 * 4 + 12 * 12;
+    let bytes = (estimate(f64::from(spacing)) as u64).saturating_mul(per_node);
+    if bytes > limits.memory_budget {
+        return Err(OctreeError::OverBudget {
+            what: "surface graph".into(),
+            estimate: bytes,
+            limit: limits.memory_budget,
+        });
+    }
+    Ok(spacing)
+}

@@ -1,0 +1,356 @@
+//! Surface planning for walking and crawling characters (the paper's
+//! precise model).
+//!
+//! The graph's nodes lie on the faces a character may stand on: welded
+//! vertices, points along every edge, a lattice inside each face, points
+//! along the contacts where objects or pieces meet (the triangle
+//! intersection pass), and, for walkers, the far ends of step links (a
+//! border edge joined to walkable faces within `max_step` up or down and
+//! the body's radius across). Nodes of one face are joined when they lie
+//! within 1.5 lattice spacings; a move is a straight segment on one face,
+//! so it never leaves the surface.
+//!
+//! Before a move is taken it is tested for collision, lazily when the
+//! search pops it: a walker's upright box, lifted by its step height (so a
+//! step or the slope it stands on is no wall), swept along the move
+//! against the triangles; a crawler's marker segments at its feet, middle
+//! and head along the face normal, each tested for a strict crossing of a
+//! triangle (touching is allowed). At a contact a move must leave into the
+//! front side of the face met, so a crawler climbs out of the ground onto
+//! a trunk and not down its buried part. The found path is shortened:
+//! shortcuts within one face, then waypoints on edges and contacts slide
+//! along them to the shortest position the moves allow (the length is a
+//! convex function of those positions: this converges to the geodesic of
+//! the face strip), and corners slide towards the straight line until they
+//!
+//! The module's parts: [`mesh`] (welding, adjacency and pieces of the
+//! scene's triangles), `body` (the character's collision body), `graph`
+//! and `nodes` (the graph build), `moves` (the collision tests of a move
+//! and their cache), `snap` (putting a start or goal on the surface),
+//! `walk` (the query's search space over the search core), `shorten`
+//! (shortening the found path) and `check` (the independent check of a
+//! path).
+
+mod body;
+mod check;
+mod graph;
+pub mod mesh;
+mod moves;
+mod nodes;
+mod shorten;
+mod snap;
+mod walk;
+
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicU8, Ordering};
+use std::time::Instant;
+
+use glam::Vec3;
+use octree_core::LinearOctree;
+use octree_core::Scene;
+
+use crate::collide::TriangleBvh;
+use crate::outcome::{Reason, Status};
+use crate::search::DenseTable;
+
+pub use check::PathFault;
+pub use mesh::SurfaceMesh;
+
+use body::Body;
+use graph::Rows;
+use moves::MOVE_UNKNOWN;
+
+/// Marks a step link in a face slot, and "none" in index slots.
+const NONE: u32 = u32::MAX;
+
+/// Default cap on graph nodes; the lattice coarsens to stay under it.
+pub const DEFAULT_MAX_NODES: usize = 4_000_000;
+
+/// Search options for walkers and crawlers.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceOptions {
+    /// Expanded nodes after which the search gives up.
+    pub node_budget: usize,
+    /// Distance within which a start or goal off the surface is moved onto
+    /// it; `None`: 0.5 m for walkers, the largest edge for crawlers.
+    pub snap: Option<f32>,
+    /// Report `partial` instead of `unreachable`.
+    pub partial: bool,
+}
+
+impl Default for SurfaceOptions {
+    fn default() -> Self {
+        Self {
+            node_budget: 2_000_000,
+            snap: None,
+            partial: true,
+        }
+    }
+}
+
+/// A planned surface path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SurfacePath {
+    /// What happened.
+    pub status: Status,
+    /// Why the start or goal is blocked.
+    pub reason: Option<Reason>,
+    /// Points on the surface (local frame), from the (snapped) start.
+    pub waypoints: Vec<Vec3>,
+    /// The face each waypoint lies on (the face of the move into it; the
+    /// start's own face for the first).
+    pub faces: Vec<u32>,
+    /// Whether each waypoint was reached by a step or gap link (not a
+    /// move on a face).
+    pub links: Vec<bool>,
+    /// Metres, `None` without a path.
+    pub length: Option<f64>,
+    /// How far the start moved onto the surface.
+    pub start_snap: f32,
+    /// How far the goal moved onto the surface.
+    pub goal_snap: f32,
+    /// Nodes expanded.
+    pub expanded: usize,
+    /// Move (collision) tests run.
+    pub move_tests: usize,
+    /// Planning time, milliseconds.
+    pub plan_ms: f64,
+}
+
+/// What the graph holds.
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct SurfaceStats {
+    /// Faces the character may stand on.
+    pub allowed_faces: usize,
+    /// Faces of forbidden objects.
+    pub forbidden_faces: usize,
+    /// Graph nodes.
+    pub nodes: usize,
+    /// Directed moves within faces.
+    pub arcs: usize,
+    /// Step (walkers) or gap (crawlers) links, each direction counted.
+    pub links: usize,
+    /// Contacts between objects and pieces used as doorways.
+    pub contacts: usize,
+    /// Nodes whose body does not fit (never entered).
+    pub blocked_nodes: usize,
+    /// Lattice spacing, metres.
+    pub spacing: f32,
+    /// Heap bytes of the graph's arrays.
+    pub bytes: usize,
+    /// Connected components of the graph (nodes where the body fits).
+    pub components: usize,
+    /// Contact pass, milliseconds.
+    pub contacts_ms: f64,
+    /// The triangle BVH (step links, the crawlers' marker tests and the
+    /// path check), milliseconds.
+    pub bvh_ms: f64,
+    /// Everything, milliseconds.
+    pub build_ms: f64,
+}
+
+/// How a crawler's marker segments find the triangles they may cross.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum MarkerSearch {
+    /// The triangles whose BVH boxes meet the segment's box (the default:
+    /// about twice as fast on the dungeon and paper scene 2, same paths).
+    #[default]
+    Bvh,
+    /// The triangles of the gray leaves of the triangle octree that the
+    /// segment passes through, as the paper describes.
+    Octree,
+}
+
+/// A character's surface graph over a scene.
+pub struct SurfaceModel<'s> {
+    scene: &'s Scene,
+    /// The triangle octree: crawlers' marker segments walk its gray leaves.
+    tree: LinearOctree,
+    /// Candidates for walkers' swept boxes, snapping, links and (by
+    /// default) crawlers' marker segments.
+    bvh: TriangleBvh<'s>,
+    markers: MarkerSearch,
+    body: Body,
+    eps: f32,
+    normal: Vec<Vec3>,
+    allowed: Vec<bool>,
+    forbidden_face: Vec<bool>,
+    pos: Vec<Vec3>,
+    /// Per node: the segment it may slide along (edges, contacts), or NONE.
+    seg: Vec<u32>,
+    segs: Vec<[Vec3; 2]>,
+    /// Per node: its contact's two faces, or NONE.
+    contact: Vec<u32>,
+    contact_faces: Vec<[u32; 2]>,
+    node_faces: Rows,
+    face_nodes: Rows,
+    /// Moves: target node and face (NONE: a link).
+    arcs: Rows,
+    arc_face: Vec<u32>,
+    valid: Vec<bool>,
+    /// Per arc: whether its move was tested and what it gave
+    /// (`MOVE_UNKNOWN`, `MOVE_FREE`, `MOVE_BLOCKED`). A move's test
+    /// depends on the arc alone, so later queries reuse it and the answers
+    /// stay the same in any order and on any number of threads.
+    move_cache: Vec<AtomicU8>,
+    /// Search states, one per query running at once.
+    scratch: Mutex<Vec<DenseTable<u32, f32>>>,
+    /// Per node: its connected component of the graph (arcs between
+    /// nodes where the body fits, whatever their move tests give): nodes
+    /// of different components never reach each other.
+    component: Vec<u32>,
+    /// What the graph holds and how long it took.
+    pub stats: SurfaceStats,
+}
+
+impl<'s> SurfaceModel<'s> {
+    /// Heap bytes of the graph's arrays (not the BVH's).
+    fn heap_bytes(&self) -> usize {
+        self.pos.len() * 12
+            + self.seg.len() * 4
+            + self.segs.len() * 24
+            + self.contact.len() * 4
+            + self.contact_faces.len() * 8
+            + self.node_faces.bytes()
+            + self.face_nodes.bytes()
+            + self.arcs.bytes()
+            + self.arc_face.len() * 5
+            + self.valid.len()
+            + self.normal.len() * 12
+            + self.allowed.len() * 2
+    }
+
+    /// Chooses how crawlers' marker segments find their triangles.
+    #[must_use]
+    pub fn with_marker_search(mut self, markers: MarkerSearch) -> Self {
+        self.markers = markers;
+        self
+    }
+
+    /// Forgets the moves earlier queries tested (see the move cache): the
+    /// next queries test them again, as on a new model. Answers do not
+    /// change; benchmarks use it to time queries without the reuse.
+    pub fn forget_moves(&self) {
+        for m in &self.move_cache {
+            m.store(MOVE_UNKNOWN, Ordering::Relaxed);
+        }
+    }
+
+    /// The triangle octree the graph was built over.
+    #[must_use]
+    pub fn tree(&self) -> &LinearOctree {
+        &self.tree
+    }
+
+    /// The BVH of the scene's triangles the moves are tested against.
+    #[must_use]
+    pub fn bvh(&self) -> &TriangleBvh<'s> {
+        &self.bvh
+    }
+
+    /// Whether the character may stand on face `t`.
+    #[must_use]
+    pub fn allowed(&self, t: usize) -> bool {
+        self.allowed[t]
+    }
+
+    /// The faces node `n` lies on.
+    fn faces_of(&self, n: u32) -> &[u32] {
+        self.node_faces.get(n as usize)
+    }
+
+    /// Plans a path on the surface from `start` to `goal` (local frame).
+    #[must_use]
+    pub fn plan(&self, start: Vec3, goal: Vec3, options: &SurfaceOptions) -> SurfacePath {
+        let clock = Instant::now();
+        let snap = options
+            .snap
+            .unwrap_or(if self.body.crawl {
+                self.body.heights[2].max(2.0 * self.body.foot)
+            } else {
+                0.5
+            })
+            .max(0.0);
+        let mut out = SurfacePath {
+            status: Status::StartBlocked,
+            reason: None,
+            waypoints: Vec::new(),
+            faces: Vec::new(),
+            links: Vec::new(),
+            length: None,
+            start_snap: 0.0,
+            goal_snap: 0.0,
+            expanded: 0,
+            move_tests: 0,
+            plan_ms: 0.0,
+        };
+        let finish = |mut out: SurfacePath| {
+            out.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+            out
+        };
+        let (s, sf, sd) = match self.attach(start, snap) {
+            Ok(a) => a,
+            Err(r) => {
+                out.reason = Some(r);
+                return finish(out);
+            }
+        };
+        let (g, gf, gd) = match self.attach(goal, snap) {
+            Ok(a) => a,
+            Err(r) => {
+                out.status = Status::GoalBlocked;
+                out.reason = Some(r);
+                return finish(out);
+            }
+        };
+        out.start_snap = sd;
+        out.goal_snap = gd;
+        // Ends in different components of the graph: no path, known
+        // without a search; a partial path goes to the node of the start's
+        // components nearest the goal.
+        let (mut g, mut gf, mut apart) = (g, gf, false);
+        if !self.may_join(sf, gf) {
+            out.status = Status::Unreachable;
+            if !options.partial {
+                return finish(out);
+            }
+            let Some(v) = self.nearest_node_joined_to(sf, g) else {
+                return finish(out);
+            };
+            (g, gf, apart) = (self.pos[v as usize], self.faces_of(v)[0], true);
+            out.goal_snap = 0.0;
+        }
+        let (ways, mut status, expanded, tests) = self.search(s, sf, g, gf, options);
+        if apart && status == Status::Found {
+            status = Status::Partial;
+        }
+        out.expanded = expanded;
+        out.move_tests = tests;
+        out.status = status;
+        if let Some(mut ways) = ways {
+            out.move_tests += self.refine(&mut ways);
+            let length: f64 = ways
+                .windows(2)
+                .map(|w| f64::from(w[0].pos.distance(w[1].pos)))
+                .sum();
+            out.length = Some(length);
+            out.faces = ways
+                .iter()
+                .map(|w| if w.face == NONE { NONE } else { w.face })
+                .collect();
+            out.links = ways
+                .iter()
+                .enumerate()
+                .map(|(i, w)| i > 0 && w.face == NONE)
+                .collect();
+            // A waypoint reached by a link lies on its node's face.
+            for (i, w) in ways.iter().enumerate() {
+                if w.face == NONE && w.node != NONE {
+                    out.faces[i] = self.faces_of(w.node)[0];
+                }
+            }
+            out.waypoints = ways.iter().map(|w| w.pos).collect();
+        }
+        finish(out)
+    }
+}

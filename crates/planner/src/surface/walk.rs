@@ -1,0 +1,203 @@
+//! One query's search: the graph with the start and goal joined in, as a
+//! lazy space of the search core.
+
+use glam::Vec3;
+
+use super::shorten::Way;
+use super::{NONE, SurfaceModel, SurfaceOptions};
+use crate::outcome::Status;
+use crate::search::{self, Arrival, BinaryOpen, Limits, Space, Step};
+
+impl<'s> SurfaceModel<'s> {
+    /// Lazy A* over the graph from `s` on face `sf` to `g` on `gf` (the
+    /// search core with arrivals: a move is tested when it pops, and a
+    /// failed move reopens its target from its closed neighbours). Returns
+    /// the waypoints (for `found` and `partial`), the status, the nodes
+    /// expanded and the move tests run.
+    pub(super) fn search(
+        &self,
+        s: Vec3,
+        sf: u32,
+        g: Vec3,
+        gf: u32,
+        options: &SurfaceOptions,
+    ) -> (Option<Vec<Way>>, Status, usize, usize) {
+        let n = self.pos.len();
+        let mut table = self
+            .scratch
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .pop()
+            .unwrap_or_default();
+        table.reset(n + 2);
+        let mut walk = Walk::new(self, s, sf, g, gf);
+        let start = walk.start;
+        let limits = Limits {
+            budget: options.node_budget,
+            partial: options.partial,
+        };
+        let outcome = search::run::<_, _, _, Arrival<u32, u32, f32>>(
+            &mut walk,
+            &mut table,
+            &mut BinaryOpen::default(),
+            (start, sf),
+            &limits,
+        );
+        let ways = outcome.end.map(|end| {
+            search::walk_back(&mut table, end)
+                .into_iter()
+                .map(|(v, face)| Way {
+                    pos: walk.position(v),
+                    node: if v >= walk.start { NONE } else { v },
+                    face,
+                })
+                .collect()
+        });
+        self.scratch
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .push(table);
+        (ways, outcome.status, outcome.expanded, walk.tests)
+    }
+}
+
+/// One query's graph: the model's nodes, and the start (node `n`) and
+/// goal (`n + 1`) joined to the nodes of their face within three spacings
+/// (the nearest eight when none is that near; shortening straightens what
+/// this costs). A node's label is the face of the move into it (`NONE`
+/// for a link).
+pub(super) struct Walk<'m, 's> {
+    pub(super) model: &'m SurfaceModel<'s>,
+    pub(super) s: Vec3,
+    pub(super) sf: u32,
+    pub(super) g: Vec3,
+    pub(super) gf: u32,
+    pub(super) start: u32,
+    pub(super) goal: u32,
+    /// The nodes the start and goal join, sorted.
+    pub(super) start_near: Vec<u32>,
+    pub(super) goal_near: Vec<u32>,
+    /// Start and goal on one face: the move between them is tried too.
+    pub(super) direct: bool,
+    /// Move tests run.
+    pub(super) tests: usize,
+}
+
+impl<'m, 's> Walk<'m, 's> {
+    pub(super) fn new(model: &'m SurfaceModel<'s>, s: Vec3, sf: u32, g: Vec3, gf: u32) -> Self {
+        let near = |p: Vec3, f: u32| -> Vec<u32> {
+            let nodes = model.face_nodes.get(f as usize);
+            let r = 3.0 * model.stats.spacing;
+            let mut within: Vec<u32> = nodes
+                .iter()
+                .copied()
+                .filter(|&w| model.pos[w as usize].distance(p) <= r)
+                .collect();
+            if within.is_empty() {
+                within = nodes.to_vec();
+                within.sort_by(|&a, &b| {
+                    model.pos[a as usize]
+                        .distance(p)
+                        .total_cmp(&model.pos[b as usize].distance(p))
+                        .then(a.cmp(&b))
+                });
+                within.truncate(8);
+            }
+            within.sort_unstable();
+            within
+        };
+        let n = model.pos.len() as u32;
+        Self {
+            model,
+            s,
+            sf,
+            g,
+            gf,
+            start: n,
+            goal: n + 1,
+            start_near: near(s, sf),
+            goal_near: near(g, gf),
+            direct: gf == sf,
+            tests: 0,
+        }
+    }
+
+    pub(super) fn position(&self, v: u32) -> Vec3 {
+        match v {
+            _ if v == self.start => self.s,
+            _ if v == self.goal => self.g,
+            _ => self.model.pos[v as usize],
+        }
+    }
+
+    /// The graph node `v` is, `NONE` for the start and goal.
+    pub(super) fn node_id(&self, v: u32) -> u32 {
+        if v >= self.start { NONE } else { v }
+    }
+}
+
+impl Space for Walk<'_, '_> {
+    type Node = u32;
+    type Label = u32;
+    type Cost = f32;
+
+    fn heuristic(&self, v: u32, _: &u32) -> f32 {
+        self.position(v).distance(self.g)
+    }
+
+    fn is_goal(&self, v: u32) -> bool {
+        v == self.goal
+    }
+
+    fn successors(&mut self, v: u32, _: &u32, out: &mut Vec<Step<u32, u32, f32>>) {
+        out.clear();
+        let pv = self.position(v);
+        let step = |(to, face): (u32, u32)| Step {
+            to,
+            label: face,
+            cost: pv.distance(self.position(to)),
+        };
+        if v == self.start || v == self.goal {
+            let (list, f, other) = if v == self.start {
+                (&self.start_near, self.sf, self.goal)
+            } else {
+                (&self.goal_near, self.gf, self.start)
+            };
+            out.extend(list.iter().map(|&w| step((w, f))));
+            if self.direct {
+                out.push(step((other, f)));
+            }
+            return;
+        }
+        let m = self.model;
+        let row = m.arcs.start[v as usize] as usize..m.arcs.start[v as usize + 1] as usize;
+        out.extend(
+            m.arcs.items[row.clone()]
+                .iter()
+                .copied()
+                .zip(m.arc_face[row].iter().copied())
+                .filter(|&(w, _)| m.valid[w as usize])
+                .map(step),
+        );
+        if self.goal_near.binary_search(&v).is_ok() {
+            out.push(step((self.goal, self.gf)));
+        }
+        if self.start_near.binary_search(&v).is_ok() {
+            out.push(step((self.start, self.sf)));
+        }
+    }
+
+    fn move_free(&mut self, from: u32, to: u32, face: &u32) -> bool {
+        self.tests += 1;
+        let m = self.model;
+        m.arc_ok(from, to, *face, || {
+            m.move_ok(
+                self.position(from),
+                self.position(to),
+                *face,
+                self.node_id(from),
+                self.node_id(to),
+            )
+        })
+    }
+}
