@@ -35,7 +35,8 @@ fn scene(file: &str) -> Option<Scene> {
 fn graph<'s>(scene: &'s Scene, tree: &LinearOctree, who: &Character) -> SurfaceModel<'s> {
     SurfaceModel::build(
         scene,
-        tree,
+        // The model owns its octree: the clone is part of every build.
+        tree.clone(),
         who,
         &ForbiddenSet::resolve(scene, &[]),
         DEFAULT_MAX_NODES,

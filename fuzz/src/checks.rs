@@ -383,12 +383,12 @@ fn check_flight(
             "snap {d} beyond {snap}: {path:?}"
         );
     }
-    assert!(path.expanded <= options.node_budget + 1, "{path:?}");
-    assert_eq!(
-        path.status == Status::BudgetExhausted,
-        path.expanded > options.node_budget,
-        "{path:?}"
-    );
+    // At most the budget is expanded; a search that gave up expanded all
+    // of it (one that ends on its last expansion's goal has not given up).
+    assert!(path.expanded <= options.node_budget, "{path:?}");
+    if path.status == Status::BudgetExhausted {
+        assert_eq!(path.expanded, options.node_budget, "{path:?}");
+    }
     let (Some(&first), Some(&last), Some(length)) =
         (path.waypoints.first(), path.waypoints.last(), path.length)
     else {
@@ -476,7 +476,7 @@ pub fn surface_api(data: &[u8]) {
         cancel: None,
     };
     let forbidden = ForbiddenSet::resolve(&scene, &[]);
-    let Ok(model) = SurfaceModel::build(&scene, &tree, &character, &forbidden, 50_000, &limits)
+    let Ok(model) = SurfaceModel::build(&scene, tree, &character, &forbidden, 50_000, &limits)
     else {
         return;
     };

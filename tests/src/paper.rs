@@ -366,7 +366,10 @@ fn scene2_hole(x: f64, _z: f64) -> bool {
 
 /// The walking and crawling scene.
 #[must_use]
-#[allow(clippy::too_many_lines)]
+#[expect(
+    clippy::too_many_lines,
+    reason = "the scene's objects, one after the other, as the paper lists them"
+)]
 pub fn scene2() -> PaperScene {
     let mut s = PaperScene::default();
     let mut terrain = height_field([-40.0, 40.0], [-40.0, 40.0], 0.5, ground2, scene2_hole);

@@ -490,6 +490,10 @@ fn the_rabbit_walks_round_the_two_steep_slopes() {
 }
 
 #[test]
+#[expect(
+    clippy::too_many_lines,
+    reason = "one scenario: the run, then each claim about its path in turn"
+)]
 fn the_squirrel_crosses_the_river_by_the_bridge() {
     let scene = scene(2);
     let path = walk(&scene, "squirrel", "S2", "T2", &[], &[false]).remove(0);

@@ -545,6 +545,10 @@ impl SceneBuilder {
     ///
     /// # Errors
     /// [`SceneError::Empty`] when no triangle is left.
+    #[expect(
+        clippy::too_many_lines,
+        reason = "one validation pass over the builder's vertices and triangles"
+    )]
     pub fn build(self) -> Result<Scene, SceneError> {
         self.check_cancel()?;
         let (finite, world_bounds, mut dropped) = self.finite_triangles();

@@ -470,6 +470,10 @@ fn flat_triangle(rng: &mut Rng) -> [DVec2; 3] {
 }
 
 #[test]
+#[expect(
+    clippy::too_many_lines,
+    reason = "a table of coplanar cases, each with its clipped answer"
+)]
 fn coplanar_triangles_match_clipping_in_their_plane() {
     // Pairs in a random plane; `b` is either in it or moved out of it by
     // less than eps at each corner (tilted and offset). The library clips

@@ -10,6 +10,7 @@ use octree_core::{
 };
 use serde::Serialize;
 
+use crate::character::{Character, Role};
 use crate::store::BuildKey;
 use octree_core::octree::FreeComponents;
 
@@ -41,6 +42,21 @@ impl BuildRequest {
             inflate: size * 0.5,
             refine,
             ..OccupancyParams::agent(l)
+        }
+    }
+
+    /// The structure `character` plans over: a flyer's configuration-space
+    /// octree (`refine` levels finer near geometry), else the triangle
+    /// octree the surface graph is built on.
+    #[must_use]
+    pub fn for_character(character: &Character, refine: u8) -> Self {
+        if character.role == Role::Fly {
+            Self::Flight {
+                size: character.size,
+                refine,
+            }
+        } else {
+            Self::Triangles(TriangleParams::default())
         }
     }
 
@@ -250,35 +266,4 @@ pub fn run(
         saved: None,
     };
     Ok((report, tree, components))
-}
-
-impl BuildReport {
-    /// The human-readable form.
-    #[must_use]
-    pub fn to_text(&self) -> String {
-        format!(
-            "{} octree built in {:.1} ms on {} threads\nleaves     {} ({} gray, {} empty), deepest level {} (cells {:.4} m, root {:.3} m)\nbytes      {} ({:.2} per leaf)\npayload    {}{}",
-            self.mode,
-            self.build_ms,
-            self.threads,
-            self.leaves,
-            self.gray_leaves,
-            self.empty_leaves,
-            self.max_depth,
-            self.cell_size,
-            self.root_size,
-            self.bytes,
-            self.bytes_per_leaf,
-            self.payload,
-            match (self.contacts, self.contacts_ms) {
-                (Some(n), Some(ms)) => format!("\ncontacts   {n} between objects ({ms:.1} ms)"),
-                _ => String::new(),
-            }
-        ) + &self.saved.as_ref().map_or_else(String::new, |s| {
-            format!(
-                "\nsaved      {} ({} bytes, {:.1} ms)",
-                s.path, s.file_bytes, s.save_ms
-            )
-        })
-    }
 }

@@ -215,6 +215,10 @@ impl Profiles {
         Ok(Self { characters })
     }
 
+    #[expect(
+        clippy::too_many_lines,
+        reason = "one check per profile key, in the order the file format lists them"
+    )]
     fn check(
         name: &str,
         raw: RawCharacter,

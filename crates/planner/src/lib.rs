@@ -19,6 +19,7 @@ pub mod movingai;
 pub mod outcome;
 pub mod plan;
 pub mod search;
+pub mod smooth;
 pub mod store;
 pub mod summary;
 pub mod surface;

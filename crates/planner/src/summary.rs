@@ -95,40 +95,4 @@ impl SceneSummary {
             load_ms,
         }
     }
-
-    /// The human-readable form `planner info` prints without `--json`.
-    #[must_use]
-    pub fn to_text(&self) -> String {
-        use std::fmt::Write as _;
-        let mut out = String::new();
-        let [x0, y0, z0] = self.bounds.min;
-        let [x1, y1, z1] = self.bounds.max;
-        let dropped: usize = self.dropped_triangles.values().sum();
-        let _ = writeln!(out, "scene      {} (up {})", self.file, self.up);
-        let _ = writeln!(
-            out,
-            "triangles  {} kept, {} dropped {:?}",
-            self.triangles, dropped, self.dropped_triangles
-        );
-        let _ = writeln!(out, "vertices   {}", self.vertices);
-        let _ = writeln!(out, "objects    {}", self.objects);
-        for name in self.object_names.iter().take(10) {
-            let _ = writeln!(out, "           {name}");
-        }
-        if self.objects > 10 {
-            let _ = writeln!(out, "           ... and {} more", self.objects - 10);
-        }
-        let _ = writeln!(out, "markers    {}", self.markers.len());
-        for m in &self.markers {
-            let [x, y, z] = m.position;
-            let _ = writeln!(out, "           {} at ({x:.4}, {y:.4}, {z:.4})", m.name);
-        }
-        let _ = writeln!(
-            out,
-            "bounds     ({x0:.4}, {y0:.4}, {z0:.4}) .. ({x1:.4}, {y1:.4}, {z1:.4})"
-        );
-        let _ = writeln!(out, "eps        {:.3e} m", self.eps);
-        let _ = write!(out, "loaded in  {:.1} ms", self.load_ms);
-        out
-    }
 }

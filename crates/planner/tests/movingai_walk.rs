@@ -268,6 +268,10 @@ fn corner_clips_count_even_by_1e_4() {
 }
 
 #[test]
+#[expect(
+    clippy::too_many_lines,
+    reason = "a table of hand-made cases, each with its expected answer"
+)]
 fn corners_edges_and_faces_only_touch() {
     let mut rng = Rng(0x0070_11C4);
     let s = |x: f64| if x > 0.0 { 0 } else { -1 };

@@ -62,7 +62,7 @@ fn model<'s>(scene: &'s Scene, character: &Character, forbidden: &[&str]) -> Sur
     assert!(set.warnings.is_empty(), "{:?}", set.warnings);
     SurfaceModel::build(
         scene,
-        &tree,
+        tree,
         character,
         &set,
         DEFAULT_MAX_NODES,

@@ -176,6 +176,10 @@ fn walkers_and_crawlers_plan_from_the_command_line() {
 }
 
 #[test]
+#[expect(
+    clippy::too_many_lines,
+    reason = "one CLI scenario: build, save, batch and read back, in order"
+)]
 fn walker_batches_saved_octrees_and_reasons() {
     let dir = tempfile::tempdir().unwrap();
     let (scene, profiles) = setup(dir.path());

@@ -284,6 +284,10 @@ impl AccessorReader<'_, '_> {
 
     /// The accessor, its component type, and the layout of its bytes, after
     /// checking its type is one of `types`.
+    #[expect(
+        clippy::too_many_lines,
+        reason = "the glTF rules for one accessor, checked in the order the spec gives them"
+    )]
     fn layout(
         &mut self,
         index: usize,

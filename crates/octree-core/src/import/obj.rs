@@ -99,6 +99,10 @@ fn check_face_vertex(word: &str, counts: [usize; 3]) -> Result<(), String> {
     Ok(())
 }
 
+#[expect(
+    clippy::too_many_lines,
+    reason = "one pass over the lines, one arm per OBJ statement"
+)]
 fn prescan(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Prescan, SceneError> {
     let stem = path
         .file_stem()
@@ -184,6 +188,10 @@ fn prescan(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Prescan, 
     })
 }
 
+#[expect(
+    clippy::too_many_lines,
+    reason = "one pass over the lines, one arm per OBJ statement"
+)]
 pub(super) fn load(bytes: &[u8], path: &Path, options: &LoadOptions) -> Result<Scene, SceneError> {
     let Prescan {
         face_objects,

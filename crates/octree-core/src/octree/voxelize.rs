@@ -54,6 +54,10 @@ fn floor_i64(x: f64) -> i64 {
 /// Sorted, unique raw keys (level `depth`) of every cell a triangle of
 /// `scene` overlaps. The memory it needs is estimated first and checked
 /// against `limits`; the cancel flag is polled between buckets.
+#[expect(
+    clippy::too_many_lines,
+    reason = "estimate, budget check and the bucketed pass share one set of sizes"
+)]
 pub(super) fn voxel_keys(
     scene: &Scene,
     root: RootCube,

@@ -184,52 +184,34 @@ where
     };
     let h0 = space.heuristic(s, &start_label);
     open.push(h0, I::new(s, None, start_label, S::Cost::ZERO));
+    let any_angle = space.any_angle();
+    let mut search = Search {
+        space,
+        table,
+        open,
+        failed: FxHashSet::default(),
+        steps: Vec::new(),
+        any_angle,
+        _item: std::marker::PhantomData,
+    };
     let mut best = (h0, s);
     let mut expanded = 0;
-    // Lazy searches: the moves that failed their test in this search.
-    let mut failed: FxHashSet<(S::Node, S::Node)> = FxHashSet::default();
-    let mut steps = Vec::new();
-    let any_angle = space.any_angle();
     let status = loop {
-        let Some(item) = open.pop() else {
+        let Some(item) = search.open.pop() else {
             break Status::Unreachable;
         };
         let v = item.node();
-        if table.record(v).closed {
+        let Some(here) = search.settle(item) else {
             continue;
-        }
-        if let Some((from, label, g)) = item.arrival() {
-            if let Some(p) = from {
-                if failed.contains(&(p, v)) {
-                    continue;
-                }
-                if !space.move_free(p, v, &label) {
-                    failed.insert((p, v));
-                    // The goal keeps every arrival it was given instead.
-                    if !space.is_goal(v) {
-                        reopen(space, table, open, &failed, v, &label, &mut steps);
-                    }
-                    continue;
-                }
-            }
-            *table.record(v) = Record {
-                g,
-                parent: from,
-                label,
-                closed: false,
-            };
-        }
-        let here = table.record(v);
-        here.closed = true;
-        let here = *here;
-        if space.is_goal(v) {
+        };
+        if search.space.is_goal(v) {
             return Outcome {
                 status: Status::Found,
                 end: Some(v),
                 expanded,
             };
         }
-        let h = space.heuristic(v, &here.label);
+        let h = search.space.heuristic(v, &here.label);
         if h < best.0 {
             best = (h, v);
         }
@@ -237,43 +219,7 @@ where
             break Status::BudgetExhausted;
         }
         expanded += 1;
-        space.successors(v, &here.label, &mut steps);
-        for step in &steps {
-            let w = step.to;
-            let there = *table.record(w);
-            if there.closed || (I::LAZY && failed.contains(&(v, w))) {
-                continue;
-            }
-            let (mut g, mut from) = (here.g + step.cost, v);
-            if let Some(p) = here.parent.filter(|_| any_angle) {
-                let up = *table.record(p);
-                if let Some(c) = space.straight((p, &up.label), (w, &step.label)) {
-                    let via = up.g + c;
-                    if via < g {
-                        (g, from) = (via, p);
-                    }
-                }
-            }
-            if I::LAZY {
-                // Every arrival at the goal is kept (it is never reopened).
-                if g < there.g || space.is_goal(w) {
-                    if g < there.g {
-                        table.record(w).g = g;
-                    }
-                    let f = g + space.heuristic(w, &step.label);
-                    open.push(f, I::new(w, Some(from), step.label, g));
-                }
-            } else if g < there.g {
-                *table.record(w) = Record {
-                    g,
-                    parent: Some(from),
-                    label: step.label,
-                    closed: false,
-                };
-                let f = g + space.heuristic(w, &step.label);
-                open.push(f, I::new(w, Some(from), step.label, g));
-            }
-        }
+        search.expand(v, &here);
     };
     let partial = status == Status::Unreachable && limits.partial;
     Outcome {
@@ -283,38 +229,125 @@ where
     }
 }
 
-/// A lazy search's node `v` whose move failed: its cost is forgotten and
-/// it is queued again from every closed neighbour whose move into it has
-/// not failed.
-fn reopen<S, T, O, I>(
-    space: &mut S,
-    table: &mut T,
-    open: &mut O,
-    failed: &FxHashSet<(S::Node, S::Node)>,
-    v: S::Node,
-    label: &S::Label,
-    steps: &mut Vec<Step<S::Node, S::Label, S::Cost>>,
-) where
+/// One search's state besides its records and open list.
+struct Search<'a, S: Space, T, O, I> {
+    space: &'a mut S,
+    table: &'a mut T,
+    open: &'a mut O,
+    /// Lazy searches: the moves that failed their test in this search.
+    failed: FxHashSet<(S::Node, S::Node)>,
+    /// Scratch for successors.
+    steps: Vec<Step<S::Node, S::Label, S::Cost>>,
+    any_angle: bool,
+    _item: std::marker::PhantomData<I>,
+}
+
+impl<S, T, O, I> Search<'_, S, T, O, I>
+where
     S: Space,
     T: Table<S::Node, S::Label, S::Cost>,
     O: Open<S::Cost, I>,
     I: Item<S>,
 {
-    table.record(v).g = S::Cost::INFINITY;
-    space.successors(v, label, steps);
-    for step in steps.iter() {
-        let w = step.to;
-        let there = *table.record(w);
-        if !there.closed || failed.contains(&(w, v)) {
-            continue;
+    /// Closes the popped item's node and returns its record; `None` when
+    /// it was closed already, or (lazy) its move failed its test.
+    fn settle(&mut self, item: I) -> Option<Record<S::Node, S::Label, S::Cost>> {
+        let v = item.node();
+        if self.table.record(v).closed {
+            return None;
         }
-        let g = there.g + step.cost;
-        let here = table.record(v);
-        if g < here.g {
-            here.g = g;
+        if let Some((from, label, g)) = item.arrival() {
+            if let Some(p) = from {
+                if self.failed.contains(&(p, v)) {
+                    return None;
+                }
+                if !self.space.move_free(p, v, &label) {
+                    self.failed.insert((p, v));
+                    // The goal keeps every arrival it was given instead.
+                    if !self.space.is_goal(v) {
+                        self.reopen(v, &label);
+                    }
+                    return None;
+                }
+            }
+            *self.table.record(v) = Record {
+                g,
+                parent: from,
+                label,
+                closed: false,
+            };
         }
-        let f = g + space.heuristic(v, &step.label);
-        open.push(f, I::new(v, Some(w), step.label, g));
+        let here = self.table.record(v);
+        here.closed = true;
+        Some(*here)
+    }
+
+    /// Queues the successors of `v` (closed, with record `here`) that this
+    /// search reaches more cheaply, straight from `v`'s parent when the
+    /// space is any-angle and that is cheaper still.
+    fn expand(&mut self, v: S::Node, here: &Record<S::Node, S::Label, S::Cost>) {
+        self.space.successors(v, &here.label, &mut self.steps);
+        for step in &self.steps {
+            let w = step.to;
+            let there = *self.table.record(w);
+            if there.closed || (I::LAZY && self.failed.contains(&(v, w))) {
+                continue;
+            }
+            let (mut g, mut from) = (here.g + step.cost, v);
+            if let Some(p) = here.parent.filter(|_| self.any_angle) {
+                let up = *self.table.record(p);
+                if let Some(c) = self.space.straight((p, &up.label), (w, &step.label)) {
+                    let via = up.g + c;
+                    if via < g {
+                        (g, from) = (via, p);
+                    }
+                }
+            }
+            if I::LAZY {
+                // Every arrival at the goal is kept (it is never reopened).
+                if !(g < there.g || self.space.is_goal(w)) {
+                    continue;
+                }
+                if g < there.g {
+                    self.table.record(w).g = g;
+                }
+            } else if g < there.g {
+                *self.table.record(w) = Record {
+                    g,
+                    parent: Some(from),
+                    label: step.label,
+                    closed: false,
+                };
+            } else {
+                continue;
+            }
+            let f = g + self.space.heuristic(w, &step.label);
+            self.open.push(f, I::new(w, Some(from), step.label, g));
+        }
+    }
+
+    /// A lazy search's node `v` whose move failed: its cost is forgotten
+    /// and it is queued again from every closed neighbour whose move into
+    /// it has not failed.
+    fn reopen(&mut self, v: S::Node, label: &S::Label) {
+        self.table.record(v).g = S::Cost::INFINITY;
+        let mut steps = std::mem::take(&mut self.steps);
+        self.space.successors(v, label, &mut steps);
+        for step in &steps {
+            let w = step.to;
+            let there = *self.table.record(w);
+            if !there.closed || self.failed.contains(&(w, v)) {
+                continue;
+            }
+            let g = there.g + step.cost;
+            let here = self.table.record(v);
+            if g < here.g {
+                here.g = g;
+            }
+            let f = g + self.space.heuristic(v, &step.label);
+            self.open.push(f, I::new(v, Some(w), step.label, g));
+        }
+        self.steps = steps;
     }
 }
 

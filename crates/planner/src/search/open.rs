@@ -19,6 +19,14 @@ pub trait Open<C, I> {
     fn pop(&mut self) -> Option<I>;
 }
 
+/// A move as a lazy item carries it: where from (`None` for the start),
+/// its label and the cost at the node it reaches.
+pub type Move<S> = (
+    Option<<S as Space>::Node>,
+    <S as Space>::Label,
+    <S as Space>::Cost,
+);
+
 /// What an open list holds for a node: the node alone ([`Settled`], an
 /// eager search: its record holds how it was reached), or the move into
 /// it ([`Arrival`], a lazy search: the record is written when the move
@@ -33,7 +41,7 @@ pub trait Item<S: Space>: Copy {
     fn node(&self) -> S::Node;
     /// The move it carries: where from, its label and the cost at the
     /// node (lazy items only).
-    fn arrival(&self) -> Option<(Option<S::Node>, S::Label, S::Cost)>;
+    fn arrival(&self) -> Option<Move<S>>;
 }
 
 /// An eager search's item: a node.
@@ -48,7 +56,7 @@ impl<S: Space> Item<S> for Settled<S::Node> {
     fn node(&self) -> S::Node {
         self.0
     }
-    fn arrival(&self) -> Option<(Option<S::Node>, S::Label, S::Cost)> {
+    fn arrival(&self) -> Option<Move<S>> {
         None
     }
 }
@@ -85,7 +93,7 @@ where
     fn node(&self) -> S::Node {
         self.node
     }
-    fn arrival(&self) -> Option<(Option<S::Node>, S::Label, S::Cost)> {
+    fn arrival(&self) -> Option<Move<S>> {
         Some((self.from, self.label, self.g))
     }
 }
@@ -248,7 +256,7 @@ mod tests {
         let mut rand = generator(7);
         let mut last = 0.0;
         for round in 0..20_000u32 {
-            if rand() % 3 != 0 || oracle.is_empty() {
+            if !rand().is_multiple_of(3) || oracle.is_empty() {
                 let key = last + f64::from(rand() % 50) * 0.25;
                 heap.push(key, round);
                 oracle.push((key, round));

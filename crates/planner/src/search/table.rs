@@ -114,12 +114,15 @@ impl<L: Default, C: Cost> Table<u32, L, C> for DenseTable<L, C> {
 /// Records a page.
 const PAGE_BITS: u32 = 12;
 
+/// One page of a [`PagedTable`].
+type Page<L, C> = Box<[Record<u32, L, C>]>;
+
 /// Records of nodes `0..n` in pages of 4,096 allocated on first touch:
 /// direct indexing like an array, memory like a hash map. Only the page
 /// pointers (one per 4,096 nodes) are allocated per search; nothing of
 /// size `n` is cleared.
 pub struct PagedTable<L, C> {
-    pages: Vec<Option<Box<[Record<u32, L, C>]>>>,
+    pages: Vec<Option<Page<L, C>>>,
 }
 
 impl<L, C> PagedTable<L, C> {

@@ -40,7 +40,7 @@ pub enum PathFault {
     },
 }
 
-impl<'s> SurfaceModel<'s> {
+impl SurfaceModel<'_> {
     /// Checks a planned path without the search's structures: every
     /// waypoint on an allowed face (within 1e-4 of the scene's size); each
     /// move between two points of one face, or a link within the step (or
@@ -95,34 +95,13 @@ impl<'s> SurfaceModel<'s> {
                     face: f,
                 });
             }
-            if self.body.crawl {
-                let n = self.normal[f as usize] * self.body.heights[0];
-                let (pa, pb) = ((a + n).as_dvec3(), (b + n).as_dvec3());
-                let e = f64::from(self.eps);
-                let mut hit = None;
-                self.bvh.any_in_box(
-                    (a + n).min(b + n) - self.eps,
-                    (a + n).max(b + n) + self.eps,
-                    |t| {
-                        let crosses = segment_crosses(
-                            pa,
-                            pb,
-                            scene.triangle(t as usize).map(Vec3::as_dvec3),
-                            e,
-                            e,
-                        );
-                        if crosses {
-                            hit = Some(t);
-                        }
-                        crosses
-                    },
-                );
-                if let Some(triangle) = hit {
-                    return Err(PathFault::Collision {
-                        segment: i - 1,
-                        triangle,
-                    });
-                }
+            if self.body.crawl
+                && let Some(triangle) = self.feet_cross(a, b, f)
+            {
+                return Err(PathFault::Collision {
+                    segment: i - 1,
+                    triangle,
+                });
             }
         }
         if !self.body.crawl {
@@ -133,5 +112,27 @@ impl<'s> SurfaceModel<'s> {
             }
         }
         Ok(())
+    }
+
+    /// The first triangle a crawler's feet, just above face `f`, cross
+    /// on the move from `a` to `b`.
+    fn feet_cross(&self, a: Vec3, b: Vec3, f: u32) -> Option<u32> {
+        let n = self.normal[f as usize] * self.body.heights[0];
+        let (pa, pb) = ((a + n).as_dvec3(), (b + n).as_dvec3());
+        let e = f64::from(self.eps);
+        let mut hit = None;
+        self.bvh.any_in_box(
+            (a + n).min(b + n) - self.eps,
+            (a + n).max(b + n) + self.eps,
+            |t| {
+                let tri = self.scene.triangle(t as usize).map(Vec3::as_dvec3);
+                let crosses = segment_crosses(pa, pb, tri, e, e);
+                if crosses {
+                    hit = Some(t);
+                }
+                crosses
+            },
+        );
+        hit
     }
 }

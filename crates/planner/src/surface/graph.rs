@@ -49,6 +49,40 @@ impl Rows {
         }
     }
 
+    /// Which faces each node lies on and which nodes each of the `n_tri`
+    /// faces holds, from the nodes' memberships (taken from `nodes`).
+    pub(super) fn membership(nodes: &mut NodeSet, n_tri: usize) -> (Self, Self) {
+        let n_nodes = nodes.pos.len();
+        let mut membership = std::mem::take(&mut nodes.membership);
+        membership.sort_unstable();
+        membership.dedup();
+        let node_faces = Self::from_pairs(n_nodes, &membership);
+        let by_face: Vec<(u32, u32)> = membership.iter().map(|&(n, f)| (f, n)).collect();
+        drop(membership);
+        (node_faces, Self::from_pairs(n_tri, &by_face))
+    }
+
+    /// The moves out of each node: to nodes of a common face within 1.5
+    /// lattice spacings, and along the links; with each move's face
+    /// (`NONE` for a link). Counts both in `stats`.
+    pub(super) fn arcs(
+        nodes: &NodeSet,
+        face_nodes: &Self,
+        links: &[(u32, u32)],
+        spacing: f32,
+        stats: &mut SurfaceStats,
+    ) -> (Self, Vec<u32>) {
+        let mut arc_list = face_arcs(&nodes.pos, face_nodes, 1.5 * spacing);
+        stats.arcs = arc_list.len();
+        stats.links = links.len();
+        arc_list.extend(links.iter().map(|&(a, b)| (a, b, NONE)));
+        arc_list.sort_unstable();
+        arc_list.dedup();
+        let pairs: Vec<(u32, u32)> = arc_list.iter().map(|&(a, b, _)| (a, b)).collect();
+        let arcs = Self::from_pairs(nodes.pos.len(), &pairs);
+        (arcs, arc_list.iter().map(|&(_, _, f)| f).collect())
+    }
+
     pub(super) fn get(&self, i: usize) -> &[u32] {
         &self.items[self.start[i] as usize..self.start[i + 1] as usize]
     }
@@ -66,53 +100,22 @@ impl<'s> SurfaceModel<'s> {
     /// # Errors
     /// A flying character, bad sizes, a graph over the memory budget, or a
     /// cancelled build.
-    #[allow(clippy::too_many_lines)]
     pub fn build(
         scene: &'s Scene,
-        tree: &LinearOctree,
+        tree: LinearOctree,
         character: &Character,
         forbidden: &ForbiddenSet,
         max_nodes: usize,
         limits: &BuildLimits,
     ) -> Result<Self, OctreeError> {
         let clock = Instant::now();
-        let invalid = |message: String| OctreeError::InvalidParameter {
-            name: format!("character {:?}", character.name),
-            message,
-        };
-        if character.role == Role::Fly {
-            return Err(invalid(
-                "flies: surface planning is for walkers and crawlers".into(),
-            ));
-        }
+        check_surface_character(character)?;
         let s = character.size;
-        if !(s.is_finite() && s.min_element() > 0.0) {
-            return Err(invalid(format!(
-                "size must be finite and positive on every axis, not {s}"
-            )));
-        }
         let eps = scene.eps();
         let body = Body::new(character, eps);
         let n_tri = scene.triangles().len();
         let mesh = SurfaceMesh::new(scene);
-        let forbidden_face: Vec<bool> = scene
-            .triangle_objects()
-            .iter()
-            .map(|o| forbidden.contains(o.index()))
-            .collect();
-        let normal: Vec<Vec3> = (0..n_tri)
-            .map(|t| {
-                let [a, b, c] = scene.triangle(t).map(Vec3::as_dvec3);
-                (b - a).cross(c - a).normalize_or_zero().as_vec3()
-            })
-            .collect();
-        let allowed: Vec<bool> = (0..n_tri)
-            .map(|t| {
-                !forbidden_face[t]
-                    && normal[t] != Vec3::ZERO
-                    && (body.crawl || walkable(normal[t], body.cos_slope))
-            })
-            .collect();
+        let (forbidden_face, normal, allowed) = classify_faces(scene, forbidden, &body);
         let mut stats = SurfaceStats {
             allowed_faces: allowed.iter().filter(|&&a| a).count(),
             forbidden_faces: forbidden_face.iter().filter(|&&f| f).count(),
@@ -126,51 +129,25 @@ impl<'s> SurfaceModel<'s> {
         let spacing = choose_spacing(scene, &allowed, base.max(eps * 16.0), max_nodes, limits)?;
         stats.spacing = spacing;
 
-        let mut nodes = NodeSet::default();
-        let (vnode, edge_nodes) = nodes.add_vertices_and_edges(scene, &mesh, &allowed, spacing);
-        limits.check_cancel()?;
-        nodes.add_lattices(scene, &allowed, &normal, spacing);
-        limits.check_cancel()?;
-        let clock_contacts = Instant::now();
-        let contacts = contacts_between_groups(scene, tree, &mesh.contact_groups(scene), eps);
-        stats.contacts_ms = clock_contacts.elapsed().as_secs_f64() * 1e3;
-        stats.contacts = nodes.add_contacts(&contacts, &allowed, spacing);
-        let clock_bvh = Instant::now();
-        let bvh = TriangleBvh::new(scene);
-        stats.bvh_ms = clock_bvh.elapsed().as_secs_f64() * 1e3;
-        let links = nodes.add_links(&LinkInput {
+        let built = build_nodes(
             scene,
-            mesh: &mesh,
-            bvh: &bvh,
-            allowed: &allowed,
-            body: &body,
-            vnode: &vnode,
-            edge_nodes: &edge_nodes,
-        });
-        limits.check_cancel()?;
-        let n_nodes = nodes.pos.len();
-        let mut membership = std::mem::take(&mut nodes.membership);
-        membership.sort_unstable();
-        membership.dedup();
-        let node_faces = Rows::from_pairs(n_nodes, &membership);
-        let by_face: Vec<(u32, u32)> = membership.iter().map(|&(n, f)| (f, n)).collect();
-        drop(membership);
-        let face_nodes = Rows::from_pairs(n_tri, &by_face);
-        drop(by_face);
-        let mut arc_list = face_arcs(&nodes.pos, &face_nodes, 1.5 * spacing);
-        stats.arcs = arc_list.len();
-        stats.links = links.len();
-        arc_list.extend(links.iter().map(|&(a, b)| (a, b, NONE)));
-        arc_list.sort_unstable();
-        arc_list.dedup();
-        let pairs: Vec<(u32, u32)> = arc_list.iter().map(|&(a, b, _)| (a, b)).collect();
-        let arcs = Rows::from_pairs(n_nodes, &pairs);
-        let arc_face: Vec<u32> = arc_list.iter().map(|&(_, _, f)| f).collect();
+            &tree,
+            &mesh,
+            (&allowed, &normal),
+            &body,
+            spacing,
+            limits,
+        )?;
+        let (mut nodes, links, bvh) = (built.nodes, built.links, built.bvh);
+        stats.contacts = built.contacts;
+        stats.contacts_ms = built.contacts_ms;
+        stats.bvh_ms = built.bvh_ms;
+        let (node_faces, face_nodes) = Rows::membership(&mut nodes, n_tri);
+        let (arcs, arc_face) = Rows::arcs(&nodes, &face_nodes, &links, spacing, &mut stats);
         let arc_count = arc_face.len();
-        drop(arc_list);
         let mut model = Self {
             scene,
-            tree: tree.clone(),
+            tree,
             bvh,
             markers: MarkerSearch::default(),
             body,
@@ -195,27 +172,33 @@ impl<'s> SurfaceModel<'s> {
             component: Vec::new(),
             stats,
         };
-        // Where the body fits (walkers: the lifted box; crawlers: the
-        // column along each lattice node's face normal).
+        model.find_valid_nodes();
+        model.stats.bytes = model.heap_bytes();
+        model.stats.build_ms = clock.elapsed().as_secs_f64() * 1e3;
+        Ok(model)
+    }
+
+    /// Where the body fits (walkers: the lifted box; crawlers: the column
+    /// along each lattice node's face normal), and the graph's components
+    /// over those nodes.
+    fn find_valid_nodes(&mut self) {
+        let n_nodes = self.pos.len();
         let valid: Vec<bool> = (0..n_nodes)
             .into_par_iter()
             .map(|n| {
-                let faces = model.node_faces.get(n);
+                let faces = self.node_faces.get(n);
                 match faces {
-                    [f] => model.fits(model.pos[n], *f),
-                    _ if !model.body.crawl => model.fits(model.pos[n], faces[0]),
+                    [f] => self.fits(self.pos[n], *f),
+                    _ if !self.body.crawl => self.fits(self.pos[n], faces[0]),
                     _ => true,
                 }
             })
             .collect();
-        model.stats.blocked_nodes = valid.iter().filter(|&&v| !v).count();
-        model.valid = valid;
-        model.component = model.graph_components();
-        model.stats.components = model.component.iter().max().map_or(0, |&c| c as usize + 1);
-        model.stats.nodes = n_nodes;
-        model.stats.bytes = model.heap_bytes();
-        model.stats.build_ms = clock.elapsed().as_secs_f64() * 1e3;
-        Ok(model)
+        self.stats.blocked_nodes = valid.iter().filter(|&&v| !v).count();
+        self.valid = valid;
+        self.component = self.graph_components();
+        self.stats.components = self.component.iter().max().map_or(0, |&c| c as usize + 1);
+        self.stats.nodes = n_nodes;
     }
 
     /// The connected components of the graph over the nodes where the
@@ -316,4 +299,108 @@ pub(super) fn choose_spacing(
         });
     }
     Ok(spacing)
+}
+
+/// A character surface planning accepts: a walker or crawler, with a
+/// finite, positive size.
+fn check_surface_character(character: &Character) -> Result<(), OctreeError> {
+    let invalid = |message: String| OctreeError::InvalidParameter {
+        name: format!("character {:?}", character.name),
+        message,
+    };
+    if character.role == Role::Fly {
+        return Err(invalid(
+            "flies: surface planning is for walkers and crawlers".into(),
+        ));
+    }
+    let s = character.size;
+    if !(s.is_finite() && s.min_element() > 0.0) {
+        return Err(invalid(format!(
+            "size must be finite and positive on every axis, not {s}"
+        )));
+    }
+    Ok(())
+}
+
+/// The graph's nodes and links, and the BVH that found the links.
+struct NodeBuild<'s> {
+    nodes: NodeSet,
+    links: Vec<(u32, u32)>,
+    bvh: TriangleBvh<'s>,
+    contacts: usize,
+    contacts_ms: f64,
+    bvh_ms: f64,
+}
+
+/// The nodes on the `(allowed, normal)` faces: vertices and edges, face
+/// lattices, contacts (found through `tree`), and walkers' step links.
+fn build_nodes<'s>(
+    scene: &'s Scene,
+    tree: &LinearOctree,
+    mesh: &SurfaceMesh,
+    (allowed, normal): (&[bool], &[Vec3]),
+    body: &Body,
+    spacing: f32,
+    limits: &BuildLimits,
+) -> Result<NodeBuild<'s>, OctreeError> {
+    let mut nodes = NodeSet::default();
+    let (vnode, edge_nodes) = nodes.add_vertices_and_edges(scene, mesh, allowed, spacing);
+    limits.check_cancel()?;
+    nodes.add_lattices(scene, allowed, normal, spacing);
+    limits.check_cancel()?;
+    let clock_contacts = Instant::now();
+    let contacts = contacts_between_groups(scene, tree, &mesh.contact_groups(scene), scene.eps());
+    let contacts_ms = clock_contacts.elapsed().as_secs_f64() * 1e3;
+    let contacts = nodes.add_contacts(&contacts, allowed, spacing);
+    let clock_bvh = Instant::now();
+    let bvh = TriangleBvh::new(scene);
+    let bvh_ms = clock_bvh.elapsed().as_secs_f64() * 1e3;
+    let links = nodes.add_links(&LinkInput {
+        scene,
+        mesh,
+        bvh: &bvh,
+        allowed,
+        body,
+        vnode: &vnode,
+        edge_nodes: &edge_nodes,
+    });
+    limits.check_cancel()?;
+    Ok(NodeBuild {
+        nodes,
+        links,
+        bvh,
+        contacts,
+        contacts_ms,
+        bvh_ms,
+    })
+}
+
+/// Per triangle of `scene`: whether it belongs to a forbidden object, its
+/// unit normal (zero when degenerate), and whether the body may stand on
+/// it (not forbidden, not degenerate, walkable for walkers).
+fn classify_faces(
+    scene: &Scene,
+    forbidden: &ForbiddenSet,
+    body: &Body,
+) -> (Vec<bool>, Vec<Vec3>, Vec<bool>) {
+    let n_tri = scene.triangles().len();
+    let forbidden_face: Vec<bool> = scene
+        .triangle_objects()
+        .iter()
+        .map(|o| forbidden.contains(o.index()))
+        .collect();
+    let normal: Vec<Vec3> = (0..n_tri)
+        .map(|t| {
+            let [a, b, c] = scene.triangle(t).map(Vec3::as_dvec3);
+            (b - a).cross(c - a).normalize_or_zero().as_vec3()
+        })
+        .collect();
+    let allowed: Vec<bool> = (0..n_tri)
+        .map(|t| {
+            !forbidden_face[t]
+                && normal[t] != Vec3::ZERO
+                && (body.crawl || walkable(normal[t], body.cos_slope))
+        })
+        .collect();
+    (forbidden_face, normal, allowed)
 }

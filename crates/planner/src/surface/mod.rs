@@ -69,7 +69,8 @@ pub const DEFAULT_MAX_NODES: usize = 4_000_000;
 /// Search options for walkers and crawlers.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SurfaceOptions {
-    /// Expanded nodes after which the search gives up.
+    /// Nodes expanded at most: the search is `budget_exhausted` when it
+    /// would expand one more.
     pub node_budget: usize,
     /// Distance within which a start or goal off the surface is moved onto
     /// it; `None`: 0.5 m for walkers, the largest edge for crawlers.
@@ -320,36 +321,15 @@ impl<'s> SurfaceModel<'s> {
             (g, gf, apart) = (self.pos[v as usize], self.faces_of(v)[0], true);
             out.goal_snap = 0.0;
         }
-        let (ways, mut status, expanded, tests) = self.search(s, sf, g, gf, options);
-        if apart && status == Status::Found {
-            status = Status::Partial;
-        }
-        out.expanded = expanded;
-        out.move_tests = tests;
-        out.status = status;
-        if let Some(mut ways) = ways {
-            out.move_tests += self.refine(&mut ways);
-            let length: f64 = ways
-                .windows(2)
-                .map(|w| f64::from(w[0].pos.distance(w[1].pos)))
-                .sum();
-            out.length = Some(length);
-            out.faces = ways
-                .iter()
-                .map(|w| if w.face == NONE { NONE } else { w.face })
-                .collect();
-            out.links = ways
-                .iter()
-                .enumerate()
-                .map(|(i, w)| i > 0 && w.face == NONE)
-                .collect();
-            // A waypoint reached by a link lies on its node's face.
-            for (i, w) in ways.iter().enumerate() {
-                if w.face == NONE && w.node != NONE {
-                    out.faces[i] = self.faces_of(w.node)[0];
-                }
-            }
-            out.waypoints = ways.iter().map(|w| w.pos).collect();
+        let found = self.search(s, sf, g, gf, options);
+        out.expanded = found.expanded;
+        out.move_tests = found.tests;
+        out.status = match found.status {
+            Status::Found if apart => Status::Partial,
+            status => status,
+        };
+        if let Some(ways) = found.ways {
+            self.shorten_into(ways, &mut out);
         }
         finish(out)
     }

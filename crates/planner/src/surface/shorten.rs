@@ -4,8 +4,9 @@
 
 use glam::Vec3;
 
-use super::{NONE, SurfaceModel};
+use super::{NONE, SurfaceModel, SurfacePath};
 use crate::collide::shortest_via_segment;
+use crate::smooth;
 
 /// A waypoint being refined.
 #[derive(Clone, Copy, Debug)]
@@ -18,7 +19,7 @@ pub(super) struct Way {
     pub(super) face: u32,
 }
 
-impl<'s> SurfaceModel<'s> {
+impl SurfaceModel<'_> {
     /// The faces a waypoint lies on.
     pub(super) fn way_faces<'a>(&'a self, w: &'a Way) -> &'a [u32] {
         if w.node == NONE {
@@ -26,6 +27,34 @@ impl<'s> SurfaceModel<'s> {
         } else {
             self.faces_of(w.node)
         }
+    }
+
+    /// Shortens `ways` and writes them into `out`: waypoints, faces,
+    /// links, length, and the move tests the shortening ran.
+    pub(super) fn shorten_into(&self, mut ways: Vec<Way>, out: &mut SurfacePath) {
+        out.move_tests += self.refine(&mut ways);
+        let length: f64 = ways
+            .windows(2)
+            .map(|w| f64::from(w[0].pos.distance(w[1].pos)))
+            .sum();
+        out.length = Some(length);
+        // A waypoint reached by a link lies on its node's face.
+        out.faces = ways
+            .iter()
+            .map(|w| {
+                if w.face == NONE && w.node != NONE {
+                    self.faces_of(w.node)[0]
+                } else {
+                    w.face
+                }
+            })
+            .collect();
+        out.links = ways
+            .iter()
+            .enumerate()
+            .map(|(i, w)| i > 0 && w.face == NONE)
+            .collect();
+        out.waypoints = ways.iter().map(|w| w.pos).collect();
     }
 
     /// Shortens `ways` in place; returns the move tests run.
@@ -49,41 +78,33 @@ impl<'s> SurfaceModel<'s> {
         tests
     }
 
-    /// Greedy shortcuts: from each waypoint, the farthest later one on a
-    /// common face that a free move reaches.
+    /// The first face waypoints `a` and `b` both lie on.
+    fn common_face(&self, a: &Way, b: &Way) -> Option<u32> {
+        self.way_faces(a)
+            .iter()
+            .copied()
+            .find(|f| self.way_faces(b).contains(f))
+    }
+
+    /// Greedy shortcuts in order: from each waypoint, later ones while a
+    /// free move on a common face reaches each.
     pub(super) fn shortcut(&self, ways: &mut Vec<Way>) -> usize {
         let mut tests = 0;
-        let mut out: Vec<Way> = Vec::with_capacity(ways.len());
-        let mut i = 0;
-        out.push(ways[0]);
-        while i + 1 < ways.len() {
-            let mut next = i + 1;
-            let mut j = i + 2;
-            while j < ways.len() {
-                let common = self
-                    .way_faces(&ways[i])
-                    .iter()
-                    .copied()
-                    .find(|f| self.way_faces(&ways[j]).contains(f));
-                let Some(f) = common else { break };
+        let kept = smooth::shortcut_in_order(ways.len(), |i, j| {
+            self.common_face(&ways[i], &ways[j]).is_some_and(|f| {
                 tests += 1;
-                if !self.move_ok(ways[i].pos, ways[j].pos, f, ways[i].node, ways[j].node) {
-                    break;
-                }
-                next = j;
-                j += 1;
-            }
+                self.move_ok(ways[i].pos, ways[j].pos, f, ways[i].node, ways[j].node)
+            })
+        });
+        let mut out: Vec<Way> = Vec::with_capacity(kept.len());
+        out.push(ways[0]);
+        for k in kept.windows(2) {
+            let (i, next) = (k[0], k[1]);
             let mut w = ways[next];
             if next > i + 1 {
-                w.face = self
-                    .way_faces(&ways[i])
-                    .iter()
-                    .copied()
-                    .find(|f| self.way_faces(&ways[next]).contains(f))
-                    .unwrap_or(w.face);
+                w.face = self.common_face(&ways[i], &ways[next]).unwrap_or(w.face);
             }
             out.push(w);
-            i = next;
         }
         *ways = out;
         tests
@@ -132,15 +153,8 @@ impl<'s> SurfaceModel<'s> {
                 continue;
             }
             // The farthest free point on the way there.
-            let (mut lo, mut hi) = (0.0f32, 1.0f32);
-            for _ in 0..10 {
-                let m = 0.5 * (lo + hi);
-                if ok(w.pos.lerp(target, m), &mut tests) {
-                    lo = m;
-                } else {
-                    hi = m;
-                }
-            }
+            // (Multiples of 2^-10: exact in f32.)
+            let lo = smooth::bisect(10, |m| ok(w.pos.lerp(target, m as f32), &mut tests)) as f32;
             let x = w.pos.lerp(target, lo);
             if lo > 0.0 && cost(x) < before {
                 ways[i].pos = x;

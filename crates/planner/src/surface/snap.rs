@@ -7,7 +7,7 @@ use super::SurfaceModel;
 use crate::collide::closest_on_triangle;
 use crate::outcome::Reason;
 
-impl<'s> SurfaceModel<'s> {
+impl SurfaceModel<'_> {
     /// Moves `p` onto the surface: the nearest allowed point within `snap`
     /// where the body fits, with its face and the distance moved.
     pub(super) fn attach(&self, p: Vec3, snap: f32) -> Result<(Vec3, u32, f32), Reason> {

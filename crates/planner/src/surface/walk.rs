@@ -8,12 +8,10 @@ use super::{NONE, SurfaceModel, SurfaceOptions};
 use crate::outcome::Status;
 use crate::search::{self, Arrival, BinaryOpen, Limits, Space, Step};
 
-impl<'s> SurfaceModel<'s> {
+impl SurfaceModel<'_> {
     /// Lazy A* over the graph from `s` on face `sf` to `g` on `gf` (the
     /// search core with arrivals: a move is tested when it pops, and a
-    /// failed move reopens its target from its closed neighbours). Returns
-    /// the waypoints (for `found` and `partial`), the status, the nodes
-    /// expanded and the move tests run.
+    /// failed move reopens its target from its closed neighbours).
     pub(super) fn search(
         &self,
         s: Vec3,
@@ -21,7 +19,7 @@ impl<'s> SurfaceModel<'s> {
         g: Vec3,
         gf: u32,
         options: &SurfaceOptions,
-    ) -> (Option<Vec<Way>>, Status, usize, usize) {
+    ) -> Searched {
         let n = self.pos.len();
         let mut table = self
             .scratch
@@ -57,8 +55,25 @@ impl<'s> SurfaceModel<'s> {
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
             .push(table);
-        (ways, outcome.status, outcome.expanded, walk.tests)
+        Searched {
+            ways,
+            status: outcome.status,
+            expanded: outcome.expanded,
+            tests: walk.tests,
+        }
     }
+}
+
+/// What a surface search found.
+pub(super) struct Searched {
+    /// The waypoints, for `found` and `partial`.
+    pub(super) ways: Option<Vec<Way>>,
+    /// `found`, `partial`, `unreachable` or `budget_exhausted`.
+    pub(super) status: Status,
+    /// Nodes expanded.
+    pub(super) expanded: usize,
+    /// Move tests run.
+    pub(super) tests: usize,
 }
 
 /// One query's graph: the model's nodes, and the start (node `n`) and

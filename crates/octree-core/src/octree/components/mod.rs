@@ -156,6 +156,10 @@ fn upper_leaves(gray: &[MortonKey], bucket_level: u8) -> (Vec<MortonKey>, Vec<Up
 }
 
 impl FreeComponents {
+    #[expect(
+        clippy::too_many_lines,
+        reason = "the labelling's three phases share their buffers; apart they would pass them all"
+    )]
     fn label(tree: &LinearOctree, parallel: bool) -> Self {
         let depth = tree.depth;
         let bucket_level = depth.saturating_sub(BUCKET_LEVELS);

@@ -1,0 +1,307 @@
+//! What each command does: load, build or plan with the library, and
+//! print the answer as JSON or text.
+
+use std::path::Path;
+use std::time::Instant;
+
+use octree_core::{BuildLimits, LoadOptions, Marking, OccupancyParams, Resolution, Scene};
+use octree_core::{TriangleParams, UpAxis};
+use planner::build::{BuildRequest, SavedReport};
+use planner::character::{Character, Profiles};
+use planner::flight::FlightOptions;
+use planner::movingai::{self, VoxelMap};
+use planner::plan::{Endpoint, PlanOptions, PlanOutput, Planner, Setup};
+use planner::summary::SceneSummary;
+use planner::surface::SurfaceOptions;
+use serde::Serialize;
+
+use crate::args::{BuildArgs, MarkingArg, Mode, PlanArgs, SearchMode, Up};
+use crate::batch::{BatchResult, BatchSummary, parse_queries};
+use crate::error::CliError;
+use crate::{emit, text, with_progress};
+
+/// Prints `report` as one JSON object, or as `text`.
+fn print<T: Serialize>(
+    json: bool,
+    report: &T,
+    text: impl FnOnce(&T) -> String,
+) -> Result<(), CliError> {
+    if json {
+        emit(&serde_json::to_string(report)?);
+    } else {
+        emit(&text(report));
+    }
+    Ok(())
+}
+
+/// `planner info`.
+pub(crate) fn info(scene: &Path, up: Up, json: bool) -> Result<(), CliError> {
+    let options = LoadOptions::up(up.into());
+    let start = Instant::now();
+    let loaded = octree_core::load(scene, &options)?;
+    let load_ms = start.elapsed().as_secs_f64() * 1e3;
+    let summary = SceneSummary::new(&loaded, &scene.display().to_string(), options.up, load_ms);
+    print(json, &summary, text::scene_summary)
+}
+
+/// `planner movingai`.
+pub(crate) fn movingai(
+    map: &Path,
+    scen: &Path,
+    mode: SearchMode,
+    limit: Option<usize>,
+    adjacency: octree_core::octree::Adjacency,
+    json: bool,
+) -> Result<(), CliError> {
+    let start = Instant::now();
+    let voxels = VoxelMap::load(map)?;
+    let problems = movingai::load_scenarios(scen)?;
+    let load_ms = start.elapsed().as_secs_f64() * 1e3;
+    let problems = movingai::spread(&problems, limit);
+    let report = match mode {
+        SearchMode::Grid => movingai::run_grid(&voxels, &problems, load_ms),
+        SearchMode::Octree => movingai::run_octree(&voxels, &problems, load_ms, adjacency),
+    };
+    print(json, &report, text::movingai_report)
+}
+
+/// What `build` builds: a character's structure, or the octree the mode
+/// flags describe.
+fn build_request(args: &BuildArgs) -> Result<BuildRequest, CliError> {
+    Ok(match (&args.character, args.mode) {
+        (Some(name), _) => {
+            // Walkers and crawlers plan over the triangle octree (the
+            // surface graph is rebuilt from it, with their forbidden
+            // objects).
+            BuildRequest::for_character(&character_named(&args.profiles, name)?, args.refine)
+        }
+        (None, Some(Mode::Sampled) | None) => {
+            let resolution = match (args.agent_size, args.cell_size) {
+                (_, Some(c)) => Resolution::CellSize(c),
+                (Some(l), None) => Resolution::AgentSize(l),
+                (None, None) => {
+                    return Err(CliError::Argument(
+                        "sampled mode needs --agent-size or --cell-size".to_owned(),
+                    ));
+                }
+            };
+            let marking = match args.marking {
+                MarkingArg::Voxel => Marking::Voxelize,
+                MarkingArg::Samples => Marking::PaperSamples { spacing: None },
+            };
+            BuildRequest::Occupancy(OccupancyParams {
+                resolution,
+                marking,
+                ..OccupancyParams::cell(1.0)
+            })
+        }
+        (None, Some(Mode::Triangles)) => BuildRequest::Triangles(TriangleParams {
+            max_per_leaf: args.max_per_leaf,
+            max_depth: args.max_depth,
+            ..TriangleParams::default()
+        }),
+    })
+}
+
+/// `planner build`.
+pub(crate) fn build(args: &BuildArgs) -> Result<(), CliError> {
+    let limits = limits(args.memory_budget)?;
+    let up: UpAxis = args.up.into();
+    let loaded = octree_core::load(&args.scene, &LoadOptions::up(up))?;
+    let request = build_request(args)?;
+    let (mut report, tree, components) = with_progress(!args.json, "building the octree", || {
+        planner::build::run(&loaded, &request, args.threads, &limits)
+    })?;
+    if let Some(path) = &args.out {
+        let clock = Instant::now();
+        let header = planner::store::StoreHeader::new(&loaded, up, request.key());
+        planner::store::save(path, &header, &tree, components.as_ref())?;
+        report.saved = Some(SavedReport {
+            path: path.display().to_string(),
+            file_bytes: std::fs::metadata(path).map_or(0, |m| m.len()),
+            save_ms: clock.elapsed().as_secs_f64() * 1e3,
+        });
+    }
+    print(args.json, &report, text::build_report)
+}
+
+/// What `plan --json` prints (and a `.json` export holds).
+#[derive(Serialize)]
+pub(crate) struct PlanReport {
+    #[serde(flatten)]
+    pub(crate) plan: PlanOutput,
+    pub(crate) scene: String,
+    pub(crate) load_ms: f64,
+    pub(crate) setup: Setup,
+}
+
+/// `planner plan`.
+pub(crate) fn plan(
+    args: &PlanArgs,
+    from: &str,
+    to: &str,
+    out: Option<&Path>,
+) -> Result<(), CliError> {
+    let from = Endpoint::parse("--from", from)?;
+    let to = Endpoint::parse("--to", to)?;
+    if let Some(out) = out {
+        planner::export::Format::of(out)?;
+    }
+    let session = Session::open(args)?;
+    let planner = session.planner(args)?;
+    let start = from.resolve("--from", &session.scene)?;
+    let goal = to.resolve("--to", &session.scene)?;
+    let plan = planner.plan(start, goal, &plan_options(args))?;
+    let report = PlanReport {
+        plan,
+        scene: args.scene.display().to_string(),
+        load_ms: session.load_ms,
+        setup: planner.setup.clone(),
+    };
+    if let Some(out) = out {
+        planner::export::write(out, &report.plan, planner.character(), &report)?;
+    }
+    print(args.json, &report, text::plan_report)
+}
+
+/// What `batch --json` prints.
+#[derive(Serialize)]
+pub(crate) struct BatchReport {
+    pub(crate) scene: String,
+    pub(crate) character: String,
+    pub(crate) load_ms: f64,
+    pub(crate) setup: Setup,
+    pub(crate) summary: BatchSummary,
+    pub(crate) results: Vec<BatchResult>,
+}
+
+/// `planner batch`.
+pub(crate) fn batch(args: &PlanArgs, queries: &Path) -> Result<(), CliError> {
+    let text = std::fs::read_to_string(queries).map_err(|source| CliError::Read {
+        path: queries.to_path_buf(),
+        source,
+    })?;
+    let queries = parse_queries(&text, queries)?;
+    let session = Session::open(args)?;
+    let planner = session.planner(args)?;
+    let options = plan_options(args);
+    let mut results = Vec::with_capacity(queries.len());
+    for (start, goal) in queries {
+        let plan = planner.plan(start, goal, &options)?;
+        results.push(BatchResult {
+            status: plan.status,
+            length: plan.length,
+            plan_ms: plan.plan_ms,
+        });
+    }
+    let report = BatchReport {
+        scene: args.scene.display().to_string(),
+        character: planner.character().name.clone(),
+        load_ms: session.load_ms,
+        setup: planner.setup.clone(),
+        summary: BatchSummary::new(&results),
+        results,
+    };
+    print(args.json, &report, text::batch_report)
+}
+
+/// The search settings of the flags, for every role.
+fn plan_options(args: &PlanArgs) -> PlanOptions {
+    PlanOptions {
+        flight: FlightOptions {
+            any_angle: !args.grid_paths,
+            node_budget: args.budget,
+            snap: args.snap,
+            partial: !args.no_partial,
+            adjacency: args.adjacency.into(),
+        },
+        surface: SurfaceOptions {
+            node_budget: args.budget,
+            snap: args.snap,
+            partial: !args.no_partial,
+        },
+    }
+}
+
+/// `--memory-budget` in GiB as build limits.
+fn limits(gib: f64) -> Result<BuildLimits, CliError> {
+    if !(gib.is_finite() && gib > 0.0) {
+        return Err(CliError::Argument(format!(
+            "--memory-budget: {gib} is not a positive number of GiB"
+        )));
+    }
+    Ok(BuildLimits {
+        memory_budget: (gib * (1u64 << 30) as f64).min(u64::MAX as f64) as u64,
+        cancel: None,
+    })
+}
+
+/// The profile `name` of the file `profiles`.
+fn character_named(profiles: &Path, name: &str) -> Result<Character, CliError> {
+    if !profiles.exists() {
+        return Err(CliError::Argument(format!(
+            "{}: no such profiles file (give --profiles FILE.toml)",
+            profiles.display()
+        )));
+    }
+    let all = Profiles::load(profiles)?;
+    all.get(name).cloned().ok_or_else(|| {
+        CliError::Argument(format!(
+            "{}: no character {name:?}; characters: {}",
+            profiles.display(),
+            all.names().collect::<Vec<_>>().join(", ")
+        ))
+    })
+}
+
+/// A loaded scene and character for `plan` and `batch`.
+struct Session {
+    scene: Scene,
+    character: Character,
+    load_ms: f64,
+    pool: rayon::ThreadPool,
+    limits: BuildLimits,
+}
+
+impl Session {
+    fn open(args: &PlanArgs) -> Result<Self, CliError> {
+        let character = character_named(&args.profiles, &args.character)?;
+        if let Some(snap) = args.snap
+            && !(snap.is_finite() && snap >= 0.0)
+        {
+            return Err(CliError::Argument(format!(
+                "--snap: {snap} is not a distance (finite, at least 0)"
+            )));
+        }
+        let clock = Instant::now();
+        let scene = octree_core::load(&args.scene, &LoadOptions::up(args.up.into()))?;
+        let load_ms = clock.elapsed().as_secs_f64() * 1e3;
+        let pool = planner::build::pool(args.threads)?;
+        Ok(Self {
+            scene,
+            character,
+            load_ms,
+            pool,
+            limits: limits(args.memory_budget)?,
+        })
+    }
+
+    fn planner(&self, args: &PlanArgs) -> Result<Planner<'_>, CliError> {
+        let show = !args.json || args.progress;
+        let planner = with_progress(show, "building the octree", || {
+            Planner::new(
+                &self.scene,
+                args.up.into(),
+                &self.character,
+                args.refine,
+                args.octree.as_deref(),
+                &self.pool,
+                &self.limits,
+            )
+        })?;
+        for w in &planner.setup.warnings {
+            eprintln!("warning: {w}");
+        }
+        Ok(planner)
+    }
+}

@@ -1,0 +1,325 @@
+//! Flight planning for flying characters over the free leaves of a
+//! configuration-space octree.
+//!
+//! The occupancy octree is built with every cell grown by the character's
+//! half extents, so a cell is gray exactly when the character's box, centred
+//! anywhere in it, could meet a triangle; every empty leaf is then free for
+//! the character's centre. The paper's 2/3 rule sets the resolution and
+//! `refine` levels below it keep narrow passages open (empty space stays
+//! coarse). The search moves the centre from leaf to face-adjacent leaf;
+//! each step goes from the point where the path entered a leaf to the point
+//! of the shared face nearest to it, so every segment lies inside one free
+//! (convex) leaf and costs its Euclidean length. The any-angle mode
+//! (Theta*) replaces a parent by its own parent whenever the straight
+//! segment between them crosses only free leaves.
+//!
+//! The free leaves' connected components (face adjacency) are labelled
+//! with the model: a query whose ends lie in different components is
+//! answered before any search. An end in a sealed pocket (a component that
+//! does not reach the root cube's boundary, such as the inside of a closed
+//! mesh) or inside geometry moves, within the snap distance, into the other
+//! end's component; beyond it the end is blocked with the reason `sealed`.
+//!
+//! The module's parts: `ends` (putting a start or goal in free space, and
+//! the components' shortcuts), `sight` (line of sight through free
+//! leaves), `leaves` (the leaves as a space of the search core) and
+//! `shorten` (straightening the found path).
+
+mod ends;
+mod leaves;
+mod shorten;
+mod sight;
+
+use std::time::Instant;
+
+use glam::{DVec3, Vec3};
+use octree_core::octree::{Adjacency, FreeComponents};
+use octree_core::{BuildLimits, LinearOctree, MortonKey, OctreeError, Scene};
+
+use crate::character::Character;
+use crate::outcome::{Reason, Status};
+
+use ends::Ends;
+
+/// Search options.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightOptions {
+    /// Any-angle paths (Theta*) instead of leaf-to-leaf A*.
+    pub any_angle: bool,
+    /// Nodes expanded at most: the search is `budget_exhausted` when it
+    /// would expand one more.
+    pub node_budget: usize,
+    /// Distance within which a blocked start or goal moves to free space;
+    /// `None` is the character's largest edge.
+    pub snap: Option<f32>,
+    /// Report `partial` (the path to the reached point nearest the goal)
+    /// when the goal is unreachable, instead of `unreachable`.
+    pub partial: bool,
+    /// Which leaves are joined: across faces (the default), or also across
+    /// edges and corners. A step across an edge or corner goes through the
+    /// shared edge or corner point, which lies in both free (closed) leaves.
+    pub adjacency: Adjacency,
+}
+
+impl Default for FlightOptions {
+    fn default() -> Self {
+        Self {
+            any_angle: true,
+            node_budget: 1_000_000,
+            snap: None,
+            partial: true,
+            adjacency: Adjacency::Face,
+        }
+    }
+}
+
+/// A planned flight.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlightPath {
+    /// What happened.
+    pub status: Status,
+    /// Why the start or goal is blocked, for those statuses.
+    pub reason: Option<Reason>,
+    /// Waypoints of the character's centre, local frame, from the (snapped)
+    /// start; empty when there is no path.
+    pub waypoints: Vec<Vec3>,
+    /// Length of the path in metres, `None` when there is no path.
+    pub length: Option<f64>,
+    /// How far the start was moved into free space.
+    pub start_snap: f32,
+    /// How far the goal was moved into free space.
+    pub goal_snap: f32,
+    /// Nodes expanded.
+    pub expanded: usize,
+    /// Line-of-sight tests run.
+    pub los_tests: usize,
+    /// Planning time in milliseconds.
+    pub plan_ms: f64,
+}
+
+/// A character's flight model: its configuration-space octree.
+#[derive(Clone, Debug)]
+pub struct FlightModel {
+    tree: LinearOctree,
+    components: FreeComponents,
+    /// Milliseconds the component labelling took (0 when read back).
+    components_ms: f64,
+    half: Vec3,
+    largest_edge: f32,
+}
+
+/// Why flight planning could not run.
+#[derive(Debug, thiserror::Error)]
+pub enum FlightError {
+    /// The octree could not be built.
+    #[error(transparent)]
+    Octree(#[from] OctreeError),
+    /// A start or goal coordinate is not finite.
+    #[error("{what} {value:?} is not a finite point")]
+    NotFinite {
+        /// `start` or `goal`.
+        what: &'static str,
+        /// The value.
+        value: [f32; 3],
+    },
+}
+
+/// A character's box must be finite and positive on every axis.
+///
+/// # Errors
+/// [`FlightError::Octree`] with the character's name and size.
+pub fn check_character_size(character: &Character) -> Result<(), FlightError> {
+    let s = character.size;
+    if s.is_finite() && s.min_element() > 0.0 {
+        return Ok(());
+    }
+    Err(OctreeError::InvalidParameter {
+        name: format!("size of character {:?}", character.name),
+        message: format!("must be finite and positive on every axis, not {s}"),
+    }
+    .into())
+}
+
+/// Levels below the 2/3 rule that the configuration-space octree refines to
+/// near geometry by default.
+pub const DEFAULT_REFINE: u8 = 2;
+
+impl FlightModel {
+    /// Builds the configuration-space octree of `scene` for `character`:
+    /// the paper's rule on its largest edge, `refine` levels finer near
+    /// geometry.
+    ///
+    /// # Errors
+    /// Bad sizes (see [`Resolution::root_and_depth`]).
+    pub fn build(scene: &Scene, character: &Character, refine: u8) -> Result<Self, FlightError> {
+        Self::build_limited(scene, character, refine, &BuildLimits::default())
+    }
+
+    /// [`FlightModel::build`] under `limits` (memory budget, cancel flag).
+    ///
+    /// # Errors
+    /// Bad sizes, or a build over the budget or cancelled.
+    pub fn build_limited(
+        scene: &Scene,
+        character: &Character,
+        refine: u8,
+        limits: &BuildLimits,
+    ) -> Result<Self, FlightError> {
+        check_character_size(character)?;
+        let params = crate::build::BuildRequest::flight_params(character.size, refine);
+        let tree = LinearOctree::build_occupancy_limited(scene, &params, limits)?;
+        limits.check_cancel()?;
+        Ok(Self::from_tree(
+            tree,
+            character.half_extents(),
+            character.largest_edge(),
+        ))
+    }
+
+    /// A model over a configuration-space octree built elsewhere (its gray
+    /// leaves already grown by the character), such as the blocked voxels
+    /// of a voxel map for a point character. Labels its components.
+    #[must_use]
+    pub fn from_tree(tree: LinearOctree, half_extents: Vec3, largest_edge: f32) -> Self {
+        let clock = Instant::now();
+        let components = tree.free_components();
+        let components_ms = clock.elapsed().as_secs_f64() * 1e3;
+        Self {
+            tree,
+            components,
+            components_ms,
+            half: half_extents,
+            largest_edge,
+        }
+    }
+
+    /// A model over an octree and its components, both read back (a saved
+    /// octree).
+    #[must_use]
+    pub fn from_parts(
+        tree: LinearOctree,
+        components: FreeComponents,
+        half_extents: Vec3,
+        largest_edge: f32,
+    ) -> Self {
+        Self {
+            tree,
+            components,
+            components_ms: 0.0,
+            half: half_extents,
+            largest_edge,
+        }
+    }
+
+    /// The free leaves' connected components.
+    #[must_use]
+    pub fn components(&self) -> &FreeComponents {
+        &self.components
+    }
+
+    /// Milliseconds the component labelling took when the model was made
+    /// (0 for components read back).
+    #[must_use]
+    pub fn components_ms(&self) -> f64 {
+        self.components_ms
+    }
+
+    /// The configuration-space octree.
+    #[must_use]
+    pub fn tree(&self) -> &LinearOctree {
+        &self.tree
+    }
+
+    /// Half extents of the character's box.
+    #[must_use]
+    pub fn half_extents(&self) -> Vec3 {
+        self.half
+    }
+
+    fn bounds(&self, key: MortonKey) -> (DVec3, DVec3) {
+        let b = self.tree.root().cell_bounds(key);
+        (b.min.as_dvec3(), b.max.as_dvec3())
+    }
+
+    /// Plans a flight from `start` to `goal` (local frame).
+    ///
+    /// # Errors
+    /// [`FlightError::NotFinite`] for a non-finite start or goal.
+    pub fn plan(
+        &self,
+        start: Vec3,
+        goal: Vec3,
+        options: &FlightOptions,
+    ) -> Result<FlightPath, FlightError> {
+        for (what, p) in [("start", start), ("goal", goal)] {
+            if !p.is_finite() {
+                return Err(FlightError::NotFinite {
+                    what,
+                    value: p.to_array(),
+                });
+            }
+        }
+        let clock = Instant::now();
+        let mut path = FlightPath {
+            status: Status::Unreachable,
+            reason: None,
+            waypoints: Vec::new(),
+            length: None,
+            start_snap: 0.0,
+            goal_snap: 0.0,
+            expanded: 0,
+            los_tests: 0,
+            plan_ms: 0.0,
+        };
+        let snap = options.snap.unwrap_or(self.largest_edge).max(0.0);
+        let ends =
+            [(start, Status::StartBlocked), (goal, Status::GoalBlocked)].map(|(p, status)| {
+                self.free_end(p, snap, options.adjacency)
+                    .map_err(|reason| (status, reason))
+            });
+        let finish = |mut path: FlightPath| {
+            path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+            Ok(path)
+        };
+        let (mut s, mut g) = match ends {
+            [Ok(s), Ok(g)] => (s, g),
+            [Err((status, reason)), _] | [_, Err((status, reason))] => {
+                path.status = status;
+                path.reason = Some(reason);
+                return finish(path);
+            }
+        };
+        // Components are those of face adjacency; with edges and corners
+        // too, different components may still join, so the search decides.
+        let mut partial_end = None;
+        if options.adjacency == Adjacency::Face {
+            match self.join_ends(start, goal, snap, &mut s, &mut g) {
+                Ends::Joined => {}
+                Ends::Blocked(status) => {
+                    path.status = status;
+                    path.reason = Some(Reason::Sealed);
+                    return finish(path);
+                }
+                // No path (`unreachable`); a partial path ends at the point
+                // of the start's component nearest the goal, found without
+                // a search.
+                Ends::Apart(cs) => match options.partial.then(|| self.nearest_in(cs, g.0)) {
+                    Some(Some(end)) => partial_end = Some(end),
+                    _ => return finish(path),
+                },
+            }
+        }
+        path.start_snap = s.2;
+        path.goal_snap = g.2;
+        if let Some((q, leaf)) = partial_end {
+            path.goal_snap = 0.0;
+            self.search(s.0, s.1, q, leaf, options, &mut path);
+            if path.status == Status::Found {
+                path.status = Status::Partial;
+            }
+        } else {
+            self.search(s.0, s.1, g.0, g.1, options, &mut path);
+        }
+        finish(path)
+    }
+}

@@ -1,0 +1,408 @@
+//! Planning as `planner plan`, `planner batch` and the viewer run it: the
+//! character's structure built or read from a saved octree, start and goal
+//! as coordinates or marker names, and every returned path checked by
+//! sweeping the character's box against a BVH of the scene's triangles
+//! before it is handed out.
+//!
+//! The module's parts: the [`Planner`] facade (here), which dispatches on
+//! the role once; [`output`] (what a plan answers, and how the planner
+//! was set up); [`endpoint`] (starts and goals as points or marker names).
+
+pub mod endpoint;
+pub mod output;
+
+use std::path::Path;
+use std::time::Instant;
+
+use glam::DVec3;
+use octree_core::octree::FreeComponents;
+use octree_core::{BuildLimits, LinearOctree, OctreeError, Scene, UpAxis};
+
+use crate::build::{BuildError, BuildRequest, build_tree};
+use crate::character::{Character, Role};
+use crate::collide::TriangleBvh;
+use crate::flight::{FlightError, FlightModel, FlightOptions};
+use crate::forbidden::ForbiddenSet;
+use crate::outcome::{Reason, Status};
+use crate::store::{self, StoreError, StoreHeader};
+use crate::surface::{DEFAULT_MAX_NODES, PathFault, SurfaceModel, SurfaceOptions};
+
+pub use endpoint::Endpoint;
+pub use output::{CHECK_SURFACE_BODY, CHECK_SWEPT_BOX, CacheUse, PlanOutput, Setup};
+
+/// Why planning could not run (answers such as `start_blocked` are not
+/// errors; these are).
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// The structure could not be built.
+    #[error(transparent)]
+    Build(#[from] BuildError),
+    /// A saved octree could not be read or written.
+    #[error(transparent)]
+    Store(#[from] StoreError),
+    /// Bad start or goal.
+    #[error(transparent)]
+    Flight(#[from] FlightError),
+    /// A start or goal that is neither `X,Y,Z` nor a marker of the scene.
+    #[error("{what}: {message}")]
+    Endpoint {
+        /// `--from` or `--to`.
+        what: &'static str,
+        /// What is wrong.
+        message: String,
+    },
+    /// The surface graph could not be built.
+    #[error("surface graph: {0}")]
+    Surface(OctreeError),
+    /// The independent check found a collision: a bug in the planner,
+    /// reported instead of handing out the path.
+    #[error(
+        "internal error: the planned path's segment {segment} meets triangle {triangle} (please report this)"
+    )]
+    Collision {
+        /// Segment index.
+        segment: usize,
+        /// Triangle index.
+        triangle: u32,
+    },
+    /// A walker's or crawler's path failed its independent check (a bug).
+    #[error("internal error: the planned path fails its check: {0} (please report this)")]
+    SurfaceCheck(PathFault),
+}
+
+/// Search settings for one plan.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PlanOptions {
+    /// The flight search's options (flyers).
+    pub flight: FlightOptions,
+    /// The surface search's options (walkers and crawlers).
+    pub surface: SurfaceOptions,
+}
+
+/// A role's search structure.
+enum Model<'s> {
+    /// Flyers: the configuration-space octree, and the BVH their paths are
+    /// checked with (walkers and crawlers check with their model's).
+    Flight(Box<FlightModel>, TriangleBvh<'s>),
+    /// Walkers and crawlers: the surface graph (with its triangle octree).
+    Surface(Box<SurfaceModel<'s>>),
+}
+
+/// A character's planner over one scene.
+pub struct Planner<'s> {
+    scene: &'s Scene,
+    character: Character,
+    model: Model<'s>,
+    /// How it was set up.
+    pub setup: Setup,
+}
+
+impl<'s> Planner<'s> {
+    /// Builds the character's structure on `pool` under `limits`, or reads it from
+    /// `saved` when that file exists and matches (scene, up axis, mode,
+    /// parameters); a stale file is rebuilt and overwritten, a missing one
+    /// written, a damaged one refused.
+    ///
+    /// Walkers and crawlers get the triangle octree (the one saved) and the
+    /// surface graph built over it, with the character's forbidden objects
+    /// closed.
+    ///
+    /// # Errors
+    /// Bad sizes, a damaged saved octree, one that cannot be written, or a
+    /// build over the memory budget.
+    pub fn new(
+        scene: &'s Scene,
+        up: UpAxis,
+        character: &Character,
+        refine: u8,
+        saved: Option<&Path>,
+        pool: &rayon::ThreadPool,
+        limits: &BuildLimits,
+    ) -> Result<Self, PlanError> {
+        crate::flight::check_character_size(character)?;
+        let request = BuildRequest::for_character(character, refine);
+        let header = StoreHeader::new(scene, up, request.key());
+        let mut setup = Setup::new(pool.current_num_threads());
+        let stored = read_saved(saved, &header, scene, &mut setup)?;
+        // Written when it was not read: missing or stale.
+        let write_to = saved.filter(|_| stored.is_none());
+        let (tree, components) = if let Some(parts) = stored {
+            parts
+        } else {
+            let (tree, ms) = build_tree(scene, &request, pool, limits)?;
+            setup.build_ms = ms;
+            (tree, None)
+        };
+        let save = |setup: &mut Setup, tree: &LinearOctree, c: Option<&FreeComponents>| {
+            if let Some(path) = write_to {
+                let clock = Instant::now();
+                store::save(path, &header, tree, c)?;
+                setup.store_write_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
+            }
+            Ok::<(), PlanError>(())
+        };
+        let model = if character.role == Role::Fly {
+            let clock = Instant::now();
+            let bvh = TriangleBvh::new(scene);
+            setup.bvh_ms = clock.elapsed().as_secs_f64() * 1e3;
+            let (half, edge) = (character.half_extents(), character.largest_edge());
+            let model = match components {
+                Some(c) => FlightModel::from_parts(tree, c, half, edge),
+                None => pool.install(|| FlightModel::from_tree(tree, half, edge)),
+            };
+            setup.note_components(&model);
+            setup.warnings.extend(ignored_forbidden_list(character));
+            save(&mut setup, model.tree(), Some(model.components()))?;
+            Model::Flight(Box::new(model), bvh)
+        } else {
+            save(&mut setup, &tree, None)?;
+            let forbidden = ForbiddenSet::resolve(scene, &character.forbidden);
+            setup.warnings.clone_from(&forbidden.warnings);
+            let surface = pool
+                .install(|| {
+                    SurfaceModel::build(
+                        scene,
+                        tree,
+                        character,
+                        &forbidden,
+                        DEFAULT_MAX_NODES,
+                        limits,
+                    )
+                })
+                .map_err(PlanError::Surface)?;
+            setup.build_ms += surface.stats.build_ms;
+            setup.bvh_ms = surface.stats.bvh_ms;
+            setup.surface = Some(surface.stats);
+            Model::Surface(Box::new(surface))
+        };
+        Ok(Self {
+            scene,
+            character: character.clone(),
+            model,
+            setup,
+        })
+    }
+
+    /// The character.
+    #[must_use]
+    pub fn character(&self) -> &Character {
+        &self.character
+    }
+
+    /// The flight model (flyers only).
+    #[must_use]
+    pub fn flight_model(&self) -> Option<&FlightModel> {
+        match &self.model {
+            Model::Flight(m, _) => Some(m),
+            Model::Surface(_) => None,
+        }
+    }
+
+    /// The surface graph (walkers and crawlers only).
+    #[must_use]
+    pub fn surface_model(&self) -> Option<&SurfaceModel<'s>> {
+        match &self.model {
+            Model::Flight(..) => None,
+            Model::Surface(m) => Some(m),
+        }
+    }
+
+    /// The octree: a flyer's configuration-space octree, or the triangle
+    /// octree of walkers and crawlers.
+    #[must_use]
+    pub fn tree(&self) -> &LinearOctree {
+        match &self.model {
+            Model::Flight(m, _) => m.tree(),
+            Model::Surface(m) => m.tree(),
+        }
+    }
+
+    /// Plans from `start` to `goal` (scene frame) and checks the path.
+    ///
+    /// # Errors
+    /// Non-finite points, or [`PlanError::Collision`] when the check finds
+    /// the path unsafe (a bug).
+    pub fn plan(
+        &self,
+        start: DVec3,
+        goal: DVec3,
+        options: &PlanOptions,
+    ) -> Result<PlanOutput, PlanError> {
+        for (what, p) in [("start", start), ("goal", goal)] {
+            if !p.is_finite() {
+                return Err(FlightError::NotFinite {
+                    what,
+                    value: p.as_vec3().to_array(),
+                }
+                .into());
+            }
+        }
+        let scene = self.scene;
+        let (model, bvh) = match &self.model {
+            Model::Flight(m, bvh) => (m, bvh),
+            Model::Surface(m) => {
+                return self.plan_surface(m, start, goal, &options.surface);
+            }
+        };
+        let path = model.plan(scene.to_local(start), scene.to_local(goal), &options.flight)?;
+        let clock = Instant::now();
+        let mut validated = None;
+        if path.status.has_path() {
+            let half = self.character.half_extents();
+            if let Some((segment, triangle)) = bvh.first_collision(&path.waypoints, half) {
+                return Err(PlanError::Collision { segment, triangle });
+            }
+            validated = Some(CHECK_SWEPT_BOX);
+        }
+        let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
+        let answer = Answer {
+            role: Role::Fly,
+            status: path.status,
+            reason: path.reason,
+            length: path.length,
+            plan_ms: path.plan_ms,
+            validate_ms,
+            expanded: path.expanded,
+            tests: path.los_tests,
+            snaps: (path.start_snap, path.goal_snap),
+            validated,
+        };
+        let objects = vec![None; path.waypoints.len()];
+        Ok(self.output(model.tree(), answer, start, goal, &path.waypoints, objects))
+    }
+
+    /// A walker's or crawler's plan, checked independently of the search.
+    fn plan_surface(
+        &self,
+        model: &SurfaceModel<'s>,
+        start: DVec3,
+        goal: DVec3,
+        options: &SurfaceOptions,
+    ) -> Result<PlanOutput, PlanError> {
+        let scene = self.scene;
+        let path = model.plan(scene.to_local(start), scene.to_local(goal), options);
+        let clock = Instant::now();
+        let mut validated = None;
+        if path.status.has_path() {
+            model.check_path(&path).map_err(PlanError::SurfaceCheck)?;
+            validated = Some(CHECK_SURFACE_BODY);
+        }
+        let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
+        let answer = Answer {
+            role: self.character.role,
+            status: path.status,
+            reason: path.reason,
+            length: path.length,
+            plan_ms: path.plan_ms,
+            validate_ms,
+            expanded: path.expanded,
+            tests: path.move_tests,
+            snaps: (path.start_snap, path.goal_snap),
+            validated,
+        };
+        let objects = scene.triangle_objects();
+        let names = path
+            .faces
+            .iter()
+            .map(|&f| Some(scene.objects()[objects[f as usize].index()].name.clone()))
+            .collect();
+        Ok(self.output(model.tree(), answer, start, goal, &path.waypoints, names))
+    }
+
+    /// The `plan --json` object of either search (points to the world
+    /// frame, each waypoint's leaf in `tree`).
+    fn output(
+        &self,
+        tree: &LinearOctree,
+        answer: Answer,
+        start: DVec3,
+        goal: DVec3,
+        waypoints: &[glam::Vec3],
+        waypoint_objects: Vec<Option<String>>,
+    ) -> PlanOutput {
+        let scene = self.scene;
+        let (start_snap, goal_snap) = answer.snaps;
+        PlanOutput {
+            character: self.character.name.clone(),
+            role: answer.role,
+            status: answer.status,
+            reason: answer.reason,
+            length: answer.length,
+            plan_ms: answer.plan_ms,
+            validate_ms: answer.validate_ms,
+            expanded: answer.expanded,
+            los_tests: answer.tests,
+            start: start.to_array(),
+            goal: goal.to_array(),
+            start_snapped: start_snap > 0.0,
+            goal_snapped: goal_snap > 0.0,
+            snap_distance: f64::from(start_snap.max(goal_snap)),
+            waypoints: waypoints
+                .iter()
+                .map(|&p| scene.to_world(p).to_array())
+                .collect(),
+            waypoint_objects,
+            waypoint_leaves: waypoints
+                .iter()
+                .map(|&p| tree.locate(p).key.octal_code())
+                .collect(),
+            validated: answer.validated,
+        }
+    }
+}
+
+/// The octree (and a flyer's components) of the saved file at `saved`
+/// when it exists and matches `header`; records the read and whether the
+/// cache was used in `setup`.
+fn read_saved(
+    saved: Option<&Path>,
+    header: &StoreHeader,
+    scene: &Scene,
+    setup: &mut Setup,
+) -> Result<Option<(LinearOctree, Option<FreeComponents>)>, PlanError> {
+    let Some(path) = saved else {
+        return Ok(None);
+    };
+    if !path.exists() {
+        setup.cache = CacheUse::Written;
+        return Ok(None);
+    }
+    let clock = Instant::now();
+    let stored = store::read(path)?;
+    let parts = if stored.header == *header {
+        setup.cache = CacheUse::Hit;
+        Some(stored.octree_and_components(scene.triangles().len())?)
+    } else {
+        setup.cache = CacheUse::Rebuilt;
+        None
+    };
+    setup.store_read_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
+    Ok(parts)
+}
+
+/// The warning for a flyer with a forbidden list: flyers avoid every
+/// object, so the list has nothing to forbid.
+fn ignored_forbidden_list(character: &Character) -> Option<String> {
+    (character.role == Role::Fly && !character.forbidden.is_empty()).then(|| {
+        format!(
+            "{}: flyers avoid every object, so the forbidden list ({} patterns) is not used",
+            character.name,
+            character.forbidden.len()
+        )
+    })
+}
+
+/// What either search answered, before it becomes a [`PlanOutput`].
+#[derive(Clone, Copy)]
+struct Answer {
+    role: Role,
+    status: Status,
+    reason: Option<Reason>,
+    length: Option<f64>,
+    plan_ms: f64,
+    validate_ms: f64,
+    expanded: usize,
+    tests: usize,
+    snaps: (f32, f32),
+    validated: Option<&'static str>,
+}

@@ -1,0 +1,141 @@
+//! What a plan answers (`planner plan --json`, the exporters, the viewer)
+//! and how the planner was set up.
+
+use serde::Serialize;
+
+use crate::character::Role;
+use crate::flight::FlightModel;
+use crate::outcome::{Reason, Status};
+use crate::surface::SurfaceStats;
+
+/// How the structure was obtained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CacheUse {
+    /// Built; no saved octree asked for.
+    Built,
+    /// Read from the saved octree, which matched.
+    Hit,
+    /// The saved octree was for another scene or parameters: rebuilt and
+    /// written over it.
+    Rebuilt,
+    /// No saved octree yet: built and written.
+    Written,
+}
+
+/// How a planner was set up.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Setup {
+    /// Building the structure, milliseconds (0 on a cache hit).
+    pub build_ms: f64,
+    /// Reading and checking the saved octree, milliseconds.
+    pub store_read_ms: Option<f64>,
+    /// Writing it, milliseconds.
+    pub store_write_ms: Option<f64>,
+    /// Building the validation BVH, milliseconds (walkers and crawlers:
+    /// the surface model's, which checks their paths).
+    pub bvh_ms: f64,
+    /// Flyers: labelling the free leaves' connected components,
+    /// milliseconds (0 when read from a saved octree).
+    pub components_ms: Option<f64>,
+    /// Flyers: the free leaves' connected components, and how many of
+    /// them are sealed (do not reach the root cube's boundary).
+    pub components: Option<usize>,
+    /// Flyers: how many components are sealed pockets.
+    pub sealed_components: Option<usize>,
+    /// How the structure was obtained.
+    pub cache: CacheUse,
+    /// Worker threads of the build.
+    pub threads: usize,
+    /// Walkers and crawlers: the surface graph.
+    pub surface: Option<SurfaceStats>,
+    /// Forbidden patterns that match no object, with the closest names; for
+    /// flyers, a forbidden list that is ignored.
+    pub warnings: Vec<String>,
+}
+
+impl Setup {
+    /// Nothing built or read yet, on `threads` worker threads.
+    pub(super) fn new(threads: usize) -> Self {
+        Self {
+            build_ms: 0.0,
+            store_read_ms: None,
+            store_write_ms: None,
+            bvh_ms: 0.0,
+            components_ms: None,
+            components: None,
+            sealed_components: None,
+            cache: CacheUse::Built,
+            threads,
+            surface: None,
+            warnings: Vec::new(),
+        }
+    }
+
+    /// Records a flight model's component figures.
+    pub(super) fn note_components(&mut self, model: &FlightModel) {
+        let c = model.components();
+        self.components_ms = Some(model.components_ms());
+        self.components = Some(c.count());
+        self.sealed_components = Some((0..c.count() as u32).filter(|&i| !c.is_open(i)).count());
+    }
+}
+
+/// [`PlanOutput::validated`] for flyers: the character's box, shrunk by the
+/// scene's tolerance, swept along every segment of the path against the
+/// scene's triangles (exact separating axes; candidates from a BVH).
+pub const CHECK_SWEPT_BOX: &str = "swept_box";
+
+/// [`PlanOutput::validated`] for walkers and crawlers
+/// ([`SurfaceModel::check_path`]): every waypoint on an allowed face, links
+/// within the step or reach, and the body clear of the triangles (a
+/// walker's lifted box swept along the path; a crawler's marker segment
+/// above each face).
+pub const CHECK_SURFACE_BODY: &str = "surface_body";
+
+/// One planned path, as `planner plan --json` prints it (DESIGN section 5)
+/// and the exporters write it. Points are in the scene's frame.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct PlanOutput {
+    /// The character's profile name.
+    pub character: String,
+    /// Its role.
+    pub role: Role,
+    /// What happened: `found`, `partial`, `start_blocked`, `goal_blocked`,
+    /// `unreachable`, `budget_exhausted` in JSON.
+    pub status: Status,
+    /// Why a start or goal is blocked.
+    pub reason: Option<Reason>,
+    /// Metres from the (snapped) start, `null` without a path.
+    pub length: Option<f64>,
+    /// Search time, milliseconds.
+    pub plan_ms: f64,
+    /// Time of the independent collision check, milliseconds.
+    pub validate_ms: f64,
+    /// Nodes expanded.
+    pub expanded: usize,
+    /// Line-of-sight tests (flyers) or move tests (walkers, crawlers).
+    pub los_tests: usize,
+    /// The start as asked.
+    pub start: [f64; 3],
+    /// The goal as asked.
+    pub goal: [f64; 3],
+    /// Whether the start was moved to free space.
+    pub start_snapped: bool,
+    /// Whether the goal was moved to free space.
+    pub goal_snapped: bool,
+    /// The larger of the two moves, metres.
+    pub snap_distance: f64,
+    /// The path's points, from the (snapped) start.
+    pub waypoints: Vec<[f64; 3]>,
+    /// The object each waypoint lies on (`null` in free space: always for
+    /// flyers).
+    pub waypoint_objects: Vec<Option<String>>,
+    /// The octree leaf (octal Morton code) holding each waypoint.
+    pub waypoint_leaves: Vec<String>,
+    /// The independent check that ran on the path and passed (a path that
+    /// fails it is never returned: [`PlanError::Collision`]), `None` when
+    /// there was no path to check. [`CHECK_SWEPT_BOX`] for flyers;
+    /// [`CHECK_SURFACE_BODY`] for walkers and crawlers.
+    pub validated: Option<&'static str>,
+}
