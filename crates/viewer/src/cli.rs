@@ -37,7 +37,7 @@ impl From<Up> for UpAxis {
     about = "View octree scene models and planned paths",
     allow_negative_numbers = true
 )]
-#[allow(clippy::struct_excessive_bools, reason = "command-line switches")]
+#[expect(clippy::struct_excessive_bools, reason = "command-line switches")]
 pub struct Args {
     /// A .gltf, .glb or .obj file (default: the bundled paper scene 2).
     pub scene: Option<PathBuf>,

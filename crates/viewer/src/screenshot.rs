@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use egui_wgpu::wgpu;
+use glam::DVec3;
 use octree_core::{BuildLimits, Scene, TriangleParams, UpAxis};
 use planner::build::{BuildRequest, build_tree};
 use planner::plan::{Endpoint, PlanOutput};
@@ -19,7 +20,7 @@ use crate::session;
 
 /// What to render.
 #[derive(Clone, Debug)]
-#[allow(clippy::struct_excessive_bools, reason = "command-line switches")]
+#[expect(clippy::struct_excessive_bools, reason = "command-line switches")]
 pub struct ScreenshotOptions {
     /// The scene file; `None` is the bundled paper scene 2 (or the demo
     /// scene with `demo`).
@@ -106,76 +107,14 @@ pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
         samples: options.samples_layer,
         ..Layers::default()
     };
-    let mut notes = Vec::new();
-    let mut plan = None;
-    let mut boxes_matching = 0;
     let pool = planner::build::pool(None).map_err(|e| e.to_string())?;
     let limits = BuildLimits::default();
-    if let Some(name) = &options.character {
-        let profiles = session::load_profiles(&options.profiles)?;
-        let character = profiles.get(name).ok_or_else(|| {
-            let names: Vec<&str> = profiles.names().collect();
-            format!(
-                "no character {name:?} in {}; characters: {}",
-                options.profiles.display(),
-                names.join(", ")
-            )
-        })?;
-        let endpoints = match (&options.from, &options.to) {
-            (Some(f), Some(t)) => Some((f.resolve("--from", &scene), t.resolve("--to", &scene))),
-            (None, None) => None,
-            _ => return Err("--from and --to go together".to_owned()),
-        };
-        let endpoints = match endpoints {
-            Some((f, t)) => Some((f.map_err(|e| e.to_string())?, t.map_err(|e| e.to_string())?)),
-            None => None,
-        };
-        let model = session::build_character(
-            &scene,
-            options.up,
-            character,
-            options.refine,
-            &pool,
-            &limits,
-        )?;
-        if let Some(note) = &model.note {
-            notes.push(note.clone());
-        }
-        if options.octree_layer {
-            let selection = draw_data::select_boxes(
-                model.tree(),
-                &BoxFilter {
-                    cap: options.max_boxes,
-                    ..BoxFilter::default()
-                },
-            );
-            boxes_matching = selection.matching;
-            frame.boxes = selection.boxes;
-        }
-        if options.samples_layer {
-            let samples = session::paper_samples(&scene, character.largest_edge(), &pool, &limits)?;
-            frame.samples = draw_data::sample_points(&samples).0;
-        }
-        let color = session::path_color_of(&profiles, name);
-        if let Some((start, goal)) = endpoints {
-            let output = model.plan(start, goal, &planner::plan::PlanOptions::default())?;
-            if output.waypoints.is_empty() {
-                notes.push(format!(
-                    "no path: {}{}",
-                    output.status,
-                    output.reason.map(|r| format!(" ({r})")).unwrap_or_default()
-                ));
-            }
-            frame.paths = draw_data::path_lines(&[session::path_draw(&scene, &output, color)]);
-            plan = Some(output);
-        }
-    } else if options.from.is_some() || options.to.is_some() {
-        return Err("--from and --to need --character".to_owned());
-    } else if options.octree_layer {
-        return Err("--octree-layer needs --character (whose octree to draw)".to_owned());
-    } else if options.samples_layer {
-        return Err("--samples-layer needs --character (the sample spacing)".to_owned());
-    }
+    let drawn = if let Some(name) = &options.character {
+        character_layers(options, name, &scene, &pool, &limits, &mut frame)?
+    } else {
+        check_without_character(options)?;
+        CharacterLayers::default()
+    };
     if options.contacts_layer {
         frame.contacts = contacts(&scene, &pool, &limits)?;
     }
@@ -185,10 +124,100 @@ pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
     Ok(Prepared {
         frame,
         layers,
-        plan,
-        notes,
-        boxes_matching,
+        plan: drawn.plan,
+        notes: drawn.notes,
+        boxes_matching: drawn.boxes_matching,
     })
+}
+
+/// What [`character_layers`] found besides the arrays it drew.
+#[derive(Default)]
+struct CharacterLayers {
+    plan: Option<PlanOutput>,
+    notes: Vec<String>,
+    boxes_matching: usize,
+}
+
+/// The options that need `--character` when none is named.
+fn check_without_character(options: &ScreenshotOptions) -> Result<(), String> {
+    if options.from.is_some() || options.to.is_some() {
+        return Err("--from and --to need --character".to_owned());
+    }
+    if options.octree_layer {
+        return Err("--octree-layer needs --character (whose octree to draw)".to_owned());
+    }
+    if options.samples_layer {
+        return Err("--samples-layer needs --character (the sample spacing)".to_owned());
+    }
+    Ok(())
+}
+
+/// The start and goal of `options` on `scene` (scene frame), if asked.
+fn endpoints(options: &ScreenshotOptions, scene: &Scene) -> Result<Option<(DVec3, DVec3)>, String> {
+    let (f, t) = match (&options.from, &options.to) {
+        (Some(f), Some(t)) => (f.resolve("--from", scene), t.resolve("--to", scene)),
+        (None, None) => return Ok(None),
+        _ => return Err("--from and --to go together".to_owned()),
+    };
+    Ok(Some((
+        f.map_err(|e| e.to_string())?,
+        t.map_err(|e| e.to_string())?,
+    )))
+}
+
+/// Builds the character `name` and draws into `frame` what it asks for:
+/// its octree leaves, its sample points, its path.
+fn character_layers(
+    options: &ScreenshotOptions,
+    name: &str,
+    scene: &Scene,
+    pool: &rayon::ThreadPool,
+    limits: &BuildLimits,
+    frame: &mut FrameData,
+) -> Result<CharacterLayers, String> {
+    let profiles = session::load_profiles(&options.profiles)?;
+    let character = profiles.get(name).ok_or_else(|| {
+        let names: Vec<&str> = profiles.names().collect();
+        format!(
+            "no character {name:?} in {}; characters: {}",
+            options.profiles.display(),
+            names.join(", ")
+        )
+    })?;
+    let endpoints = endpoints(options, scene)?;
+    let model =
+        session::build_character(scene, options.up, character, options.refine, pool, limits)?;
+    let mut drawn = CharacterLayers::default();
+    drawn.notes.extend(model.note.clone());
+    if options.octree_layer {
+        let selection = draw_data::select_boxes(
+            model.tree(),
+            &BoxFilter {
+                cap: options.max_boxes,
+                ..BoxFilter::default()
+            },
+        );
+        drawn.boxes_matching = selection.matching;
+        frame.boxes = selection.boxes;
+    }
+    if options.samples_layer {
+        let samples = session::paper_samples(scene, character.largest_edge(), pool, limits)?;
+        frame.samples = draw_data::sample_points(&samples).0;
+    }
+    let color = session::path_color_of(&profiles, name);
+    if let Some((start, goal)) = endpoints {
+        let output = model.plan(start, goal, &planner::plan::PlanOptions::default())?;
+        if output.waypoints.is_empty() {
+            drawn.notes.push(format!(
+                "no path: {}{}",
+                output.status,
+                output.reason.map(|r| format!(" ({r})")).unwrap_or_default()
+            ));
+        }
+        frame.paths = draw_data::path_lines(&[session::path_draw(scene, &output, color)]);
+        drawn.plan = Some(output);
+    }
+    Ok(drawn)
 }
 
 /// The contact lines of `scene` (through a triangle octree).

@@ -21,7 +21,7 @@ use crate::palette;
 
 /// Which layers a frame draws.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
-#[allow(clippy::struct_excessive_bools, reason = "independent switches")]
+#[expect(clippy::struct_excessive_bools, reason = "independent switches")]
 pub struct Layers {
     /// Shaded scene triangles.
     pub mesh: bool,
@@ -89,6 +89,154 @@ fn upload<T: bytemuck::Pod>(device: &wgpu::Device, label: &str, data: &[T]) -> O
     })
 }
 
+/// The frame's one pass into `target`: colour cleared to the background,
+/// depth to the far plane.
+fn begin_pass<'e>(encoder: &'e mut wgpu::CommandEncoder, target: &Target) -> wgpu::RenderPass<'e> {
+    let bg = palette::BACKGROUND.map(|c| f64::from(c) / 255.0);
+    encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+        label: Some("viewer-3d"),
+        color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+            view: target.color_view(),
+            resolve_target: None,
+            ops: wgpu::Operations {
+                load: wgpu::LoadOp::Clear(wgpu::Color {
+                    r: bg[0],
+                    g: bg[1],
+                    b: bg[2],
+                    a: 1.0,
+                }),
+                store: wgpu::StoreOp::Store,
+            },
+            depth_slice: None,
+        })],
+        depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+            view: target.depth_view(),
+            depth_ops: Some(wgpu::Operations {
+                load: wgpu::LoadOp::Clear(1.0),
+                store: wgpu::StoreOp::Discard,
+            }),
+            stencil_ops: None,
+        }),
+        occlusion_query_set: None,
+        timestamp_writes: None,
+        multiview_mask: None,
+    })
+}
+
+/// The frame uniform's buffer, its bind group layout and bind group.
+fn frame_bindings(device: &wgpu::Device) -> (wgpu::Buffer, wgpu::BindGroupLayout, wgpu::BindGroup) {
+    let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("viewer-frame"),
+        size: size_of::<FrameUniform>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("viewer-frame"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    });
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("viewer-frame"),
+        layout: &layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: uniform.as_entire_binding(),
+        }],
+    });
+    (uniform, layout, bind_group)
+}
+
+/// What differs between the renderer's pipelines.
+struct PipelineSpec<'a> {
+    label: &'a str,
+    /// Vertex entry point.
+    vs: &'a str,
+    /// Fragment entry point.
+    fs: &'a str,
+    buffer: &'a wgpu::VertexBufferLayout<'a>,
+    topology: wgpu::PrimitiveTopology,
+    /// Depth test and write (else drawn over everything).
+    depth_test: bool,
+}
+
+impl<'a> PipelineSpec<'a> {
+    /// A pipeline of the flat-colour fragment shader.
+    fn flat(
+        label: &'a str,
+        vs: &'a str,
+        buffer: &'a wgpu::VertexBufferLayout<'a>,
+        topology: wgpu::PrimitiveTopology,
+        depth_test: bool,
+    ) -> Self {
+        Self {
+            label,
+            vs,
+            fs: "fs_flat",
+            buffer,
+            topology,
+            depth_test,
+        }
+    }
+}
+
+/// One pipeline of the shader `module` for targets of [`COLOR_FORMAT`] and
+/// [`DEPTH_FORMAT`].
+fn pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    spec: &PipelineSpec<'_>,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(spec.label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some(spec.vs),
+            buffers: &[Some(spec.buffer.clone())],
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: spec.topology,
+            cull_mode: None,
+            ..wgpu::PrimitiveState::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(spec.depth_test),
+            depth_compare: Some(if spec.depth_test {
+                wgpu::CompareFunction::LessEqual
+            } else {
+                wgpu::CompareFunction::Always
+            }),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        }),
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(spec.fs),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: COLOR_FORMAT,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
 /// GPU pipelines and the uploaded arrays of the 3D view.
 pub struct Renderer {
     uniform: wgpu::Buffer,
@@ -109,39 +257,12 @@ pub struct Renderer {
 impl Renderer {
     /// Pipelines for targets of [`COLOR_FORMAT`] and [`DEPTH_FORMAT`].
     #[must_use]
-    #[allow(clippy::too_many_lines, reason = "one descriptor per pipeline")]
     pub fn new(device: &wgpu::Device) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("viewer-3d"),
             source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
         });
-        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("viewer-frame"),
-            size: size_of::<FrameUniform>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("viewer-frame"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("viewer-frame"),
-            layout: &layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: uniform.as_entire_binding(),
-            }],
-        });
+        let (uniform, layout, bind_group) = frame_bindings(device);
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("viewer-3d"),
             bind_group_layouts: &[Some(&layout)],
@@ -162,79 +283,29 @@ impl Renderer {
             step_mode: wgpu::VertexStepMode::Instance,
             attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32, 2 => Float32x3, 3 => Unorm8x4],
         };
-        let make = |label: &str,
-                    vs: &str,
-                    fs: &str,
-                    buffer: &wgpu::VertexBufferLayout<'_>,
-                    topology: wgpu::PrimitiveTopology,
-                    depth_test: bool| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some(vs),
-                    buffers: &[Some(buffer.clone())],
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology,
-                    cull_mode: None,
-                    ..wgpu::PrimitiveState::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(depth_test),
-                    depth_compare: Some(if depth_test {
-                        wgpu::CompareFunction::LessEqual
-                    } else {
-                        wgpu::CompareFunction::Always
-                    }),
-                    stencil: wgpu::StencilState::default(),
-                    bias: wgpu::DepthBiasState::default(),
-                }),
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some(fs),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format: COLOR_FORMAT,
-                        blend: None,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
+        let make = |spec: PipelineSpec<'_>| pipeline(device, &pipeline_layout, &module, &spec);
+        let spec = PipelineSpec::flat;
         Self {
-            mesh_pipeline: make(
-                "mesh",
-                "vs_mesh",
-                "fs_mesh",
-                &color_vertex,
-                TriangleList,
-                true,
-            ),
-            line_pipeline: make("grid", "vs_line", "fs_flat", &color_vertex, LineList, true),
-            box_pipeline: make("boxes", "vs_box", "fs_flat", &box_instance, LineList, true),
-            contact_pipeline: make(
+            mesh_pipeline: make(PipelineSpec {
+                fs: "fs_mesh",
+                ..spec("mesh", "vs_mesh", &color_vertex, TriangleList, true)
+            }),
+            line_pipeline: make(spec("grid", "vs_line", &color_vertex, LineList, true)),
+            box_pipeline: make(spec("boxes", "vs_box", &box_instance, LineList, true)),
+            contact_pipeline: make(spec(
                 "contacts",
                 "vs_wide_pulled",
-                "fs_flat",
                 &wide_instance,
                 TriangleList,
                 true,
-            ),
-            overlay_pipeline: make(
+            )),
+            overlay_pipeline: make(spec(
                 "paths",
                 "vs_wide",
-                "fs_flat",
                 &wide_instance,
                 TriangleList,
                 false,
-            ),
+            )),
             uniform,
             bind_group,
             mesh: None,
@@ -303,35 +374,7 @@ impl Renderer {
             viewport: [target.width() as f32, target.height() as f32, 0.0, 0.0],
         };
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
-        let bg = palette::BACKGROUND.map(|c| f64::from(c) / 255.0);
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("viewer-3d"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: target.color_view(),
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: bg[0],
-                        g: bg[1],
-                        b: bg[2],
-                        a: 1.0,
-                    }),
-                    store: wgpu::StoreOp::Store,
-                },
-                depth_slice: None,
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: target.depth_view(),
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Discard,
-                }),
-                stencil_ops: None,
-            }),
-            occlusion_query_set: None,
-            timestamp_writes: None,
-            multiview_mask: None,
-        });
+        let mut pass = begin_pass(encoder, target);
         pass.set_bind_group(0, &self.bind_group, &[]);
         let steps: [(bool, &wgpu::RenderPipeline, Option<&Buffer>, u32, bool); 6] = [
             (
