@@ -82,7 +82,7 @@ fn ui_plans_switches_character_and_layers() {
     let eagle = h.state().current_plan().cloned().expect("eagle planned");
     assert_eq!(eagle.status, planner::outcome::Status::Found);
     h.get_by_label("found");
-    assert!(h.state().stats.leaves > 0 && h.state().stats.build_ms.is_some());
+    assert!(h.state().session.stats.leaves > 0 && h.state().session.stats.build_ms.is_some());
     mask_timings(&mut h);
     h.snapshot("demo_eagle");
 
@@ -98,7 +98,11 @@ fn ui_plans_switches_character_and_layers() {
         drone.expanded, eagle.expanded,
         "stats change with the character"
     );
-    assert_eq!(h.state().plans.len(), 2, "both characters' paths are shown");
+    assert_eq!(
+        h.state().session.plans.len(),
+        2,
+        "both characters' paths are shown"
+    );
     assert_eq!(h.get_all_by_label("box (w h l)").count(), 3);
     assert_eq!(
         h.state().character().unwrap().size,
@@ -106,11 +110,11 @@ fn ui_plans_switches_character_and_layers() {
     );
 
     // Switch the octree layer on: boxes arrive.
-    assert_eq!(h.state().stats.boxes_drawn, 0);
+    assert_eq!(h.state().session.stats.boxes_drawn, 0);
     h.get_by_label("octree leaves").click();
     settle(&mut h);
     assert!(h.state().settings.layers.boxes);
-    assert!(h.state().stats.boxes_drawn > 0);
+    assert!(h.state().session.stats.boxes_drawn > 0);
     mask_timings(&mut h);
     h.snapshot("demo_drone_octree");
 }
@@ -162,7 +166,7 @@ fn ui_edits_the_character_and_the_search() {
     settle(&mut h);
     let profile = h.state().character().unwrap();
     let (leaves, plan) = library_plan(&profile, &planner::plan::PlanOptions::default());
-    assert_eq!(h.state().stats.leaves, leaves);
+    assert_eq!(h.state().session.stats.leaves, leaves);
     assert_same_plan(h.state().current_plan().unwrap(), &plan);
 
     // A taller eagle: the edit waits for Apply, then the octree and path
@@ -170,7 +174,7 @@ fn ui_edits_the_character_and_the_search() {
     let height = h.get_all_by_label("box (w h l)").nth(1).unwrap();
     height.set_value_accesskit(1.5);
     h.run_steps(2);
-    assert!(h.state().stale.character);
+    assert!(h.state().session.stale.character);
     assert_eq!(h.state().character().unwrap().size.y, 1.5);
     assert_eq!(h.state().settings.edits["eagle"].size, [1.0, 1.5, 1.0]);
     h.get_by_label("Apply (rebuild)").click();
@@ -178,7 +182,7 @@ fn ui_edits_the_character_and_the_search() {
     let tall = h.state().character().unwrap();
     let (tall_leaves, tall_plan) = library_plan(&tall, &planner::plan::PlanOptions::default());
     assert_ne!(tall_leaves, leaves, "the box changes the octree");
-    assert_eq!(h.state().stats.leaves, tall_leaves);
+    assert_eq!(h.state().session.stats.leaves, tall_leaves);
     assert_same_plan(h.state().current_plan().unwrap(), &tall_plan);
 
     // Leaf-to-leaf A* instead of Theta*: planned again at once.
@@ -195,7 +199,7 @@ fn ui_edits_the_character_and_the_search() {
     assert!(h.state().settings.edits.is_empty());
     h.get_by_label("Apply (rebuild)").click();
     settle(&mut h);
-    assert_eq!(h.state().stats.leaves, leaves);
+    assert_eq!(h.state().session.stats.leaves, leaves);
 }
 
 #[test]
@@ -204,7 +208,7 @@ fn ui_picks_start_and_goal_by_clicks() {
         return;
     };
     settle(&mut h);
-    assert!(h.state().start.is_none() && h.state().current_plan().is_none());
+    assert!(h.state().session.start.is_none() && h.state().current_plan().is_none());
     // The view's top corners show empty background: no triangle under the
     // pointer, so a flyer's click falls back to the plane at the fly
     // height above the scene's floor, and the status line says so.
@@ -212,19 +216,28 @@ fn ui_picks_start_and_goal_by_clicks() {
     click_at(&mut h, view.left_top() + egui::vec2(8.0, 8.0));
     assert!(
         h.state()
+            .ui
             .status
             .starts_with("no surface under the pointer: start set"),
         "{}",
-        h.state().status
+        h.state().ui.status
     );
     click_at(&mut h, view.right_top() + egui::vec2(-8.0, 8.0));
     settle(&mut h);
     let app = h.state();
     let (start, goal) = (
-        app.start.expect("start picked"),
-        app.goal.expect("goal picked"),
+        app.session.start.expect("start picked"),
+        app.session.goal.expect("goal picked"),
     );
-    let floor = app.scene.as_ref().unwrap().scene.world_bounds().min.y;
+    let floor = app
+        .session
+        .scene
+        .as_ref()
+        .unwrap()
+        .scene
+        .world_bounds()
+        .min
+        .y;
     for p in [start, goal] {
         assert!(
             (p.y - (floor + f64::from(app.settings.fly_height_m))).abs() < 1e-3,
@@ -252,8 +265,8 @@ fn ui_picks_start_and_goal_by_clicks() {
 /// camera's parameters (a pinhole written out here, not the viewer's ray
 /// code): the eye and a direction (not unit).
 fn test_ray(app: &ViewerApp, view: egui::Rect, pixel: egui::Pos2) -> (glam::DVec3, glam::DVec3) {
-    let scene = &app.scene.as_ref().expect("a scene").scene;
-    let c = app.camera;
+    let scene = &app.session.scene.as_ref().expect("a scene").scene;
+    let c = app.ui.camera;
     let (az, el) = (f64::from(c.azimuth_rad), f64::from(c.elevation_rad));
     let back = glam::DVec3::new(el.cos() * az.sin(), el.sin(), el.cos() * az.cos());
     let eye = scene.to_world(c.target) + back * f64::from(c.distance);
@@ -281,25 +294,13 @@ fn library_plan_between(
     })
 }
 
-#[test]
-fn ui_lifts_a_flyers_clicks_by_the_fly_height() {
-    let Some(mut h) = harness(false) else {
-        return;
-    };
-    settle(&mut h);
-    assert_eq!(h.state().role(), Some(planner::character::Role::Fly));
-    // A fly height other than the default, through the panel.
-    let height = 2.25_f32;
-    h.get_by_label("fly height")
-        .set_value_accesskit(f64::from(height));
-    h.run_steps(2);
-    assert_eq!(h.state().settings.fly_height_m, height);
-
-    // Two ground pixels, one either side of the wall (x = -1..1), whose
-    // ground points (y = 0, hit by the test's own ray) are visible and at
-    // least 2 m from every other object's footprint.
-    let view = h.state().viewport_rect().expect("the 3D view is laid out");
-    let scene = std::sync::Arc::clone(&h.state().scene.as_ref().unwrap().scene);
+/// Two ground pixels, one either side of the wall (x = -1..1), whose
+/// ground points (y = 0, hit by the test's own ray) are visible and at
+/// least 2 m from every other object's footprint: each pixel and its
+/// ground point.
+fn ground_clicks_either_side_of_the_wall(app: &ViewerApp) -> Vec<(egui::Pos2, glam::DVec3)> {
+    let view = app.viewport_rect().expect("the 3D view is laid out");
+    let scene = &app.session.scene.as_ref().expect("a scene").scene;
     let clear = |p: glam::DVec3| {
         scene.objects().iter().skip(1).all(|o| {
             let b = o.bounds.expect("object bounds");
@@ -320,8 +321,8 @@ fn ui_lifts_a_flyers_clicks_by_the_fly_height() {
                         view.width() * (i as f32 + 0.5) / 24.0,
                         view.height() * (j as f32 + 0.5) / 16.0,
                     );
-                let ground = expected_ground_pick(h.state(), view, at)?;
-                let (o, d) = test_ray(h.state(), view, at);
+                let ground = expected_ground_pick(app, view, at)?;
+                let (o, d) = test_ray(app, view, at);
                 let hit = o + d * (-o.y / d.y);
                 (clear(hit) && (hit.x < -3.0) == want_left && hit.x.abs() > 3.0).then(|| {
                     assert!(ground.distance(hit) < 0.05, "{ground} vs {hit}");
@@ -331,6 +332,24 @@ fn ui_lifts_a_flyers_clicks_by_the_fly_height() {
             .expect("a clear ground pixel on each side of the wall");
         clicks.push(found);
     }
+    clicks
+}
+
+#[test]
+fn ui_lifts_a_flyers_clicks_by_the_fly_height() {
+    let Some(mut h) = harness(false) else {
+        return;
+    };
+    settle(&mut h);
+    assert_eq!(h.state().role(), Some(planner::character::Role::Fly));
+    // A fly height other than the default, through the panel.
+    let height = 2.25_f32;
+    h.get_by_label("fly height")
+        .set_value_accesskit(f64::from(height));
+    h.run_steps(2);
+    assert_eq!(h.state().settings.fly_height_m, height);
+
+    let clicks = ground_clicks_either_side_of_the_wall(h.state());
     for &(at, _) in &clicks {
         click_at(&mut h, at);
     }
@@ -340,15 +359,15 @@ fn ui_lifts_a_flyers_clicks_by_the_fly_height() {
     // up by the fly height.
     let app = h.state();
     let held = [
-        app.start.expect("start picked"),
-        app.goal.expect("goal picked"),
+        app.session.start.expect("start picked"),
+        app.session.goal.expect("goal picked"),
     ];
     for (&(at, ground), p) in clicks.iter().zip(held) {
         let expected = ground + glam::DVec3::Y * f64::from(height);
         assert!(
             p.distance(expected) < 1e-3,
             "{p} vs {expected} at {at:?}: {}",
-            app.status
+            app.ui.status
         );
     }
 
@@ -362,7 +381,7 @@ fn ui_lifts_a_flyers_clicks_by_the_fly_height() {
         plan.status,
         planner::outcome::Status::Found,
         "{}",
-        app.status
+        app.ui.status
     );
     assert_same_plan(plan, &library);
     assert_eq!(plan.expanded, library.expanded);
@@ -389,10 +408,10 @@ fn ui_edits_forbidden_objects_and_opens_files() {
             .forbidden
             .contains(&"bridge".to_owned())
     );
-    assert!(h.state().stale.forbidden);
+    assert!(h.state().session.stale.forbidden);
     h.get_by_label("Apply (rebuild)").click();
     settle(&mut h);
-    assert!(!h.state().stale.forbidden && h.state().stats.build_ms.is_some());
+    assert!(!h.state().session.stale.forbidden && h.state().session.stats.build_ms.is_some());
     assert_eq!(
         h.state().settings.forbidden.get("eagle").map(Vec::len),
         Some(1),
@@ -407,12 +426,12 @@ fn ui_edits_forbidden_objects_and_opens_files() {
         "o tiny\nv 0 0 0\nv 4 0 0\nv 0 0 4\nv 0 3 0\nf 1 2 3\nf 1 2 4\nf 1 3 4\nf 2 3 4\n",
     )
     .unwrap();
-    h.state_mut().open_path = dir.display().to_string();
+    h.state_mut().ui.open_path = dir.display().to_string();
     h.get_by_label("Browse...").click();
     h.run_steps(2);
     h.get_by_label("tiny.obj").click();
     settle(&mut h);
-    let scene = h.state().scene.as_ref().expect("a scene");
+    let scene = h.state().session.scene.as_ref().expect("a scene");
     assert!(scene.name.ends_with("tiny.obj"), "{}", scene.name);
     assert_eq!(scene.scene.triangles().len(), 4);
     assert_eq!(
@@ -423,13 +442,13 @@ fn ui_edits_forbidden_objects_and_opens_files() {
     // The system dialog's answers (the dialog itself needs a desktop).
     h.get_by_label("Open file...");
     h.state_mut().file_chosen(None);
-    assert!(h.state().status.starts_with("no file chosen"));
+    assert!(h.state().ui.status.starts_with("no file chosen"));
     let chosen = dir.join("chosen.obj");
     std::fs::copy(dir.join("tiny.obj"), &chosen).unwrap();
     h.state_mut().file_chosen(Some(chosen));
     h.run_steps(1);
     settle(&mut h);
-    let scene = h.state().scene.as_ref().expect("a scene");
+    let scene = h.state().session.scene.as_ref().expect("a scene");
     assert!(scene.name.ends_with("chosen.obj"), "{}", scene.name);
 
     // Drop another file on the window.
@@ -439,7 +458,7 @@ fn ui_edits_forbidden_objects_and_opens_files() {
         .dropped_files
         .push(std::sync::Arc::new(Dropped(dropped)));
     settle(&mut h);
-    let scene = h.state().scene.as_ref().expect("a scene");
+    let scene = h.state().session.scene.as_ref().expect("a scene");
     assert!(scene.name.ends_with("dropped.obj"), "{}", scene.name);
     std::fs::remove_dir_all(&dir).unwrap();
 }
@@ -464,7 +483,7 @@ fn ui_camera_zooms_orbits_and_frames_all() {
         return;
     };
     settle(&mut h);
-    let framed = h.state().camera;
+    let framed = h.state().ui.camera;
     let view = h.state().viewport_rect().expect("the 3D view is laid out");
     let at = view.center();
     h.hover_at(at);
@@ -478,12 +497,12 @@ fn ui_camera_zooms_orbits_and_frames_all() {
     });
     h.run_steps(30);
     assert!(
-        h.state().camera.distance < framed.distance * 0.9,
+        h.state().ui.camera.distance < framed.distance * 0.9,
         "the wheel zooms in"
     );
 
     // Left drag orbits.
-    let azimuth = h.state().camera.azimuth_rad;
+    let azimuth = h.state().ui.camera.azimuth_rad;
     h.event(egui::Event::PointerButton {
         pos: at,
         button: egui::PointerButton::Primary,
@@ -503,15 +522,15 @@ fn ui_camera_zooms_orbits_and_frames_all() {
     });
     h.run_steps(2);
     assert!(
-        (h.state().camera.azimuth_rad - azimuth).abs() > 0.2,
+        (h.state().ui.camera.azimuth_rad - azimuth).abs() > 0.2,
         "a drag orbits"
     );
-    assert!(h.state().start.is_none(), "a drag is not a click");
+    assert!(h.state().session.start.is_none(), "a drag is not a click");
 
     // F frames the whole scene again (same distance as at the start).
     h.key_press(egui::Key::F);
     h.run_steps(2);
-    let c = h.state().camera;
+    let c = h.state().ui.camera;
     assert!((c.distance - framed.distance).abs() < 1e-3 * framed.distance);
     assert_eq!(c.target, framed.target);
 }
@@ -525,9 +544,9 @@ fn expected_ground_pick(
     view: egui::Rect,
     pixel: egui::Pos2,
 ) -> Option<glam::DVec3> {
-    let scene = &app.scene.as_ref()?.scene;
+    let scene = &app.session.scene.as_ref()?.scene;
     let aspect = view.width() / view.height();
-    let inverse = app.camera.clip_from_world(aspect).inverse();
+    let inverse = app.ui.camera.clip_from_world(aspect).inverse();
     let ndc = glam::Vec2::new(
         (pixel.x - view.min.x) / view.width() * 2.0 - 1.0,
         1.0 - (pixel.y - view.min.y) / view.height() * 2.0,
@@ -581,13 +600,13 @@ fn ui_picks_surface_points_for_a_crawler() {
         let Some(expected) = expected_ground_pick(h.state(), view, at) else {
             continue;
         };
-        h.state_mut().start = None;
-        h.state_mut().pick = viewer::app::PickTarget::Start;
+        h.state_mut().session.start = None;
+        h.state_mut().ui.pick = viewer::app::PickTarget::Start;
         click_at(&mut h, at);
-        let got = h.state().start.unwrap_or_else(|| {
+        let got = h.state().session.start.unwrap_or_else(|| {
             panic!(
                 "no pick at {at:?} (expected {expected}): {}",
-                h.state().status
+                h.state().ui.status
             )
         });
         // A pixel is about 3 cm on the ground here.
@@ -619,13 +638,13 @@ fn ui_opens_the_bundled_paper_scene_without_arguments() {
         });
     settle(&mut h);
     let app = h.state();
-    let scene = app.scene.as_ref().expect("a scene");
+    let scene = app.session.scene.as_ref().expect("a scene");
     assert_eq!(scene.name, viewer::demo::PAPER_NAME);
     let file = viewer::demo::paper_scene().expect("the bundled scene loads");
     assert_eq!(scene.scene.triangles().len(), file.triangles().len());
     for m in ["S1", "T1", "S2", "T2"] {
         assert!(scene.scene.marker(m).is_some(), "{m}");
     }
-    assert!(app.stats.build_ms.is_some(), "{}", app.status);
+    assert!(app.session.stats.build_ms.is_some(), "{}", app.ui.status);
     assert!(app.settings.last_scene.is_none(), "not a file");
 }

@@ -1,25 +1,37 @@
-//! The named worker thread that loads scenes, builds a character's
-//! structures and plans, off the UI thread. The UI sends [`Job`]s and reads
-//! [`Report`]s; a job superseded by a later one of the same kind (or by a
-//! later scene) is dropped unrun. Builds stop early when the shared cancel
-//! flag is raised (octree-core's `BuildLimits`), and so do scene loads
-//! (`LoadOptions::cancel`); a failed or cancelled load keeps the scene
-//! that was open.
+//! The UI's side of the named worker thread that loads scenes, builds a
+//! character's structures, plans and reads or writes forbidden-list files,
+//! off the UI thread ([`super::worker_thread`] runs it). The UI sends
+//! [`Job`]s and reads [`Report`]s; a job superseded by a later one of the
+//! same kind (or by a later scene) is dropped unrun ([`supersede`]). Builds
+//! stop early when the shared cancel flag is raised (octree-core's
+//! `BuildLimits`), and so do scene loads (`LoadOptions::cancel`); a failed
+//! or cancelled load keeps the scene that was open.
+//!
+//! Both channels are bounded. The UI never blocks on the worker: jobs go
+//! out with `try_send`, and what a full channel does not take waits in the
+//! handle ([`Worker::flush`], every frame); reports are read with
+//! `try_recv`, all of them every frame. The worker blocks when
+//! [`REPORT_BOUND`] reports wait unread, which only paces it.
 
 use std::collections::VecDeque;
+use std::fmt;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc::{Receiver, Sender, TryRecvError};
-use std::time::Instant;
+use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
 
 use glam::DVec3;
-use octree_core::{BuildLimits, Scene, UpAxis};
+use octree_core::{Scene, UpAxis};
 use planner::character::Character;
 use planner::plan::{PlanOptions, PlanOutput};
 
-use crate::draw_data::{self, BoxFilter, BoxSelection, ColorVertex, WideLine};
-use crate::session;
+use crate::draw_data::{BoxFilter, BoxSelection, ColorVertex, WideLine};
+
+/// Jobs the channel holds before [`Worker::send`] keeps them in the handle.
+pub const JOB_BOUND: usize = 8;
+
+/// Reports the channel holds before the worker waits for the UI.
+pub const REPORT_BOUND: usize = 16;
 
 /// Where a scene comes from.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,17 +68,156 @@ pub enum Job {
         /// How to search.
         options: PlanOptions,
     },
+    /// Read a forbidden-objects file (the paper's text format) for a
+    /// character.
+    ReadForbidden {
+        /// Whose list it becomes.
+        character: String,
+        /// The file.
+        path: PathBuf,
+    },
+    /// Write a forbidden-objects file.
+    WriteForbidden {
+        /// The file.
+        path: PathBuf,
+        /// Its text.
+        text: String,
+    },
+}
+
+/// What a [`Job`] does, without its data.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JobKind {
+    /// [`Job::Load`].
+    Load,
+    /// [`Job::Character`].
+    Character,
+    /// [`Job::Boxes`].
+    Boxes,
+    /// [`Job::Contacts`].
+    Contacts,
+    /// [`Job::Samples`].
+    Samples,
+    /// [`Job::Plan`].
+    Plan,
+    /// [`Job::ReadForbidden`].
+    ReadForbidden,
+    /// [`Job::WriteForbidden`].
+    WriteForbidden,
+}
+
+impl JobKind {
+    /// Whether a later job of the same kind, or a later load, makes this
+    /// one pointless. File jobs are never dropped: each is a user's ask
+    /// and needs no scene.
+    #[must_use]
+    pub fn supersedable(self) -> bool {
+        !matches!(self, Self::ReadForbidden | Self::WriteForbidden)
+    }
 }
 
 impl Job {
-    fn kind(&self) -> u8 {
+    /// What it does.
+    #[must_use]
+    pub fn kind(&self) -> JobKind {
         match self {
-            Self::Load(_) => 0,
-            Self::Character(..) => 1,
-            Self::Boxes(_) => 2,
-            Self::Contacts => 3,
-            Self::Plan { .. } => 4,
-            Self::Samples(_) => 5,
+            Self::Load(_) => JobKind::Load,
+            Self::Character(..) => JobKind::Character,
+            Self::Boxes(_) => JobKind::Boxes,
+            Self::Contacts => JobKind::Contacts,
+            Self::Samples(_) => JobKind::Samples,
+            Self::Plan { .. } => JobKind::Plan,
+            Self::ReadForbidden { .. } => JobKind::ReadForbidden,
+            Self::WriteForbidden { .. } => JobKind::WriteForbidden,
+        }
+    }
+}
+
+/// Drops the jobs of `queue` (oldest first) that a later one makes
+/// pointless: every supersedable job before the last load, and every
+/// supersedable job with a later one of its kind. The worker applies it to
+/// what it received, the handle to what waits for room in the channel.
+pub fn supersede(queue: &mut VecDeque<Job>) {
+    if let Some(last_load) = queue.iter().rposition(|j| j.kind() == JobKind::Load) {
+        let mut i = 0;
+        queue.retain(|j| {
+            i += 1;
+            i > last_load || !j.kind().supersedable()
+        });
+    }
+    let mut kept = VecDeque::with_capacity(queue.len());
+    while let Some(j) = queue.pop_front() {
+        let kind = j.kind();
+        if !kind.supersedable() || !queue.iter().any(|later| later.kind() == kind) {
+            kept.push_back(j);
+        }
+    }
+    *queue = kept;
+}
+
+/// Which step of the worker a report is about.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Stage {
+    /// Starting the worker (its thread pool).
+    Start,
+    /// Loading a scene.
+    Load,
+    /// A job that needs a scene, before any scene opened.
+    NoScene,
+    /// Building this character's structures.
+    Build(String),
+    /// Selecting octree boxes.
+    Boxes,
+    /// Finding contacts.
+    Contacts,
+    /// Sampling the surfaces.
+    Samples,
+    /// Planning for this character (`None`: none built yet).
+    Plan(Option<String>),
+}
+
+impl Stage {
+    /// How far along the usual load-build-plan chain it is (0..1).
+    #[must_use]
+    pub fn fraction(&self) -> f32 {
+        match self {
+            Self::Start | Self::Load | Self::NoScene => 0.1,
+            Self::Build(_) => 0.4,
+            Self::Boxes | Self::Contacts | Self::Samples => 0.7,
+            Self::Plan(_) => 0.9,
+        }
+    }
+
+    /// What it does, for the progress bar: "building eagle's octree".
+    #[must_use]
+    pub fn progress(&self) -> String {
+        match self {
+            Self::Start => "starting".to_owned(),
+            Self::Load => "loading the scene".to_owned(),
+            Self::NoScene => "waiting for a scene".to_owned(),
+            Self::Build(c) => format!("building {c}'s octree"),
+            Self::Boxes => "selecting octree boxes".to_owned(),
+            Self::Contacts => "finding contacts".to_owned(),
+            Self::Samples => "sampling the surfaces".to_owned(),
+            Self::Plan(Some(c)) => format!("planning for {c}"),
+            Self::Plan(None) => "planning".to_owned(),
+        }
+    }
+}
+
+/// The short name of a failed step, for the status line: "build for eagle".
+impl fmt::Display for Stage {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Start => f.write_str("start"),
+            Self::Load => f.write_str("load"),
+            Self::NoScene => f.write_str("no scene"),
+            Self::Build(c) => write!(f, "build for {c}"),
+            Self::Boxes => f.write_str("boxes"),
+            Self::Contacts => f.write_str("contacts"),
+            Self::Samples => f.write_str("samples"),
+            Self::Plan(Some(c)) => write!(f, "plan for {c}"),
+            Self::Plan(None) => f.write_str("plan"),
         }
     }
 }
@@ -75,12 +226,7 @@ impl Job {
 #[derive(Clone, Debug)]
 pub enum Report {
     /// A job started.
-    Started {
-        /// What it does, for the progress line.
-        stage: String,
-        /// How far along the usual load-build-plan chain it is (0..1).
-        fraction: f32,
-    },
+    Started(Stage),
     /// A scene is loaded.
     Loaded {
         /// The scene.
@@ -134,10 +280,26 @@ pub enum Report {
         /// The planner's answer.
         output: Box<PlanOutput>,
     },
+    /// A forbidden-objects file was read (or not).
+    ForbiddenRead {
+        /// Whose list it is.
+        character: String,
+        /// The file.
+        path: PathBuf,
+        /// Its patterns, or why not (naming the file).
+        patterns: Result<Vec<String>, String>,
+    },
+    /// A forbidden-objects file was written (or not).
+    ForbiddenWritten {
+        /// The file.
+        path: PathBuf,
+        /// Why not (naming the file), if so.
+        result: Result<(), String>,
+    },
     /// A job failed (or was cancelled).
     Failed {
         /// Which job.
-        stage: String,
+        stage: Stage,
         /// Why.
         message: String,
     },
@@ -147,9 +309,13 @@ pub enum Report {
 
 /// The UI's handle on the worker thread.
 pub struct Worker {
-    jobs: Sender<Job>,
+    jobs: SyncSender<Job>,
     reports: Receiver<Report>,
     cancel: Arc<AtomicBool>,
+    /// Jobs the full channel did not take yet, oldest first.
+    waiting: VecDeque<Job>,
+    /// Jobs handed to the channel in all.
+    delivered: u64,
 }
 
 impl Worker {
@@ -160,30 +326,68 @@ impl Worker {
     /// When the thread cannot be started.
     #[must_use]
     pub fn start(wake: impl Fn() + Send + 'static) -> Self {
-        let (jobs, job_rx) = std::sync::mpsc::channel();
-        let (report_tx, reports) = std::sync::mpsc::channel();
+        let (jobs, job_rx) = std::sync::mpsc::sync_channel(JOB_BOUND);
+        let (report_tx, reports) = std::sync::mpsc::sync_channel(REPORT_BOUND);
         let cancel = Arc::new(AtomicBool::new(false));
         let flag = Arc::clone(&cancel);
         std::thread::Builder::new()
             .name("viewer-worker".to_owned())
             .spawn(move || {
                 let send = |r: Report| {
+                    // Blocks while the channel is full: the UI reads every
+                    // report each frame and never waits for this thread.
                     let _ = report_tx.send(r);
                     wake();
                 };
-                run(&job_rx, &send, &flag);
+                super::worker_thread::run(&job_rx, &send, &flag);
             })
             .unwrap_or_else(|e| panic!("cannot start the viewer's worker thread: {e}"));
         Self {
             jobs,
             reports,
             cancel,
+            waiting: VecDeque::new(),
+            delivered: 0,
         }
     }
 
-    /// Queues a job.
-    pub fn send(&self, job: Job) {
-        let _ = self.jobs.send(job);
+    /// Queues a job without blocking: into the channel when it has room,
+    /// else into the handle until [`Self::flush`] finds room.
+    pub fn send(&mut self, job: Job) {
+        self.waiting.push_back(job);
+        supersede(&mut self.waiting);
+        self.flush();
+    }
+
+    /// Moves waiting jobs into the channel while it has room (the UI calls
+    /// this every frame).
+    pub fn flush(&mut self) {
+        while let Some(job) = self.waiting.pop_front() {
+            match self.jobs.try_send(job) {
+                Ok(()) => self.delivered += 1,
+                Err(TrySendError::Full(job)) => {
+                    self.waiting.push_front(job);
+                    return;
+                }
+                Err(TrySendError::Disconnected(_)) => {
+                    self.waiting.clear();
+                    return;
+                }
+            }
+        }
+    }
+
+    /// Jobs handed to the thread in all (what its [`Report::Idle`] counts
+    /// when it has done them all).
+    #[must_use]
+    pub fn delivered(&self) -> u64 {
+        self.delivered
+    }
+
+    /// Whether jobs wait in the handle for room in the channel.
+    #[must_use]
+    pub fn has_waiting(&self) -> bool {
+        !self.waiting.is_empty()
     }
 
     /// Asks the running build to stop.
@@ -195,268 +399,6 @@ impl Worker {
     #[must_use]
     pub fn try_recv(&self) -> Option<Report> {
         self.reports.try_recv().ok()
-    }
-}
-
-/// Takes the next job: drains the channel into `queue` and drops jobs that
-/// a later one supersedes. `None` when the UI is gone.
-fn next(
-    jobs: &Receiver<Job>,
-    queue: &mut VecDeque<Job>,
-    received: &mut u64,
-    send: &dyn Fn(Report),
-) -> Option<Job> {
-    loop {
-        loop {
-            match jobs.try_recv() {
-                Ok(j) => {
-                    *received += 1;
-                    queue.push_back(j);
-                }
-                Err(TryRecvError::Empty) => break,
-                Err(TryRecvError::Disconnected) => {
-                    if queue.is_empty() {
-                        return None;
-                    }
-                    break;
-                }
-            }
-        }
-        if let Some(last_load) = queue.iter().rposition(|j| j.kind() == 0) {
-            queue.drain(..last_load);
-        }
-        let mut kept = VecDeque::with_capacity(queue.len());
-        while let Some(j) = queue.pop_front() {
-            if !queue.iter().any(|later| later.kind() == j.kind()) {
-                kept.push_back(j);
-            }
-        }
-        *queue = kept;
-        if let Some(j) = queue.pop_front() {
-            return Some(j);
-        }
-        send(Report::Idle(*received));
-        match jobs.recv() {
-            Ok(j) => {
-                *received += 1;
-                queue.push_back(j);
-            }
-            Err(_) => return None,
-        }
-    }
-}
-
-fn ms_since(clock: Instant) -> f64 {
-    clock.elapsed().as_secs_f64() * 1e3
-}
-
-/// Loads a scene and reports it (or why not); `None` when it failed or was
-/// cancelled through `cancel`.
-fn load(
-    source: &SceneSource,
-    send: &dyn Fn(Report),
-    cancel: &Arc<AtomicBool>,
-) -> Option<(Arc<Scene>, UpAxis)> {
-    send(Report::Started {
-        stage: "loading the scene".to_owned(),
-        fraction: 0.1,
-    });
-    let clock = Instant::now();
-    let (loaded, name, up) = match source {
-        SceneSource::File(path, up) => (
-            session::load_scene(path, *up, Some(Arc::clone(cancel))),
-            path.display().to_string(),
-            *up,
-        ),
-        SceneSource::Demo => (
-            Ok(crate::demo::demo_scene()),
-            crate::demo::DEMO_NAME.to_owned(),
-            UpAxis::Y,
-        ),
-        SceneSource::Paper => (
-            crate::demo::paper_scene(),
-            crate::demo::PAPER_NAME.to_owned(),
-            UpAxis::Y,
-        ),
-    };
-    let scene = match loaded {
-        Ok(s) => Arc::new(s),
-        Err(message) => {
-            send(Report::Failed {
-                stage: "load".to_owned(),
-                message,
-            });
-            return None;
-        }
-    };
-    let bounds = scene.bounds();
-    send(Report::Loaded {
-        scene: Arc::clone(&scene),
-        source: source.clone(),
-        name,
-        load_ms: ms_since(clock),
-        mesh: draw_data::mesh_vertices(&scene),
-        grid: draw_data::grid_lines(&bounds),
-    });
-    Some((scene, up))
-}
-
-#[allow(clippy::too_many_lines, reason = "one match over the job kinds")]
-fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
-    let pool = match planner::build::pool(None) {
-        Ok(p) => p,
-        Err(e) => {
-            send(Report::Failed {
-                stage: "start".to_owned(),
-                message: e.to_string(),
-            });
-            return;
-        }
-    };
-    let limits = BuildLimits {
-        cancel: Some(Arc::clone(cancel)),
-        ..BuildLimits::default()
-    };
-    let mut queue = VecDeque::new();
-    let mut received = 0;
-    let mut loaded_next = None;
-    'scenes: loop {
-        let (scene, up) = match loaded_next.take() {
-            Some(s) => s,
-            None => match next(jobs, &mut queue, &mut received, send) {
-                None => return,
-                Some(Job::Load(source)) => {
-                    cancel.store(false, Ordering::Relaxed);
-                    match load(&source, send, cancel) {
-                        Some(s) => s,
-                        None => continue,
-                    }
-                }
-                Some(_) => {
-                    send(Report::Failed {
-                        stage: "no scene".to_owned(),
-                        message: "open a scene first".to_owned(),
-                    });
-                    continue;
-                }
-            },
-        };
-        let mut model: Option<session::CharacterModel<'_>> = None;
-        let mut character_name = String::new();
-        loop {
-            let Some(job) = next(jobs, &mut queue, &mut received, send) else {
-                return;
-            };
-            cancel.store(false, Ordering::Relaxed);
-            match job {
-                Job::Load(source) => {
-                    // A failed or cancelled load keeps the current scene.
-                    if let Some(s) = load(&source, send, cancel) {
-                        loaded_next = Some(s);
-                        continue 'scenes;
-                    }
-                }
-                Job::Character(character, refine) => {
-                    model = None;
-                    send(Report::Started {
-                        stage: format!("building {}'s octree", character.name),
-                        fraction: 0.4,
-                    });
-                    let built =
-                        session::build_character(&scene, up, &character, refine, &pool, &limits);
-                    match built {
-                        Ok(m) => {
-                            let t = m.tree();
-                            let (leaves, gray, depth) =
-                                (t.leaf_count(), t.gray_count(), t.max_leaf_level());
-                            send(Report::Built {
-                                character: character.name.clone(),
-                                build_ms: m.build_ms,
-                                leaves,
-                                gray,
-                                depth,
-                                note: m.note.clone(),
-                            });
-                            character_name.clone_from(&character.name);
-                            model = Some(m);
-                        }
-                        Err(message) => send(Report::Failed {
-                            stage: format!("build for {}", character.name),
-                            message,
-                        }),
-                    }
-                }
-                Job::Boxes(filter) => {
-                    if let Some(tree) = model.as_ref().map(session::CharacterModel::tree) {
-                        send(Report::Started {
-                            stage: "selecting octree boxes".to_owned(),
-                            fraction: 0.7,
-                        });
-                        send(Report::Boxes(draw_data::select_boxes(tree, &filter)));
-                    }
-                }
-                Job::Contacts => {
-                    send(Report::Started {
-                        stage: "finding contacts".to_owned(),
-                        fraction: 0.7,
-                    });
-                    let clock = Instant::now();
-                    match crate::screenshot::contacts(&scene, &pool, &limits) {
-                        Ok(lines) => send(Report::Contacts {
-                            lines,
-                            ms: ms_since(clock),
-                        }),
-                        Err(message) => send(Report::Failed {
-                            stage: "contacts".to_owned(),
-                            message,
-                        }),
-                    }
-                }
-                Job::Samples(agent_size) => {
-                    send(Report::Started {
-                        stage: "sampling the surfaces".to_owned(),
-                        fraction: 0.7,
-                    });
-                    match session::paper_samples(&scene, agent_size, &pool, &limits) {
-                        Ok(samples) => {
-                            let (points, total) = draw_data::sample_points(&samples);
-                            send(Report::Samples { points, total });
-                        }
-                        Err(message) => send(Report::Failed {
-                            stage: "samples".to_owned(),
-                            message,
-                        }),
-                    }
-                }
-                Job::Plan {
-                    start,
-                    goal,
-                    options,
-                } => {
-                    let Some(m) = &model else {
-                        send(Report::Failed {
-                            stage: "plan".to_owned(),
-                            message: "no character built yet".to_owned(),
-                        });
-                        continue;
-                    };
-                    send(Report::Started {
-                        stage: format!("planning for {character_name}"),
-                        fraction: 0.9,
-                    });
-                    match m.plan(start, goal, &options) {
-                        Ok(output) => send(Report::Planned {
-                            character: character_name.clone(),
-                            output: Box::new(output),
-                        }),
-                        Err(message) => send(Report::Failed {
-                            stage: format!("plan for {character_name}"),
-                            message,
-                        }),
-                    }
-                }
-            }
-        }
     }
 }
 
@@ -473,156 +415,61 @@ mod tests {
     }
 
     #[test]
-    fn later_jobs_supersede_earlier_ones() {
-        let (tx, rx) = std::sync::mpsc::channel();
-        let mut queue = VecDeque::new();
-        let mut received = 0;
-        let quiet = |_: Report| {};
-        for j in [
-            Job::Load(SceneSource::Demo),
+    fn file_jobs_are_never_superseded() {
+        let read = |c: &str| Job::ReadForbidden {
+            character: c.to_owned(),
+            path: "f.txt".into(),
+        };
+        let mut queue = VecDeque::from([
+            read("a"),
             Job::Contacts,
+            Job::WriteForbidden {
+                path: "g.txt".into(),
+                text: String::new(),
+            },
+            read("b"),
+            Job::Load(SceneSource::Demo),
             plan(1.0),
-            Job::Load(SceneSource::File("a.obj".into(), UpAxis::Y)),
-            Job::Boxes(BoxFilter::default()),
             plan(2.0),
-            Job::Boxes(BoxFilter::default()),
-            plan(3.0),
-        ] {
-            tx.send(j).unwrap();
-        }
-        let first = next(&rx, &mut queue, &mut received, &quiet).unwrap();
-        assert!(matches!(first, Job::Load(SceneSource::File(..))));
-        let second = next(&rx, &mut queue, &mut received, &quiet).unwrap();
-        assert!(matches!(second, Job::Boxes(_)));
-        let third = next(&rx, &mut queue, &mut received, &quiet).unwrap();
-        assert!(matches!(third, Job::Plan { goal, .. } if goal.x == 3.0));
-        assert_eq!(received, 8);
-        drop(tx);
-        assert!(next(&rx, &mut queue, &mut received, &quiet).is_none());
-    }
-
-    /// The plan from the demo scene's S to T.
-    fn plan_s_to_t() -> Job {
-        let scene = crate::demo::demo_scene();
-        let (s, g) = (scene.marker("S").unwrap(), scene.marker("T").unwrap());
-        Job::Plan {
-            start: scene.to_world(s.position),
-            goal: scene.to_world(g.position),
-            options: PlanOptions::default(),
-        }
+        ]);
+        supersede(&mut queue);
+        let kinds: Vec<JobKind> = queue.iter().map(Job::kind).collect();
+        assert_eq!(
+            kinds,
+            [
+                JobKind::ReadForbidden,
+                JobKind::WriteForbidden,
+                JobKind::ReadForbidden,
+                JobKind::Load,
+                JobKind::Plan
+            ]
+        );
+        assert!(matches!(queue[4], Job::Plan { goal, .. } if goal.x == 2.0));
     }
 
     #[test]
-    fn the_worker_loads_builds_and_plans() {
-        let (tx, rx) = std::sync::mpsc::channel();
-        let worker = Worker::start(move || {
-            let _ = tx.send(());
-        });
-        worker.send(Job::Load(SceneSource::Demo));
-        let profiles = session::load_profiles(&session::default_profiles_path()).unwrap();
-        worker.send(Job::Character(
-            Box::new(profiles.get("drone").unwrap().clone()),
-            planner::flight::DEFAULT_REFINE,
-        ));
-        worker.send(plan_s_to_t());
-        let mut planned = None;
-        while planned.is_none() {
-            rx.recv_timeout(std::time::Duration::from_mins(1)).unwrap();
-            while let Some(r) = worker.try_recv() {
-                match r {
-                    Report::Planned { output, .. } => planned = Some(output),
-                    Report::Failed { stage, message } => panic!("{stage}: {message}"),
-                    _ => {}
-                }
-            }
+    fn a_full_channel_keeps_jobs_in_the_handle() {
+        // A handle whose thread never reads: the channel fills, the rest
+        // waits (superseded as the worker would) and `send` never blocks.
+        let (jobs, job_rx) = std::sync::mpsc::sync_channel(JOB_BOUND);
+        let (_report_tx, reports) = std::sync::mpsc::sync_channel(REPORT_BOUND);
+        let mut worker = Worker {
+            jobs,
+            reports,
+            cancel: Arc::new(AtomicBool::new(false)),
+            waiting: VecDeque::new(),
+            delivered: 0,
+        };
+        for i in 0..JOB_BOUND + 5 {
+            worker.send(plan(i as f64));
         }
-        assert_eq!(planned.unwrap().status, planner::outcome::Status::Found);
-    }
-
-    /// Waits for reports until `stop` returns `Some`.
-    fn wait_for<T>(
-        worker: &Worker,
-        wake: &Receiver<()>,
-        mut stop: impl FnMut(Report) -> Option<T>,
-    ) -> T {
-        loop {
-            wake.recv_timeout(std::time::Duration::from_mins(1))
-                .unwrap();
-            while let Some(r) = worker.try_recv() {
-                if let Some(t) = stop(r) {
-                    return t;
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn a_cancelled_load_keeps_the_open_scene() {
-        use std::fmt::Write as _;
-        use std::io::Write as _;
-        // A 700 x 700 vertex grid: about 30 MB of OBJ, a second or so to
-        // load, cancelled as soon as the load starts.
-        let mut file = tempfile::Builder::new().suffix(".obj").tempfile().unwrap();
-        let n = 700;
-        let mut text = String::new();
-        for i in 0..n {
-            for j in 0..n {
-                writeln!(text, "v {i} 0 {j}").unwrap();
-            }
-        }
-        for i in 0..n - 1 {
-            for j in 0..n - 1 {
-                let a = i * n + j + 1;
-                let (b, c, d) = (a + 1, a + n + 1, a + n);
-                writeln!(
-                    text,
-                    "f {a} {b} {c}
-f {c} {d} {a}"
-                )
-                .unwrap();
-            }
-        }
-        file.write_all(text.as_bytes()).unwrap();
-        drop(text);
-
-        let (tx, rx) = std::sync::mpsc::channel();
-        let worker = Worker::start(move || {
-            let _ = tx.send(());
-        });
-        worker.send(Job::Load(SceneSource::Demo));
-        wait_for(&worker, &rx, |r| {
-            matches!(r, Report::Loaded { .. }).then_some(())
-        });
-        let profiles = session::load_profiles(&session::default_profiles_path()).unwrap();
-        worker.send(Job::Character(
-            Box::new(profiles.get("drone").unwrap().clone()),
-            planner::flight::DEFAULT_REFINE,
-        ));
-        wait_for(&worker, &rx, |r| {
-            matches!(r, Report::Built { .. }).then_some(())
-        });
-        worker.send(Job::Load(SceneSource::File(
-            file.path().to_path_buf(),
-            UpAxis::Y,
-        )));
-        let failed = wait_for(&worker, &rx, |r| match r {
-            Report::Started { stage, .. } if stage.starts_with("loading") => {
-                worker.cancel();
-                None
-            }
-            Report::Loaded { name, .. } => panic!("{name} loaded despite the cancel"),
-            Report::Failed { stage, message } => Some((stage, message)),
-            _ => None,
-        });
-        assert_eq!(failed.0, "load");
-        assert!(failed.1.ends_with("loading cancelled"), "{}", failed.1);
-        // The demo scene and the drone's octree are still there.
-        worker.send(plan_s_to_t());
-        let planned = wait_for(&worker, &rx, |r| match r {
-            Report::Planned { output, .. } => Some(output),
-            Report::Failed { stage, message } => panic!("{stage}: {message}"),
-            _ => None,
-        });
-        assert_eq!(planned.status, planner::outcome::Status::Found);
+        assert_eq!(worker.delivered(), JOB_BOUND as u64);
+        assert!(worker.has_waiting());
+        assert_eq!(worker.waiting.len(), 1, "the later plans supersede");
+        // The thread takes one: the flush fills the room.
+        drop(job_rx.recv().unwrap());
+        worker.flush();
+        assert_eq!(worker.delivered(), JOB_BOUND as u64 + 1);
+        assert!(!worker.has_waiting());
     }
 }
