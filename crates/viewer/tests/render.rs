@@ -119,6 +119,34 @@ fn the_path_is_drawn_where_the_test_projects_it() {
     assert!(background < (W * H) as usize * 9 / 10);
 }
 
+/// The 12 edges of the box `min`..`max`.
+fn box_edges(min: glam::Vec3, max: glam::Vec3) -> Vec<(DVec3, DVec3)> {
+    let corner = |c: usize| {
+        DVec3::new(
+            if c & 1 == 0 { min.x } else { max.x }.into(),
+            if c & 2 == 0 { min.y } else { max.y }.into(),
+            if c & 4 == 0 { min.z } else { max.z }.into(),
+        )
+    };
+    [
+        (0, 1),
+        (2, 3),
+        (4, 5),
+        (6, 7),
+        (0, 2),
+        (1, 3),
+        (4, 6),
+        (5, 7),
+        (0, 4),
+        (1, 5),
+        (2, 6),
+        (3, 7),
+    ]
+    .into_iter()
+    .map(|(a, c)| (corner(a), corner(c)))
+    .collect()
+}
+
 #[test]
 fn octree_boxes_are_drawn_where_the_test_projects_them() {
     let Some(gpu) = software_gpu("render boxes") else {
@@ -144,29 +172,9 @@ fn octree_boxes_are_drawn_where_the_test_projects_them() {
     let mut segments = Vec::new();
     for &key in gray {
         let b = root.cell_bounds(key);
-        let corner = |c: usize| {
-            DVec3::new(
-                if c & 1 == 0 { b.min.x } else { b.max.x }.into(),
-                if c & 2 == 0 { b.min.y } else { b.max.y }.into(),
-                if c & 4 == 0 { b.min.z } else { b.max.z }.into(),
-            )
-        };
-        for (a, c) in [
-            (0, 1),
-            (2, 3),
-            (4, 5),
-            (6, 7),
-            (0, 2),
-            (1, 3),
-            (4, 6),
-            (5, 7),
-            (0, 4),
-            (1, 5),
-            (2, 6),
-            (3, 7),
-        ] {
-            points.extend(samples(&camera, corner(a), corner(c), 4.0));
-            segments.push((corner(a), corner(c)));
+        for (a, c) in box_edges(b.min, b.max) {
+            points.extend(samples(&camera, a, c, 4.0));
+            segments.push((a, c));
         }
     }
     assert!(points.len() > 100, "{} samples", points.len());
