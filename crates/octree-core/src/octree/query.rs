@@ -4,7 +4,8 @@
 
 use glam::{DVec3, U64Vec3, Vec3};
 
-use super::{Leaf, LinearOctree, PayloadKind, coarsest_in_gap};
+use super::leaves::coarsest_in_gap;
+use super::{Leaf, LinearOctree, PayloadKind};
 use crate::geometry::Aabb;
 use crate::morton::{MAX_LEVEL, MortonKey, encode};
 use crate::predicates::ray_triangle;

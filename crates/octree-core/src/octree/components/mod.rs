@@ -26,7 +26,8 @@
 use glam::{DVec3, UVec3, Vec3};
 use rayon::prelude::*;
 
-use super::{CURVE_END, InvariantError, LinearOctree, RootCube, fill_gap};
+use super::leaves::{CURVE_END, fill_gap};
+use super::{InvariantError, LinearOctree, RootCube};
 use crate::morton::{MAX_LEVEL, MortonKey, decode};
 use crate::union_find::{dense_labels, union};
 
