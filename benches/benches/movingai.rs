@@ -53,7 +53,11 @@ fn octree(c: &mut Criterion) {
         let Some((voxels, sample)) = fixed_sample(map) else {
             continue;
         };
-        let model = FlightModel::from_tree(voxel_octree(&voxels), Vec3::ZERO, 1.0);
+        let model = FlightModel::from_tree(
+            voxel_octree(&voxels).expect("the map fits"),
+            Vec3::ZERO,
+            1.0,
+        );
         let options = FlightOptions {
             snap: Some(0.0),
             partial: false,

@@ -193,6 +193,11 @@ fn movingai_grid_reports_the_summary() {
     assert_eq!(v["mode"], "octree");
     assert_eq!(v["solved"], 2);
     assert!(v["max_ratio"].as_f64().unwrap() <= 1.0 + 1e-9, "{v}");
+    // A map with a side too long for the octree: one error line, not a
+    // panic (found in the redesign's review of `unreachable!`).
+    let long = write(dir.path(), "long.3dmap", "voxel 3000000 1 1\n");
+    let line = assert_one_error_line(&planner(&["movingai", &long, &scen, "--mode", "octree"]));
+    assert!(line.contains("does not fit the octree"), "{line}");
 }
 
 #[test]

@@ -58,9 +58,10 @@ impl FlightModel {
         // Walk back; the last leg goes from the end leaf's entry point to
         // the end point (inside one free leaf), or straight from its
         // parent when that is in sight.
-        let (&(_, entry), before) = chain
-            .split_last()
-            .unwrap_or_else(|| unreachable!("a walk back holds its end"));
+        // (A walk back holds at least its end.)
+        let Some((&(_, entry), before)) = chain.split_last() else {
+            return;
+        };
         let from_parent = options.any_angle
             && before.last().is_some_and(|&(_, p)| {
                 path.los_tests += 1;

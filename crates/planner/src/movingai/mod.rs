@@ -44,6 +44,17 @@ pub enum MovingAiError {
         /// What is wrong.
         message: String,
     },
+    /// A side of the map is longer than the octree's finest level allows
+    /// (octree mode; the grid search has no such limit).
+    #[error(
+        "map size {size:?}: a side over {max} voxels does not fit the octree's {levels} levels (grid mode has no such limit)",
+        max = 1u64 << octree_core::MAX_LEVEL,
+        levels = octree_core::MAX_LEVEL
+    )]
+    TooLargeForOctree {
+        /// The map's size in voxels.
+        size: [u32; 3],
+    },
 }
 
 /// The largest map accepted, in voxels (the largest Warframe map has 89 M).

@@ -2,21 +2,25 @@
 //! whether a segment enters a blocked voxel.
 
 use glam::{DVec3, UVec3, Vec3};
-use octree_core::{LinearOctree, MortonKey, RootCube};
+use octree_core::{LinearOctree, MAX_LEVEL, MortonKey, RootCube};
 
-use super::VoxelMap;
+use super::{MovingAiError, VoxelMap};
 
 /// The map as an occupancy octree of unit voxels: blocked voxels are gray
 /// cells of the finest level, and everything of the root cube outside the
 /// map is gray too (the coarsest cells covering it), so the outside is a
 /// closed solid. Voxel `(i, j, k)` is the cube `[i, i+1) x [j, j+1) x [k, k+1)`.
 ///
-/// # Panics
-/// Never for a map [`VoxelMap::parse`] accepted.
-#[must_use]
-pub fn voxel_octree(map: &VoxelMap) -> LinearOctree {
+/// # Errors
+/// [`MovingAiError::TooLargeForOctree`] for a side over `2^21` voxels.
+pub fn voxel_octree(map: &VoxelMap) -> Result<LinearOctree, MovingAiError> {
+    let too_large = || MovingAiError::TooLargeForOctree { size: map.size };
     let largest = map.size.iter().copied().max().unwrap_or(1);
-    let depth = largest.next_power_of_two().trailing_zeros() as u8;
+    let depth = largest
+        .checked_next_power_of_two()
+        .map(u32::trailing_zeros)
+        .filter(|&d| d <= u32::from(MAX_LEVEL))
+        .ok_or_else(too_large)? as u8;
     let root = RootCube {
         min: Vec3::ZERO,
         // A power of two: exact in f32.
@@ -39,7 +43,9 @@ pub fn voxel_octree(map: &VoxelMap) -> LinearOctree {
             stack.extend((0..8).filter_map(|o| key.child(o)));
         }
     }
-    LinearOctree::from_cells(root, depth, cells).unwrap_or_else(|e| unreachable!("{e}"))
+    // The depth is within the levels, the cells within the root: the
+    // octree's checks pass, and a failure would still be reported.
+    LinearOctree::from_cells(root, depth, cells).map_err(|_| too_large())
 }
 
 /// Whether the segment between two points (voxel units, voxel `(i, j, k)`
@@ -123,9 +129,29 @@ mod tests {
     }
 
     #[test]
+    fn maps_too_long_for_the_octree_are_refused() {
+        // A side of 2^21 voxels fits, one more does not (it panicked
+        // before: the octree's depth would have been 22).
+        let fits = map("voxel 2097152 1 1\n");
+        assert_eq!(voxel_octree(&fits).unwrap().depth(), 21);
+        let long = map("voxel 2097153 1 1\n");
+        let e = voxel_octree(&long).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                MovingAiError::TooLargeForOctree {
+                    size: [2_097_153, 1, 1]
+                }
+            ),
+            "{e}"
+        );
+        assert!(e.to_string().contains("grid mode has no such limit"), "{e}");
+    }
+
+    #[test]
     fn voxel_octree_closes_the_outside() {
         let m = map("voxel 5 3 2\n1 1 1\n4 2 0\n");
-        let tree = voxel_octree(&m);
+        let tree = voxel_octree(&m).unwrap();
         tree.validate().unwrap();
         assert_eq!(tree.depth(), 3);
         for x in 0..8 {

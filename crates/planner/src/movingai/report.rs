@@ -3,22 +3,24 @@
 use glam::{UVec3, Vec3};
 use octree_core::octree::Adjacency;
 
-use super::{Problem, VoxelMap, grid_astar, segment_enters_blocked, voxel_octree};
+use super::{MovingAiError, Problem, VoxelMap, grid_astar, segment_enters_blocked, voxel_octree};
 use crate::flight::{FlightModel, FlightOptions};
 use crate::outcome::Status;
 
 /// Runs the octree flight planner (any-angle, point character, leaves
 /// joined by `adjacency`) on `problems`, paths between voxel centres; a
 /// path that enters a blocked voxel counts as a mismatch.
-#[must_use]
+///
+/// # Errors
+/// A map too large for the octree ([`voxel_octree`]).
 pub fn run_octree(
     map: &VoxelMap,
     problems: &[Problem],
     load_ms: f64,
     adjacency: Adjacency,
-) -> Report {
+) -> Result<Report, MovingAiError> {
     let clock = std::time::Instant::now();
-    let model = FlightModel::from_tree(voxel_octree(map), Vec3::ZERO, 1.0);
+    let model = FlightModel::from_tree(voxel_octree(map)?, Vec3::ZERO, 1.0);
     let build_ms = clock.elapsed().as_secs_f64() * 1e3;
     let options = FlightOptions {
         snap: Some(0.0),
@@ -44,7 +46,7 @@ pub fn run_octree(
                 .any(|w| segment_enters_blocked(map, w[0].as_dvec3(), w[1].as_dvec3()));
         tally.record(path.plan_ms, path.expanded, length, p.optimal, clean);
     }
-    tally.report("octree", problems.len(), load_ms + build_ms)
+    Ok(tally.report("octree", problems.len(), load_ms + build_ms))
 }
 
 /// Per-problem results, summed into a [`Report`].

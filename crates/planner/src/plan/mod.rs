@@ -79,6 +79,43 @@ pub struct PlanOptions {
     pub surface: SurfaceOptions,
 }
 
+/// The search settings a user picks once for every role (the command
+/// line's flags, the viewer's search panel).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Search {
+    /// Flyers: any-angle paths (Theta*) instead of leaf-to-leaf A*.
+    pub any_angle: bool,
+    /// Nodes a search expands at most.
+    pub node_budget: usize,
+    /// Distance within which a blocked start or goal moves to free space
+    /// or onto the surface; `None`: the role's default.
+    pub snap: Option<f32>,
+    /// Report `partial` instead of `unreachable`.
+    pub partial: bool,
+    /// Flyers: which free leaves are joined.
+    pub adjacency: octree_core::octree::Adjacency,
+}
+
+impl From<Search> for PlanOptions {
+    /// The same budget, snap distance and partial answers for every role.
+    fn from(s: Search) -> Self {
+        Self {
+            flight: FlightOptions {
+                any_angle: s.any_angle,
+                node_budget: s.node_budget,
+                snap: s.snap,
+                partial: s.partial,
+                adjacency: s.adjacency,
+            },
+            surface: SurfaceOptions {
+                node_budget: s.node_budget,
+                snap: s.snap,
+                partial: s.partial,
+            },
+        }
+    }
+}
+
 /// A role's search structure.
 enum Model<'s> {
     /// Flyers: the configuration-space octree, and the BVH their paths are

@@ -6,9 +6,7 @@ use std::path::PathBuf;
 
 use octree_core::octree::Adjacency;
 use planner::character::{Character, Role};
-use planner::flight::FlightOptions;
-use planner::plan::PlanOptions;
-use planner::surface::SurfaceOptions;
+use planner::plan::{PlanOptions, Search};
 
 use crate::draw_data::BoxFilter;
 use crate::render::Layers;
@@ -177,25 +175,17 @@ impl SearchSettings {
     /// The planner's options.
     #[must_use]
     pub fn options(&self) -> PlanOptions {
-        let budget = self.budget_k.max(1) as usize * 1000;
-        PlanOptions {
-            flight: FlightOptions {
-                any_angle: self.any_angle,
-                node_budget: budget,
-                snap: self.snap_m,
-                partial: self.partial,
-                adjacency: match self.adjacency {
-                    EditAdjacency::Face => Adjacency::Face,
-                    EditAdjacency::Edge => Adjacency::FaceEdge,
-                    EditAdjacency::All => Adjacency::All,
-                },
+        PlanOptions::from(Search {
+            any_angle: self.any_angle,
+            node_budget: self.budget_k.max(1) as usize * 1000,
+            snap: self.snap_m,
+            partial: self.partial,
+            adjacency: match self.adjacency {
+                EditAdjacency::Face => Adjacency::Face,
+                EditAdjacency::Edge => Adjacency::FaceEdge,
+                EditAdjacency::All => Adjacency::All,
             },
-            surface: SurfaceOptions {
-                node_budget: budget,
-                snap: self.snap_m,
-                partial: self.partial,
-            },
-        }
+        })
     }
 }
 

@@ -8,11 +8,9 @@ use octree_core::{BuildLimits, LoadOptions, Marking, OccupancyParams, Resolution
 use octree_core::{TriangleParams, UpAxis};
 use planner::build::{BuildRequest, SavedReport};
 use planner::character::{Character, Profiles};
-use planner::flight::FlightOptions;
 use planner::movingai::{self, VoxelMap};
-use planner::plan::{Endpoint, PlanOptions, PlanOutput, Planner, Setup};
+use planner::plan::{Endpoint, PlanOptions, PlanOutput, Planner, Search, Setup};
 use planner::summary::SceneSummary;
-use planner::surface::SurfaceOptions;
 use serde::Serialize;
 
 use crate::args::{BuildArgs, MarkingArg, Mode, PlanArgs, SearchMode, Up};
@@ -60,7 +58,7 @@ pub(crate) fn movingai(
     let problems = movingai::spread(&problems, limit);
     let report = match mode {
         SearchMode::Grid => movingai::run_grid(&voxels, &problems, load_ms),
-        SearchMode::Octree => movingai::run_octree(&voxels, &problems, load_ms, adjacency),
+        SearchMode::Octree => movingai::run_octree(&voxels, &problems, load_ms, adjacency)?,
     };
     print(json, &report, text::movingai_report)
 }
@@ -207,20 +205,13 @@ pub(crate) fn batch(args: &PlanArgs, queries: &Path) -> Result<(), CliError> {
 
 /// The search settings of the flags, for every role.
 fn plan_options(args: &PlanArgs) -> PlanOptions {
-    PlanOptions {
-        flight: FlightOptions {
-            any_angle: !args.grid_paths,
-            node_budget: args.budget,
-            snap: args.snap,
-            partial: !args.no_partial,
-            adjacency: args.adjacency.into(),
-        },
-        surface: SurfaceOptions {
-            node_budget: args.budget,
-            snap: args.snap,
-            partial: !args.no_partial,
-        },
-    }
+    PlanOptions::from(Search {
+        any_angle: !args.grid_paths,
+        node_budget: args.budget,
+        snap: args.snap,
+        partial: !args.no_partial,
+        adjacency: args.adjacency.into(),
+    })
 }
 
 /// `--memory-budget` in GiB as build limits.
