@@ -14,8 +14,9 @@ use octree_core::{
 };
 use planner::character::{Character, Profiles, Role};
 use planner::collide::first_collision;
-use planner::flight::{FlightModel, FlightOptions, FlightPath};
+use planner::flight::{FlightModel, FlightOptions};
 use planner::forbidden::{ForbiddenSet, glob_match, parse_forbidden};
+use planner::outcome::Answer;
 use planner::outcome::Status;
 use planner::store::{self, decode, encode};
 use planner::surface::{SurfaceModel, SurfaceOptions};
@@ -367,7 +368,7 @@ fn check_flight(
     character: &Character,
     (start, goal): (Vec3, Vec3),
     options: &FlightOptions,
-    path: &FlightPath,
+    path: &Answer,
 ) {
     let eps = scene.eps();
     let found = path.status == Status::Found;

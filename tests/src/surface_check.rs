@@ -81,8 +81,8 @@ use glam::{DVec3, Vec3};
 use octree_core::Scene;
 use planner::character::{Character, Role};
 use planner::collide::TriangleBvh;
+use planner::outcome::Answer as SurfacePath;
 use planner::outcome::Status;
-use planner::surface::SurfacePath;
 
 /// Why a path fails the checker. `segment` `i` is the move from waypoint
 /// `i - 1` to waypoint `i` (the move that `faces[i]` and `links[i]`
@@ -1134,7 +1134,7 @@ pub fn lattice_path(
             start_snap: 0.0,
             goal_snap: 0.0,
             expanded: 0,
-            move_tests: tested,
+            tests: tested,
             plan_ms: 0.0,
         },
         nodes: n,

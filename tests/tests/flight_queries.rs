@@ -95,7 +95,7 @@ fn run(file: &str, size: f32, refine: u8, queries: usize, adjacency: Adjacency, 
                 path.status.as_str(),
                 path.plan_ms,
                 path.expanded,
-                path.los_tests
+                path.tests
             );
         }
         if matches!(path.status, Status::Found | Status::Partial) {

@@ -11,9 +11,10 @@
 use glam::{DVec3, Vec3};
 use octree_core::{LoadOptions, Scene, SceneBuilder, UpAxis, load};
 use planner::character::{Character, Profiles, Role};
+use planner::outcome::Answer as SurfacePath;
 use planner::outcome::Status;
 use planner::plan::Planner;
-use planner::surface::{SurfaceOptions, SurfacePath};
+use planner::surface::SurfaceOptions;
 use tests::planner;
 use tests::surface_check::{
     Checker, PathError, glob, point_triangle_distance, segment_triangle_distance,
@@ -655,7 +656,7 @@ fn a_crawler_down_the_buried_part_of_a_trunk_fails() {
             start_snap: 0.0,
             goal_snap: 0.0,
             expanded: 0,
-            move_tests: 0,
+            tests: 0,
             plan_ms: 0.0,
         }
     };
@@ -699,7 +700,7 @@ fn a_path_touching_a_forbidden_object_is_found() {
         start_snap: 0.0,
         goal_snap: 0.0,
         expanded: 0,
-        move_tests: 0,
+        tests: 0,
         plan_ms: 0.0,
     };
     let along = path(vec![c, a, b]);
@@ -756,7 +757,7 @@ fn manual(scene: &Scene, checker: &Checker, points: &[[f64; 3]], object: &str) -
         start_snap: 0.0,
         goal_snap: 0.0,
         expanded: 0,
-        move_tests: 0,
+        tests: 0,
         plan_ms: 0.0,
     }
 }

@@ -1,8 +1,61 @@
-//! What a query answers, for every role: its [`Status`] and, for a blocked
-//! start or goal, the [`Reason`] (DESIGN section 6). Both serialise to the
+//! What a query answers, for every role: the [`Answer`] (the path and the
+//! search's figures), its [`Status`] and, for a blocked start or goal, the
+//! [`Reason`] (DESIGN section 6). Status and reason serialise to the
 //! snake-case names the JSON output and the text reports use.
 
+use glam::Vec3;
 use serde::Serialize;
+
+/// What a flight or surface query answers (local frame).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Answer {
+    /// What happened.
+    pub status: Status,
+    /// Why the start or goal is blocked, for those statuses.
+    pub reason: Option<Reason>,
+    /// The path's points from the (snapped) start: a flyer's centre, or a
+    /// point on the surface; empty when there is no path.
+    pub waypoints: Vec<Vec3>,
+    /// Walkers and crawlers: the face each waypoint lies on (the face of
+    /// the move into it; the start's own face for the first). Empty for
+    /// flyers.
+    pub faces: Vec<u32>,
+    /// Walkers and crawlers: whether each waypoint was reached by a step
+    /// or gap link (not a move on a face). Empty for flyers.
+    pub links: Vec<bool>,
+    /// Length of the path in metres, `None` when there is no path.
+    pub length: Option<f64>,
+    /// How far the start was moved into free space or onto the surface.
+    pub start_snap: f32,
+    /// How far the goal was moved.
+    pub goal_snap: f32,
+    /// Nodes expanded.
+    pub expanded: usize,
+    /// Line-of-sight tests (flyers) or move tests (walkers, crawlers).
+    pub tests: usize,
+    /// Planning time in milliseconds.
+    pub plan_ms: f64,
+}
+
+impl Answer {
+    /// No path yet, with `status`.
+    #[must_use]
+    pub fn new(status: Status) -> Self {
+        Self {
+            status,
+            reason: None,
+            waypoints: Vec::new(),
+            faces: Vec::new(),
+            links: Vec::new(),
+            length: None,
+            start_snap: 0.0,
+            goal_snap: 0.0,
+            expanded: 0,
+            tests: 0,
+            plan_ms: 0.0,
+        }
+    }
+}
 
 /// The answer's kind.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]

@@ -39,7 +39,7 @@ fn floor_and_post(at: DVec3, side: f64) -> Scene {
     b.build().unwrap()
 }
 
-fn fly(scene: &Scene, size: f32, from: DVec3, to: DVec3) -> planner::flight::FlightPath {
+fn fly(scene: &Scene, size: f32, from: DVec3, to: DVec3) -> planner::outcome::Answer {
     let character = Character::new("c", Role::Fly, Vec3::splat(size));
     let model = FlightModel::build(scene, &character, 2).unwrap();
     let path = model

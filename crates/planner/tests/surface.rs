@@ -11,10 +11,8 @@ use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
 use planner::character::{Character, Role};
 use planner::collide::closest_on_triangle;
 use planner::forbidden::ForbiddenSet;
-use planner::outcome::Status;
-use planner::surface::{
-    DEFAULT_MAX_NODES, MarkerSearch, SurfaceModel, SurfaceOptions, SurfacePath,
-};
+use planner::outcome::{Answer, Status};
+use planner::surface::{DEFAULT_MAX_NODES, MarkerSearch, SurfaceModel, SurfaceOptions};
 
 /// A quad `a b c d`, counter-clockwise seen from its front.
 fn quad(b: &mut SceneBuilder, name: &str, corners: [[f64; 3]; 4]) {
@@ -71,7 +69,7 @@ fn model<'s>(scene: &'s Scene, character: &Character, forbidden: &[&str]) -> Sur
     .unwrap()
 }
 
-fn plan(m: &SurfaceModel, scene: &Scene, s: [f64; 3], g: [f64; 3], partial: bool) -> SurfacePath {
+fn plan(m: &SurfaceModel, scene: &Scene, s: [f64; 3], g: [f64; 3], partial: bool) -> Answer {
     let options = SurfaceOptions {
         partial,
         ..SurfaceOptions::default()
@@ -85,7 +83,7 @@ fn plan(m: &SurfaceModel, scene: &Scene, s: [f64; 3], g: [f64; 3], partial: bool
 
 /// Every waypoint on (within 1e-4 of the scene size) the face recorded for
 /// it, and that face of no forbidden object.
-fn assert_on_surface(scene: &Scene, path: &SurfacePath, forbidden: &[&str]) {
+fn assert_on_surface(scene: &Scene, path: &Answer, forbidden: &[&str]) {
     let tol = 1e-4 * f64::from(scene.bounds().diagonal());
     assert_eq!(path.waypoints.len(), path.faces.len());
     for (p, &f) in path.waypoints.iter().zip(&path.faces) {
@@ -403,7 +401,7 @@ fn starts_off_the_surface_are_snapped_or_refused() {
 }
 
 /// What a path is, without its time.
-type Answer = (
+type Summary = (
     Status,
     Option<planner::outcome::Reason>,
     Vec<Vec3>,
@@ -414,7 +412,7 @@ type Answer = (
     usize,
 );
 
-fn answer(p: &SurfacePath) -> Answer {
+fn answer(p: &Answer) -> Summary {
     (
         p.status,
         p.reason,
@@ -423,7 +421,7 @@ fn answer(p: &SurfacePath) -> Answer {
         p.links.clone(),
         p.length,
         p.expanded,
-        p.move_tests,
+        p.tests,
     )
 }
 
@@ -452,7 +450,7 @@ fn answers_do_not_depend_on_query_order_or_threads() {
     ];
     for character in [walker(0.3, 1.0, 0.25, 30.0), crawler()] {
         let fresh = model(&scene, &character, &[]);
-        let first: Vec<Answer> = queries
+        let first: Vec<Summary> = queries
             .iter()
             .map(|&(s, g)| answer(&plan(&fresh, &scene, s, g, true)))
             .collect();
@@ -471,7 +469,7 @@ fn answers_do_not_depend_on_query_order_or_threads() {
             .num_threads(2)
             .build()
             .unwrap();
-        let parallel: Vec<Answer> = pool.install(|| {
+        let parallel: Vec<Summary> = pool.install(|| {
             use rayon::prelude::*;
             queries
                 .par_iter()

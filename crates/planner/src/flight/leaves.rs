@@ -4,8 +4,8 @@
 use glam::{DVec3, Vec3};
 use octree_core::{Leaf, MortonKey};
 
-use super::{FlightModel, FlightOptions, FlightPath};
-use crate::outcome::Status;
+use super::{FlightModel, FlightOptions};
+use crate::outcome::{Answer, Status};
 use crate::search::{self, BinaryOpen, HashTable, Limits, Settled, Space, Step, Table};
 
 impl FlightModel {
@@ -19,7 +19,7 @@ impl FlightModel {
         goal: Vec3,
         goal_leaf: Leaf,
         options: &FlightOptions,
-        path: &mut FlightPath,
+        path: &mut Answer,
     ) {
         let goal_d = goal.as_dvec3();
         let mut leaves = Leaves {
@@ -43,7 +43,7 @@ impl FlightModel {
             &limits,
         );
         path.expanded = outcome.expanded;
-        path.los_tests = leaves.los_tests;
+        path.tests = leaves.los_tests;
         path.status = outcome.status;
         let Some(end) = outcome.end else {
             return;
@@ -64,7 +64,7 @@ impl FlightModel {
         };
         let from_parent = options.any_angle
             && before.last().is_some_and(|&(_, p)| {
-                path.los_tests += 1;
+                path.tests += 1;
                 self.line_of_sight(p.as_vec3(), end_point.as_vec3())
             });
         let mut points = vec![end_point];
@@ -75,9 +75,9 @@ impl FlightModel {
         points.reverse();
         points.dedup();
         if options.any_angle {
-            points = self.shortcut(&points, &mut path.los_tests);
-            self.tighten(&mut points, &mut path.los_tests);
-            points = self.shortcut(&points, &mut path.los_tests);
+            points = self.shortcut(&points, &mut path.tests);
+            self.tighten(&mut points, &mut path.tests);
+            points = self.shortcut(&points, &mut path.tests);
         }
         let length = points.windows(2).map(|w| w[0].distance(w[1])).sum();
         path.length = Some(length);

@@ -37,7 +37,7 @@ use octree_core::octree::{Adjacency, FreeComponents};
 use octree_core::{BuildLimits, LinearOctree, MortonKey, OctreeError, Scene};
 
 use crate::character::Character;
-use crate::outcome::{Reason, Status};
+use crate::outcome::{Answer, Reason, Status};
 
 use ends::Ends;
 
@@ -71,30 +71,6 @@ impl Default for FlightOptions {
             adjacency: Adjacency::Face,
         }
     }
-}
-
-/// A planned flight.
-#[derive(Clone, Debug, PartialEq)]
-pub struct FlightPath {
-    /// What happened.
-    pub status: Status,
-    /// Why the start or goal is blocked, for those statuses.
-    pub reason: Option<Reason>,
-    /// Waypoints of the character's centre, local frame, from the (snapped)
-    /// start; empty when there is no path.
-    pub waypoints: Vec<Vec3>,
-    /// Length of the path in metres, `None` when there is no path.
-    pub length: Option<f64>,
-    /// How far the start was moved into free space.
-    pub start_snap: f32,
-    /// How far the goal was moved into free space.
-    pub goal_snap: f32,
-    /// Nodes expanded.
-    pub expanded: usize,
-    /// Line-of-sight tests run.
-    pub los_tests: usize,
-    /// Planning time in milliseconds.
-    pub plan_ms: f64,
 }
 
 /// A character's flight model: its configuration-space octree.
@@ -250,7 +226,7 @@ impl FlightModel {
         start: Vec3,
         goal: Vec3,
         options: &FlightOptions,
-    ) -> Result<FlightPath, FlightError> {
+    ) -> Result<Answer, FlightError> {
         for (what, p) in [("start", start), ("goal", goal)] {
             if !p.is_finite() {
                 return Err(FlightError::NotFinite {
@@ -260,24 +236,14 @@ impl FlightModel {
             }
         }
         let clock = Instant::now();
-        let mut path = FlightPath {
-            status: Status::Unreachable,
-            reason: None,
-            waypoints: Vec::new(),
-            length: None,
-            start_snap: 0.0,
-            goal_snap: 0.0,
-            expanded: 0,
-            los_tests: 0,
-            plan_ms: 0.0,
-        };
+        let mut path = Answer::new(Status::Unreachable);
         let snap = options.snap.unwrap_or(self.largest_edge).max(0.0);
         let ends =
             [(start, Status::StartBlocked), (goal, Status::GoalBlocked)].map(|(p, status)| {
                 self.free_end(p, snap, options.adjacency)
                     .map_err(|reason| (status, reason))
             });
-        let finish = |mut path: FlightPath| {
+        let finish = |mut path: Answer| {
             path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
             Ok(path)
         };

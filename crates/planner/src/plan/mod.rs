@@ -23,7 +23,7 @@ use crate::character::{Character, Role};
 use crate::collide::TriangleBvh;
 use crate::flight::{FlightError, FlightModel, FlightOptions};
 use crate::forbidden::ForbiddenSet;
-use crate::outcome::{Reason, Status};
+use crate::outcome::Answer;
 use crate::store::{self, StoreError, StoreHeader};
 use crate::surface::{DEFAULT_MAX_NODES, PathFault, SurfaceModel, SurfaceOptions};
 
@@ -291,21 +291,12 @@ impl<'s> Planner<'s> {
             }
             validated = Some(CHECK_SWEPT_BOX);
         }
-        let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
-        let answer = Answer {
-            role: Role::Fly,
-            status: path.status,
-            reason: path.reason,
-            length: path.length,
-            plan_ms: path.plan_ms,
-            validate_ms,
-            expanded: path.expanded,
-            tests: path.los_tests,
-            snaps: (path.start_snap, path.goal_snap),
+        let check = Check {
             validated,
+            validate_ms: clock.elapsed().as_secs_f64() * 1e3,
         };
         let objects = vec![None; path.waypoints.len()];
-        Ok(self.output(model.tree(), answer, start, goal, &path.waypoints, objects))
+        Ok(self.output(model.tree(), &path, check, (start, goal), objects))
     }
 
     /// A walker's or crawler's plan, checked independently of the search.
@@ -324,18 +315,9 @@ impl<'s> Planner<'s> {
             model.check_path(&path).map_err(PlanError::SurfaceCheck)?;
             validated = Some(CHECK_SURFACE_BODY);
         }
-        let validate_ms = clock.elapsed().as_secs_f64() * 1e3;
-        let answer = Answer {
-            role: self.character.role,
-            status: path.status,
-            reason: path.reason,
-            length: path.length,
-            plan_ms: path.plan_ms,
-            validate_ms,
-            expanded: path.expanded,
-            tests: path.move_tests,
-            snaps: (path.start_snap, path.goal_snap),
+        let check = Check {
             validated,
+            validate_ms: clock.elapsed().as_secs_f64() * 1e3,
         };
         let objects = scene.triangle_objects();
         let names = path
@@ -343,30 +325,30 @@ impl<'s> Planner<'s> {
             .iter()
             .map(|&f| Some(scene.objects()[objects[f as usize].index()].name.clone()))
             .collect();
-        Ok(self.output(model.tree(), answer, start, goal, &path.waypoints, names))
+        Ok(self.output(model.tree(), &path, check, (start, goal), names))
     }
 
-    /// The `plan --json` object of either search (points to the world
-    /// frame, each waypoint's leaf in `tree`).
+    /// The `plan --json` object of either search's answer to `(start,
+    /// goal)` (points to the world frame, each waypoint's leaf in `tree`).
     fn output(
         &self,
         tree: &LinearOctree,
-        answer: Answer,
-        start: DVec3,
-        goal: DVec3,
-        waypoints: &[glam::Vec3],
+        answer: &Answer,
+        check: Check,
+        (start, goal): (DVec3, DVec3),
         waypoint_objects: Vec<Option<String>>,
     ) -> PlanOutput {
         let scene = self.scene;
-        let (start_snap, goal_snap) = answer.snaps;
+        let (start_snap, goal_snap) = (answer.start_snap, answer.goal_snap);
+        let waypoints = &answer.waypoints;
         PlanOutput {
             character: self.character.name.clone(),
-            role: answer.role,
+            role: self.character.role,
             status: answer.status,
             reason: answer.reason,
             length: answer.length,
             plan_ms: answer.plan_ms,
-            validate_ms: answer.validate_ms,
+            validate_ms: check.validate_ms,
             expanded: answer.expanded,
             los_tests: answer.tests,
             start: start.to_array(),
@@ -383,7 +365,7 @@ impl<'s> Planner<'s> {
                 .iter()
                 .map(|&p| tree.locate(p).key.octal_code())
                 .collect(),
-            validated: answer.validated,
+            validated: check.validated,
         }
     }
 }
@@ -429,17 +411,9 @@ fn ignored_forbidden_list(character: &Character) -> Option<String> {
     })
 }
 
-/// What either search answered, before it becomes a [`PlanOutput`].
+/// The independent check a path passed, and how long it took.
 #[derive(Clone, Copy)]
-struct Answer {
-    role: Role,
-    status: Status,
-    reason: Option<Reason>,
-    length: Option<f64>,
-    plan_ms: f64,
-    validate_ms: f64,
-    expanded: usize,
-    tests: usize,
-    snaps: (f32, f32),
+struct Check {
     validated: Option<&'static str>,
+    validate_ms: f64,
 }

@@ -2,8 +2,9 @@
 
 use glam::Vec3;
 
-use super::{SurfaceModel, SurfacePath};
+use super::SurfaceModel;
 use crate::collide::{closest_on_triangle, segment_crosses};
+use crate::outcome::Answer;
 
 /// Why a walker's or crawler's path fails [`SurfaceModel::check_path`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
@@ -51,7 +52,7 @@ impl SurfaceModel<'_> {
     /// # Errors
     /// The first failure, as a [`PathFault`] naming the waypoint or
     /// segment and the face or triangle.
-    pub fn check_path(&self, path: &SurfacePath) -> Result<(), PathFault> {
+    pub fn check_path(&self, path: &Answer) -> Result<(), PathFault> {
         let scene = self.scene;
         let tol = 1e-4 * f64::from(scene.bounds().diagonal());
         let on = |p: Vec3, f: u32| {

@@ -50,7 +50,7 @@ use octree_core::LinearOctree;
 use octree_core::Scene;
 
 use crate::collide::TriangleBvh;
-use crate::outcome::{Reason, Status};
+use crate::outcome::{Answer, Status};
 use crate::search::DenseTable;
 
 pub use check::PathFault;
@@ -87,35 +87,6 @@ impl Default for SurfaceOptions {
             partial: true,
         }
     }
-}
-
-/// A planned surface path.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SurfacePath {
-    /// What happened.
-    pub status: Status,
-    /// Why the start or goal is blocked.
-    pub reason: Option<Reason>,
-    /// Points on the surface (local frame), from the (snapped) start.
-    pub waypoints: Vec<Vec3>,
-    /// The face each waypoint lies on (the face of the move into it; the
-    /// start's own face for the first).
-    pub faces: Vec<u32>,
-    /// Whether each waypoint was reached by a step or gap link (not a
-    /// move on a face).
-    pub links: Vec<bool>,
-    /// Metres, `None` without a path.
-    pub length: Option<f64>,
-    /// How far the start moved onto the surface.
-    pub start_snap: f32,
-    /// How far the goal moved onto the surface.
-    pub goal_snap: f32,
-    /// Nodes expanded.
-    pub expanded: usize,
-    /// Move (collision) tests run.
-    pub move_tests: usize,
-    /// Planning time, milliseconds.
-    pub plan_ms: f64,
 }
 
 /// What the graph holds.
@@ -262,7 +233,7 @@ impl<'s> SurfaceModel<'s> {
 
     /// Plans a path on the surface from `start` to `goal` (local frame).
     #[must_use]
-    pub fn plan(&self, start: Vec3, goal: Vec3, options: &SurfaceOptions) -> SurfacePath {
+    pub fn plan(&self, start: Vec3, goal: Vec3, options: &SurfaceOptions) -> Answer {
         let clock = Instant::now();
         let snap = options
             .snap
@@ -272,20 +243,8 @@ impl<'s> SurfaceModel<'s> {
                 0.5
             })
             .max(0.0);
-        let mut out = SurfacePath {
-            status: Status::StartBlocked,
-            reason: None,
-            waypoints: Vec::new(),
-            faces: Vec::new(),
-            links: Vec::new(),
-            length: None,
-            start_snap: 0.0,
-            goal_snap: 0.0,
-            expanded: 0,
-            move_tests: 0,
-            plan_ms: 0.0,
-        };
-        let finish = |mut out: SurfacePath| {
+        let mut out = Answer::new(Status::StartBlocked);
+        let finish = |mut out: Answer| {
             out.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
             out
         };
@@ -323,7 +282,7 @@ impl<'s> SurfaceModel<'s> {
         }
         let found = self.search(s, sf, g, gf, options);
         out.expanded = found.expanded;
-        out.move_tests = found.tests;
+        out.tests = found.tests;
         out.status = match found.status {
             Status::Found if apart => Status::Partial,
             status => status,

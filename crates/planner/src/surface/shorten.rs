@@ -4,8 +4,9 @@
 
 use glam::Vec3;
 
-use super::{NONE, SurfaceModel, SurfacePath};
+use super::{NONE, SurfaceModel};
 use crate::collide::shortest_via_segment;
+use crate::outcome::Answer;
 use crate::smooth;
 
 /// A waypoint being refined.
@@ -31,8 +32,8 @@ impl SurfaceModel<'_> {
 
     /// Shortens `ways` and writes them into `out`: waypoints, faces,
     /// links, length, and the move tests the shortening ran.
-    pub(super) fn shorten_into(&self, mut ways: Vec<Way>, out: &mut SurfacePath) {
-        out.move_tests += self.refine(&mut ways);
+    pub(super) fn shorten_into(&self, mut ways: Vec<Way>, out: &mut Answer) {
+        out.tests += self.refine(&mut ways);
         let length: f64 = ways
             .windows(2)
             .map(|w| f64::from(w[0].pos.distance(w[1].pos)))
