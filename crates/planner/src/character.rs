@@ -17,6 +17,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use glam::Vec3;
+use octree_core::OctreeError;
 use serde::Deserialize;
 
 use crate::forbidden::{ForbiddenError, parse_forbidden};
@@ -100,6 +101,22 @@ impl Character {
     #[must_use]
     pub fn smallest_edge(&self) -> f32 {
         self.size.min_element()
+    }
+
+    /// Checks that the box is finite and positive on every axis (a
+    /// profile file guarantees it; a `Character` built in code may not).
+    ///
+    /// # Errors
+    /// [`OctreeError::InvalidParameter`] with the character's name and size.
+    pub fn check_size(&self) -> Result<(), OctreeError> {
+        let s = self.size;
+        if s.is_finite() && s.min_element() > 0.0 {
+            return Ok(());
+        }
+        Err(OctreeError::InvalidParameter {
+            name: format!("size of character {:?}", self.name),
+            message: format!("must be finite and positive on every axis, not {s}"),
+        })
     }
 
     /// Half the bounding box.

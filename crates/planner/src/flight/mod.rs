@@ -100,22 +100,6 @@ pub enum FlightError {
     },
 }
 
-/// A character's box must be finite and positive on every axis.
-///
-/// # Errors
-/// [`FlightError::Octree`] with the character's name and size.
-pub fn check_character_size(character: &Character) -> Result<(), FlightError> {
-    let s = character.size;
-    if s.is_finite() && s.min_element() > 0.0 {
-        return Ok(());
-    }
-    Err(OctreeError::InvalidParameter {
-        name: format!("size of character {:?}", character.name),
-        message: format!("must be finite and positive on every axis, not {s}"),
-    }
-    .into())
-}
-
 /// Levels below the 2/3 rule that the configuration-space octree refines to
 /// near geometry by default.
 pub const DEFAULT_REFINE: u8 = 2;
@@ -141,7 +125,7 @@ impl FlightModel {
         refine: u8,
         limits: &BuildLimits,
     ) -> Result<Self, FlightError> {
-        check_character_size(character)?;
+        character.check_size()?;
         let params = crate::build::BuildRequest::flight_params(character.size, refine);
         let tree = LinearOctree::build_occupancy_limited(scene, &params, limits)?;
         limits.check_cancel()?;

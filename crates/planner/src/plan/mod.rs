@@ -156,7 +156,7 @@ impl<'s> Planner<'s> {
         pool: &rayon::ThreadPool,
         limits: &BuildLimits,
     ) -> Result<Self, PlanError> {
-        crate::flight::check_character_size(character)?;
+        character.check_size().map_err(FlightError::from)?;
         let request = BuildRequest::for_character(character, refine);
         let header = StoreHeader::new(scene, up, request.key());
         let mut setup = Setup::new(pool.current_num_threads());

@@ -313,13 +313,7 @@ fn check_surface_character(character: &Character) -> Result<(), OctreeError> {
             "flies: surface planning is for walkers and crawlers".into(),
         ));
     }
-    let s = character.size;
-    if !(s.is_finite() && s.min_element() > 0.0) {
-        return Err(invalid(format!(
-            "size must be finite and positive on every axis, not {s}"
-        )));
-    }
-    Ok(())
+    character.check_size()
 }
 
 /// The graph's nodes and links, and the BVH that found the links.
