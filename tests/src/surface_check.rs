@@ -747,7 +747,7 @@ impl<'s> Checker<'s> {
     ///
     /// # Errors
     /// The first failure.
-    #[allow(clippy::too_many_arguments, reason = "one move, spelled out")]
+    #[expect(clippy::too_many_arguments, reason = "one move, spelled out")]
     pub fn check_move(
         &self,
         segment: usize,
@@ -972,7 +972,7 @@ fn key(p: Vec3) -> [u32; 3] {
 /// Dijkstra, moves tested lazily. Every move of the result is one
 /// the checker passed, so its length bounds the shortest path from above.
 #[must_use]
-#[allow(
+#[expect(
     clippy::too_many_lines,
     reason = "build and search, read top to bottom"
 )]

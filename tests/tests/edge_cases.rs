@@ -2,7 +2,7 @@
 //! and 1,000 seeded mutations each of a small GLB and a small OBJ give a
 //! result or a clear error, never a panic or a hang.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use std::path::{Path, PathBuf};
 

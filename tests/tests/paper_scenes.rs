@@ -92,7 +92,7 @@ fn the_generator_reproduces_the_committed_scenes() {
 /// of side `cell`: a cell is free when the box grown by half a cell meets
 /// no triangle anywhere in it, so every move between free neighbours is
 /// safe; then shortcut by line of sight (the swept box against a BVH).
-#[allow(clippy::too_many_lines, reason = "one oracle, read top to bottom")]
+#[expect(clippy::too_many_lines, reason = "one oracle, read top to bottom")]
 fn grid_oracle(scene: &Scene, half: Vec3, cell: f64, start: Vec3, goal: Vec3) -> f64 {
     let b = scene.bounds();
     let margin = half.as_dvec3() + cell * 2.0;

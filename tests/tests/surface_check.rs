@@ -6,7 +6,7 @@
 //! face, a link higher than the step, a crawler down the buried part of a
 //! wall, a wrong length.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use glam::{DVec3, Vec3};
 use octree_core::{LoadOptions, Scene, SceneBuilder, UpAxis, load};
@@ -266,7 +266,7 @@ fn the_checkers_distances_agree_with_dense_sampling() {
 /// path the planner returns passes the checker; the rabbit's and the
 /// squirrel's paths fail it once mutated.
 #[test]
-#[allow(
+#[expect(
     clippy::too_many_lines,
     reason = "one sweep over the profiles, read top to bottom"
 )]

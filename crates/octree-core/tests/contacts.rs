@@ -1,7 +1,7 @@
 //! The triangle-intersection pass against brute force, and the
 //! triangle-triangle predicate against a clipping oracle.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 mod common;
 

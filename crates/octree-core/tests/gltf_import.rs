@@ -1,7 +1,7 @@
 //! glTF import: transforms, names, markers, winding, validation errors, on
 //! small files generated here.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use glam::{DVec3, Vec3};
 use octree_core::{LoadOptions, Scene, SceneError, UpAxis, load_slice};

@@ -3,7 +3,7 @@
 //! leaf bound keeps inseparable triangle stacks small, and a far degenerate
 //! triangle does not move the local frame.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};

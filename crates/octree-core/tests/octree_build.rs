@@ -2,7 +2,7 @@
 //! (voxelised and sampled), triangle octrees, point location, determinism
 //! across thread counts, and the resolution rules.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use std::collections::BTreeSet;
 

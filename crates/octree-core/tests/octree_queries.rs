@@ -2,7 +2,7 @@
 //! seeded random scenes: neighbours across levels, segment traversal, box
 //! queries and ray hits.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 mod common;
 

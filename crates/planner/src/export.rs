@@ -159,7 +159,7 @@ fn f32_bytes(values: impl IntoIterator<Item = f32>) -> Vec<u8> {
 /// has fewer than two distinct waypoints. `binary` gives GLB bytes, else
 /// JSON with the buffer as a base64 data URI.
 #[must_use]
-#[allow(
+#[expect(
     clippy::too_many_lines,
     reason = "one glTF document, laid out in order"
 )]

@@ -1,6 +1,6 @@
 //! The `planner` binary: JSON keys, exit codes, one-line errors.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 mod common;
 

@@ -2,7 +2,7 @@
 //! (checked without the octree), any-angle paths are no longer than
 //! leaf-to-leaf ones, and the statuses follow the design.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use glam::{DVec3, Vec3};
 use octree_core::{Scene, SceneBuilder, UpAxis};

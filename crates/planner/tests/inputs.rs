@@ -3,7 +3,7 @@
 //! panic. Also: paths are identical with 1 and 2 threads and across runs
 //! (on a scene above the parallel thresholds: `parallel.rs`).
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use glam::{DVec3, Vec3};
 use octree_core::{

@@ -8,7 +8,7 @@
 //! may touch blocked voxels (faces, edges, corners) but not pass through
 //! their interiors; outside the map counts as blocked.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 #![allow(clippy::print_stdout, reason = "the counts are the test's report")]
 
 use std::fmt::Write as _;

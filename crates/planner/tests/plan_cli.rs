@@ -4,8 +4,8 @@
 //! back through the gltf crate, a CSV and a JSON parser; saved octrees are
 //! hit, missed, and refused when damaged.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
-#![allow(clippy::too_many_lines, reason = "each test walks one user story")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::too_many_lines, reason = "each test walks one user story")]
 
 mod common;
 

@@ -4,7 +4,7 @@
 //! crawler from the ground onto a trunk through their contact, forbidden
 //! objects, and a tunnel lower than the walker.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};

@@ -2,7 +2,7 @@
 //! the same answers as the library, forbidden objects from the profile,
 //! saved octrees, start and goal reasons.
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 mod common;
 

@@ -5,7 +5,7 @@
 //! sampling of `octree-core`'s static box-triangle test along the segment
 //! (a sampled overlap must be a hit; exact for zero-length segments).
 
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 #![allow(clippy::print_stdout, reason = "the counts are the test's report")]
 
 use glam::DVec3;

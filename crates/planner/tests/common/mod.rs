@@ -3,7 +3,7 @@
 //! Each test file uses a part of them.
 
 #![allow(dead_code, reason = "each test file uses a part of the helpers")]
-#![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
+#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use std::path::Path;
 use std::process::{Command, Output};
