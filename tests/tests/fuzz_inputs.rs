@@ -22,8 +22,8 @@ use std::time::{Duration, Instant};
 use octree_core::{
     BuildLimits, LoadOptions, Marking, OccupancyParams, TriangleParams, UpAxis, load_slice,
 };
-use planner::build::BuildRequest;
 use planner::character::Profiles;
+use planner::octree_build::BuildRequest;
 use planner::store::{self, StoreHeader};
 use tests::SplitMix64;
 
@@ -537,7 +537,7 @@ fn saved_octree_seeds() -> Vec<Input> {
         .iter()
         .flat_map(|(label, request)| {
             let (_, tree, components) =
-                planner::build::run(&scene, request, Some(1), &BuildLimits::default())
+                planner::octree_build::run(&scene, request, Some(1), &BuildLimits::default())
                     .expect("the sample builds");
             let header = StoreHeader::new(&scene, UpAxis::Y, request.key());
             let path = dir.join(format!("{label}.octree"));

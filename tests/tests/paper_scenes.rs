@@ -211,7 +211,7 @@ fn grid_oracle(scene: &Scene, half: Vec3, cell: f64, start: Vec3, goal: Vec3) ->
 fn the_eagle_flies_from_s_to_t_near_the_grid_optimum() {
     let scene = scene(1);
     let eagle = character("eagle");
-    let pool = planner::build::pool(None).unwrap_or_else(|e| panic!("{e}"));
+    let pool = planner::octree_build::pool(None).unwrap_or_else(|e| panic!("{e}"));
     let p = planner(&scene, &eagle, &pool);
     let (s, t) = (marker(&scene, "S"), marker(&scene, "T"));
     let out = p
@@ -264,7 +264,7 @@ fn walk(
 ) -> Vec<planner::outcome::Answer> {
     let mut c = character(who);
     c.forbidden.extend(extra.iter().map(|s| (*s).to_owned()));
-    let pool = planner::build::pool(None).unwrap_or_else(|e| panic!("{e}"));
+    let pool = planner::octree_build::pool(None).unwrap_or_else(|e| panic!("{e}"));
     let p = planner(scene, &c, &pool);
     assert!(p.setup.warnings.is_empty(), "{:?}", p.setup.warnings);
     let model = p.surface_model().expect("a surface character");

@@ -280,7 +280,7 @@ fn paper_scene2_paths_pass_the_checker_and_mutants_fail() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let profiles = profiles();
-    let pool = planner::build::pool(None).unwrap();
+    let pool = planner::octree_build::pool(None).unwrap();
     let marker = |name: &str| scene.marker(name).unwrap().position;
     let terrain = scene.object_by_name("terrain").unwrap();
     let gentle: Vec<usize> = (0..scene.triangles().len())
@@ -452,7 +452,7 @@ fn mutants_fail(scene: &Scene, who: &Character, path: &SurfacePath) {
 
 #[test]
 fn generated_scene_paths_pass_the_checker() {
-    let pool = planner::build::pool(Some(1)).unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
     let (ramp, h) = ramp_scene();
     let p = planner(&ramp, &walker(0.2, 0.5, 0.1, 30.0), &pool);
     let path = found(&ramp, &p, [-3.0, 0.0, -1.0], [7.0, h, 1.0]);
@@ -493,7 +493,7 @@ fn generated_scene_paths_pass_the_checker() {
 #[test]
 fn partial_paths_stop_short_of_a_forbidden_river() {
     let river = river_scene();
-    let pool = planner::build::pool(Some(1)).unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
     let mut rabbit = walker(0.15, 0.3, 0.1, 30.0);
     rabbit.forbidden = vec!["river".into()];
     let mut squirrel = crawler(0.25);
@@ -525,7 +525,7 @@ fn partial_paths_stop_short_of_a_forbidden_river() {
 #[test]
 fn a_slope_limit_below_the_ramp_fails() {
     let (ramp, h) = ramp_scene();
-    let pool = planner::build::pool(Some(1)).unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
     let who = walker(0.2, 0.5, 0.1, 30.0);
     let p = planner(&ramp, &who, &pool);
     let path = found(&ramp, &p, [-3.0, 0.0, -1.0], [7.0, h, 1.0]);
@@ -558,7 +558,7 @@ fn a_slope_limit_below_the_ramp_fails() {
 #[test]
 fn a_body_taller_than_the_clearance_fails() {
     let slab = slab_scene(0.5);
-    let pool = planner::build::pool(Some(1)).unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
     let slab_id = slab.object_by_name("slab").unwrap();
     for short in [walker(0.15, 0.3, 0.1, 30.0), crawler(0.25)] {
         let p = planner(&slab, &short, &pool);
@@ -587,7 +587,7 @@ fn a_body_taller_than_the_clearance_fails() {
 #[test]
 fn a_link_higher_than_the_step_fails() {
     let (stairs, top) = stairs_scene();
-    let pool = planner::build::pool(Some(1)).unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
     let who = walker(0.15, 0.3, 0.1, 30.0);
     let p = planner(&stairs, &who, &pool);
     let path = found(&stairs, &p, [-2.0, 0.0, 0.0], [6.0, top, 0.0]);
@@ -888,7 +888,7 @@ fn a_path_inside_a_closed_object_fails() {
 #[test]
 fn a_crawler_goes_round_a_trunk_not_through_it() {
     let trunk = trunk_scene();
-    let pool = planner::build::pool(Some(1)).unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
     let p = planner(&trunk, &crawler(0.25), &pool);
     let path = found(&trunk, &p, [-3.0, 0.0, 0.0], [0.5, 0.5, 0.0]);
     eprintln!("round the trunk: {:.4} m", path.length.unwrap());

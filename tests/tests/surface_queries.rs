@@ -92,7 +92,7 @@ fn dungeon_walks_match_detour() {
     let step = (all.len() / wanted.clamp(1, all.len())).max(1);
     let agent = profiles();
     let agent = agent.get("recast-agent").expect("recast-agent profile");
-    let pool = planner::build::pool(None).unwrap_or_else(|e| panic!("{e}"));
+    let pool = planner::octree_build::pool(None).unwrap_or_else(|e| panic!("{e}"));
     let planner = Planner::new(
         &scene,
         UpAxis::Y,
@@ -246,7 +246,7 @@ fn cornell_box_crawl_from_floor_to_ceiling_by_a_wall() {
     )
     .unwrap_or_else(|e| panic!("{e}"));
     let gecko = profile.get("gecko").expect("gecko");
-    let pool = planner::build::pool(Some(1)).unwrap_or_else(|e| panic!("{e}"));
+    let pool = planner::octree_build::pool(Some(1)).unwrap_or_else(|e| panic!("{e}"));
     let planner = Planner::new(
         &scene,
         UpAxis::Y,

@@ -20,7 +20,7 @@ fn root() -> PathBuf {
 #[test]
 fn the_paper_runs_agree_with_the_library() {
     let profiles = Profiles::load(root().join("assets/characters.toml")).unwrap();
-    let pool = planner::build::pool(None).unwrap();
+    let pool = planner::octree_build::pool(None).unwrap();
     for (scene, who, from, to) in [
         ("paper_scene1.glb", "eagle", "S", "T"),
         ("paper_scene2.glb", "rabbit", "S1", "T1"),

@@ -151,7 +151,7 @@ fn walkers_and_crawlers_plan_from_the_command_line() {
     // The library gives the same lengths.
     let loaded = octree_core::load(&scene, &LoadOptions::up(UpAxis::Y)).unwrap();
     let all = planner::character::Profiles::load(&profiles).unwrap();
-    let pool = planner::build::pool(Some(1)).unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
     for (who, cli) in [("hare", walked), ("gecko", crawled)] {
         let character = all.get(who).unwrap();
         let planner = Planner::new(

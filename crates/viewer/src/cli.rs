@@ -134,7 +134,7 @@ pub fn main() -> ExitCode {
 }
 
 fn endpoint(what: &'static str, text: Option<&String>) -> Result<Option<Endpoint>, String> {
-    text.map(|t| Endpoint::parse(what, t).map_err(|e| e.to_string()))
+    text.map(|t| t.parse::<Endpoint>().map_err(|e| format!("{what}: {e}")))
         .transpose()
 }
 

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 use egui_wgpu::wgpu;
 use glam::DVec3;
 use octree_core::{BuildLimits, Scene, TriangleParams, UpAxis};
-use planner::build::{BuildRequest, build_tree};
+use planner::octree_build::{BuildRequest, build_tree};
 use planner::plan::{Endpoint, PlanOutput};
 
 use crate::camera::OrbitCamera;
@@ -107,7 +107,7 @@ pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
         samples: options.samples_layer,
         ..Layers::default()
     };
-    let pool = planner::build::pool(None).map_err(|e| e.to_string())?;
+    let pool = planner::octree_build::pool(None).map_err(|e| e.to_string())?;
     let limits = BuildLimits::default();
     let drawn = if let Some(name) = &options.character {
         character_layers(options, name, &scene, &pool, &limits, &mut frame)?
@@ -155,13 +155,13 @@ fn check_without_character(options: &ScreenshotOptions) -> Result<(), String> {
 /// The start and goal of `options` on `scene` (scene frame), if asked.
 fn endpoints(options: &ScreenshotOptions, scene: &Scene) -> Result<Option<(DVec3, DVec3)>, String> {
     let (f, t) = match (&options.from, &options.to) {
-        (Some(f), Some(t)) => (f.resolve("--from", scene), t.resolve("--to", scene)),
+        (Some(f), Some(t)) => (f.resolve(scene), t.resolve(scene)),
         (None, None) => return Ok(None),
         _ => return Err("--from and --to go together".to_owned()),
     };
     Ok(Some((
-        f.map_err(|e| e.to_string())?,
-        t.map_err(|e| e.to_string())?,
+        f.map_err(|e| format!("--from: {e}"))?,
+        t.map_err(|e| format!("--to: {e}"))?,
     )))
 }
 

@@ -7,7 +7,7 @@ mod common;
 use common::{Mask, TestCamera, color_near, count_color, samples, software_gpu};
 use glam::DVec3;
 use octree_core::{BuildLimits, TriangleParams};
-use planner::build::{BuildRequest, build_tree};
+use planner::octree_build::{BuildRequest, build_tree};
 use planner::plan::Endpoint;
 use viewer::draw_data::MAX_BOXES;
 use viewer::gpu::AdapterChoice;
@@ -156,7 +156,7 @@ fn octree_boxes_are_drawn_where_the_test_projects_them() {
     let scene = viewer::demo::demo_scene();
     // The test's own tree and boxes: the triangle octree walkers plan
     // over (planner's defaults), every gray leaf.
-    let pool = planner::build::pool(Some(1)).unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
     let request = BuildRequest::Triangles(TriangleParams::default());
     let (tree, _) = build_tree(&scene, &request, &pool, &BuildLimits::default()).unwrap();
     let gray = tree.gray_keys();
@@ -222,7 +222,7 @@ fn contacts_are_drawn_where_the_test_projects_them() {
     let prepared = screenshot::prepare(&with_contacts).unwrap();
     let scene = viewer::demo::demo_scene();
     // The test's own contacts: the triangle pass over its own octree.
-    let pool = planner::build::pool(Some(1)).unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
     let request = BuildRequest::Triangles(TriangleParams::default());
     let (tree, _) = build_tree(&scene, &request, &pool, &BuildLimits::default()).unwrap();
     let contacts = octree_core::object_contacts(&scene, &tree, scene.eps());
@@ -283,7 +283,7 @@ fn sample_points_are_drawn_where_the_test_projects_them() {
     let scene = viewer::demo::demo_scene();
     // The test's own samples: the paper's sampled build for the eagle's
     // largest edge (1 m).
-    let pool = planner::build::pool(Some(1)).unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
     let params = octree_core::OccupancyParams {
         marking: octree_core::Marking::PaperSamples { spacing: None },
         ..octree_core::OccupancyParams::agent(1.0)

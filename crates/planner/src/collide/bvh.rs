@@ -10,7 +10,7 @@ use super::swept_box_meets_triangle;
 
 /// A bounding volume hierarchy (`obvhs` PLOC BVH2) over a scene's
 /// triangles, for validating many paths: the same answers as
-/// [`first_collision`], without trying every triangle.
+/// [`first_collision`](super::first_collision), without trying every triangle.
 pub struct TriangleBvh<'a> {
     scene: &'a Scene,
     bvh: Bvh2,
@@ -40,7 +40,7 @@ impl<'a> TriangleBvh<'a> {
         Self { scene, bvh }
     }
 
-    /// [`first_collision`] through the hierarchy: the segment and the
+    /// [`first_collision`](super::first_collision) through the hierarchy: the segment and the
     /// lowest-numbered triangle of the first segment that meets the swept
     /// box (shrunk by the tolerance), if any.
     #[must_use]

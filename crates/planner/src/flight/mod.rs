@@ -110,7 +110,7 @@ impl FlightModel {
     /// geometry.
     ///
     /// # Errors
-    /// Bad sizes (see [`Resolution::root_and_depth`]).
+    /// Bad sizes (see [`Resolution::root_and_depth`](octree_core::octree::Resolution::root_and_depth)).
     pub fn build(scene: &Scene, character: &Character, refine: u8) -> Result<Self, FlightError> {
         Self::build_limited(scene, character, refine, &BuildLimits::default())
     }
@@ -126,7 +126,7 @@ impl FlightModel {
         limits: &BuildLimits,
     ) -> Result<Self, FlightError> {
         character.check_size()?;
-        let params = crate::build::BuildRequest::flight_params(character.size, refine);
+        let params = crate::octree_build::BuildRequest::flight_params(character.size, refine);
         let tree = LinearOctree::build_occupancy_limited(scene, &params, limits)?;
         limits.check_cancel()?;
         Ok(Self::from_tree(

@@ -18,16 +18,16 @@ use glam::DVec3;
 use octree_core::octree::FreeComponents;
 use octree_core::{BuildLimits, LinearOctree, OctreeError, Scene, UpAxis};
 
-use crate::build::{BuildError, BuildRequest, build_tree};
 use crate::character::{Character, Role};
 use crate::collide::TriangleBvh;
 use crate::flight::{FlightError, FlightModel, FlightOptions};
 use crate::forbidden::ForbiddenSet;
+use crate::octree_build::{BuildError, BuildRequest, build_tree};
 use crate::outcome::Answer;
 use crate::store::{self, StoreError, StoreHeader};
 use crate::surface::{DEFAULT_MAX_NODES, PathFault, SurfaceModel, SurfaceOptions};
 
-pub use endpoint::Endpoint;
+pub use endpoint::{Endpoint, EndpointError};
 pub use output::{CHECK_SURFACE_BODY, CHECK_SWEPT_BOX, CacheUse, PlanOutput, Setup};
 
 /// Why planning could not run (answers such as `start_blocked` are not
@@ -43,14 +43,6 @@ pub enum PlanError {
     /// Bad start or goal.
     #[error(transparent)]
     Flight(#[from] FlightError),
-    /// A start or goal that is neither `X,Y,Z` nor a marker of the scene.
-    #[error("{what}: {message}")]
-    Endpoint {
-        /// `--from` or `--to`.
-        what: &'static str,
-        /// What is wrong.
-        message: String,
-    },
     /// The surface graph could not be built.
     #[error("surface graph: {0}")]
     Surface(OctreeError),

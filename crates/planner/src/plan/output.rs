@@ -87,7 +87,7 @@ impl Setup {
 pub const CHECK_SWEPT_BOX: &str = "swept_box";
 
 /// [`PlanOutput::validated`] for walkers and crawlers
-/// ([`SurfaceModel::check_path`]): every waypoint on an allowed face, links
+/// ([`SurfaceModel::check_path`](crate::surface::SurfaceModel::check_path)): every waypoint on an allowed face, links
 /// within the step or reach, and the body clear of the triangles (a
 /// walker's lifted box swept along the path; a crawler's marker segment
 /// above each face).
@@ -134,7 +134,7 @@ pub struct PlanOutput {
     /// The octree leaf (octal Morton code) holding each waypoint.
     pub waypoint_leaves: Vec<String>,
     /// The independent check that ran on the path and passed (a path that
-    /// fails it is never returned: [`PlanError::Collision`]), `None` when
+    /// fails it is never returned: [`PlanError::Collision`](super::PlanError::Collision)), `None` when
     /// there was no path to check. [`CHECK_SWEPT_BOX`] for flyers;
     /// [`CHECK_SURFACE_BODY`] for walkers and crawlers.
     pub validated: Option<&'static str>,

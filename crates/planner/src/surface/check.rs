@@ -46,7 +46,7 @@ impl SurfaceModel<'_> {
     /// waypoint on an allowed face (within 1e-4 of the scene's size); each
     /// move between two points of one face, or a link within the step (or
     /// gap) reach; a walker's lifted box swept along the path meets no
-    /// triangle (the same test as [`TriangleBvh::first_collision`]); a
+    /// triangle (the same test as [`TriangleBvh::first_collision`](crate::collide::TriangleBvh::first_collision)); a
     /// crawler's feet, just above each face, cross no triangle.
     ///
     /// # Errors

@@ -121,10 +121,12 @@ impl ViewerApp {
         session.plans.clear();
         session.stats = Stats::default();
         self.handles.jobs.forget_overlays();
-        let endpoints = session
-            .startup_endpoints
-            .take()
-            .map(|(f, t)| (f.resolve("--from", &scene), t.resolve("--to", &scene)));
+        let endpoints = session.startup_endpoints.take().map(|(f, t)| {
+            let at = |flag, e: &planner::plan::Endpoint| {
+                e.resolve(&scene).map_err(|e| format!("{flag}: {e}"))
+            };
+            (at("--from", &f), at("--to", &t))
+        });
         session.scene = Some(SceneState {
             scene,
             name,

@@ -98,7 +98,7 @@ struct Thread<'a> {
 
 /// Runs jobs until the UI is gone.
 pub(super) fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<AtomicBool>) {
-    let pool = match planner::build::pool(None) {
+    let pool = match planner::octree_build::pool(None) {
         Ok(p) => p,
         Err(e) => {
             send(Report::Failed {

@@ -11,7 +11,7 @@ pub fn with_library_model<R>(
     f: impl FnOnce(&octree_core::Scene, &viewer::session::CharacterModel<'_>) -> R,
 ) -> R {
     let scene = viewer::demo::demo_scene();
-    let pool = planner::build::pool(None).expect("a thread pool");
+    let pool = planner::octree_build::pool(None).expect("a thread pool");
     let model = viewer::session::build_character(
         &scene,
         octree_core::UpAxis::Y,

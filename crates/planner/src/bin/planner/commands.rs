@@ -6,9 +6,9 @@ use std::time::Instant;
 
 use octree_core::{BuildLimits, LoadOptions, Marking, OccupancyParams, Resolution, Scene};
 use octree_core::{TriangleParams, UpAxis};
-use planner::build::{BuildRequest, SavedReport};
 use planner::character::{Character, Profiles};
 use planner::movingai::{self, VoxelMap};
+use planner::octree_build::{BuildRequest, SavedReport};
 use planner::plan::{Endpoint, PlanOptions, PlanOutput, Planner, Search, Setup};
 use planner::summary::SceneSummary;
 use serde::Serialize;
@@ -108,7 +108,7 @@ pub(crate) fn build(args: &BuildArgs) -> Result<(), CliError> {
     let loaded = octree_core::load(&args.scene, &LoadOptions::up(up))?;
     let request = build_request(args)?;
     let (mut report, tree, components) = with_progress(!args.json, "building the octree", || {
-        planner::build::run(&loaded, &request, args.threads, &limits)
+        planner::octree_build::run(&loaded, &request, args.threads, &limits)
     })?;
     if let Some(path) = &args.out {
         let clock = Instant::now();
@@ -140,15 +140,21 @@ pub(crate) fn plan(
     to: &str,
     out: Option<&Path>,
 ) -> Result<(), CliError> {
-    let from = Endpoint::parse("--from", from)?;
-    let to = Endpoint::parse("--to", to)?;
+    let endpoint = |flag, text: &str| {
+        text.parse::<Endpoint>()
+            .map_err(|source| CliError::Endpoint { flag, source })
+    };
+    let (from, to) = (endpoint("--from", from)?, endpoint("--to", to)?);
     if let Some(out) = out {
         planner::export::Format::of(out)?;
     }
     let session = Session::open(args)?;
     let planner = session.planner(args)?;
-    let start = from.resolve("--from", &session.scene)?;
-    let goal = to.resolve("--to", &session.scene)?;
+    let resolve = |flag, e: &Endpoint| {
+        e.resolve(&session.scene)
+            .map_err(|source| CliError::Endpoint { flag, source })
+    };
+    let (start, goal) = (resolve("--from", &from)?, resolve("--to", &to)?);
     let plan = planner.plan(start, goal, &plan_options(args))?;
     let report = PlanReport {
         plan,
@@ -267,7 +273,7 @@ impl Session {
         let clock = Instant::now();
         let scene = octree_core::load(&args.scene, &LoadOptions::up(args.up.into()))?;
         let load_ms = clock.elapsed().as_secs_f64() * 1e3;
-        let pool = planner::build::pool(args.threads)?;
+        let pool = planner::octree_build::pool(args.threads)?;
         Ok(Self {
             scene,
             character,

@@ -2,10 +2,10 @@
 //! arguments' own checks. `main` prints it as one `error:` line and exits
 //! with status 2.
 
-use planner::build::BuildError;
 use planner::character::ProfileError;
 use planner::export::ExportError;
 use planner::movingai::MovingAiError;
+use planner::octree_build::BuildError;
 use planner::plan::PlanError;
 use planner::store::StoreError;
 
@@ -17,6 +17,14 @@ pub(crate) enum CliError {
     /// An argument the parser accepted but the command cannot use.
     #[error("{0}")]
     Argument(String),
+    /// A start or goal.
+    #[error("{flag}: {source}")]
+    Endpoint {
+        /// `--from` or `--to`.
+        flag: &'static str,
+        /// What is wrong.
+        source: planner::plan::EndpointError,
+    },
     /// A file that cannot be read.
     #[error("{path}: cannot read: {source}", path = path.display())]
     Read {

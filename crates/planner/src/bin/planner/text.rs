@@ -2,8 +2,8 @@
 
 use std::fmt::Write as _;
 
-use planner::build::BuildReport;
 use planner::movingai::Report;
+use planner::octree_build::BuildReport;
 use planner::plan::Setup;
 use planner::summary::SceneSummary;
 
