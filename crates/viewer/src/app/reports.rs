@@ -135,7 +135,7 @@ impl ViewerApp {
         (session.start, session.goal) = (None, None);
         match endpoints {
             Some((Ok(f), Ok(t))) => (session.start, session.goal) = (Some(f), Some(t)),
-            Some((Err(e), _) | (_, Err(e))) => self.ui.status = e.to_string(),
+            Some((Err(e), _) | (_, Err(e))) => self.ui.status = e,
             None => {}
         }
         self.upload_paths();
