@@ -53,7 +53,7 @@ impl FlightModel {
         let end_point = if outcome.status == Status::Found {
             goal_d
         } else {
-            table.record(end).label
+            table.get(end).label
         };
         // Walk back; the last leg goes from the end leaf's entry point to
         // the end point (inside one free leaf), or straight from its
@@ -110,14 +110,20 @@ impl Space for Leaves<'_> {
         key == self.goal_key
     }
 
-    fn successors(&mut self, key: u64, point: &DVec3, out: &mut Vec<Step<u64, DVec3, f64>>) {
+    fn successors(
+        &mut self,
+        key: u64,
+        point: &DVec3,
+        mut skip: impl FnMut(u64) -> bool,
+        out: &mut Vec<Step<u64, DVec3, f64>>,
+    ) {
         out.clear();
         let Some(here) = MortonKey::from_raw(key) else {
             return;
         };
         let (lo_a, hi_a) = self.model.bounds(here);
         for next in self.model.tree.all_neighbors(here, self.options.adjacency) {
-            if !next.is_empty() {
+            if !next.is_empty() || skip(next.key.raw()) {
                 continue;
             }
             let (lo_b, hi_b) = self.model.bounds(next.key);

@@ -82,7 +82,15 @@ impl Space for Grid<'_> {
         node == self.goal_index
     }
 
-    fn successors(&mut self, index: u32, (): &(), out: &mut Vec<Step<u32, (), f64>>) {
+    /// (Every free move is listed: its cost is a constant, and the search
+    /// looks its target up anyway.)
+    fn successors(
+        &mut self,
+        index: u32,
+        (): &(),
+        _skip: impl FnMut(u32) -> bool,
+        out: &mut Vec<Step<u32, (), f64>>,
+    ) {
         out.clear();
         let [sx, sy, sz] = self.size;
         let here = self.map.coords(index).map(i64::from);
@@ -161,7 +169,7 @@ pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult
         &Limits::EXACT,
     );
     GridResult {
-        length: outcome.end.map(|end| table.record(end).g),
+        length: outcome.end.map(|end| table.get(end).g),
         expanded: outcome.expanded,
     }
 }

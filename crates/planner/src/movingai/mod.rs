@@ -57,8 +57,9 @@ pub enum MovingAiError {
     },
 }
 
-/// The largest map accepted, in voxels (the largest Warframe map has 89 M).
-pub const MAX_VOXELS: u64 = 1 << 32;
+/// The largest map accepted, in voxels: below 2^32, so that every index
+/// and a "none" fit a `u32` (the largest Warframe map has 89 M).
+pub const MAX_VOXELS: u64 = u32::MAX as u64;
 
 /// A voxel map: blocked voxels as a bit set.
 #[derive(Clone, Debug, PartialEq, Eq)]

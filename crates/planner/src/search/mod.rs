@@ -38,24 +38,37 @@ pub trait Cost: Copy + PartialOrd + Add<Output = Self> {
     const ZERO: Self;
     /// Not reached.
     const INFINITY: Self;
+    /// An integer that orders like the cost (costs are never negative).
+    type Key: Copy + Ord;
     /// A total order (costs are never NaN; ties of equal costs compare
     /// equal).
     fn total_cmp(&self, other: &Self) -> Ordering;
+    /// The cost's key: the bit pattern of a float `>= 0`, which orders
+    /// like the numbers (`-0.0` becomes `+0.0` first).
+    fn key(self) -> Self::Key;
 }
 
 impl Cost for f32 {
     const ZERO: Self = 0.0;
     const INFINITY: Self = Self::INFINITY;
+    type Key = u32;
     fn total_cmp(&self, other: &Self) -> Ordering {
         Self::total_cmp(self, other)
+    }
+    fn key(self) -> u32 {
+        (self + 0.0).to_bits()
     }
 }
 
 impl Cost for f64 {
     const ZERO: Self = 0.0;
     const INFINITY: Self = Self::INFINITY;
+    type Key = u64;
     fn total_cmp(&self, other: &Self) -> Ordering {
         Self::total_cmp(self, other)
+    }
+    fn key(self) -> u64 {
+        (self + 0.0).to_bits()
     }
 }
 
@@ -91,10 +104,15 @@ pub trait Space {
     /// The moves out of `node`, reached with `label`, into `out` (cleared
     /// first). A lazy space's moves are symmetric: `a` lists `b` with the
     /// same label and cost as `b` lists `a`.
+    ///
+    /// `skip(w)` is true for a node the search has no use for (closed, or
+    /// when reopening, not closed): the space may leave its move out, and
+    /// save computing its cost, or list it anyway.
     fn successors(
         &mut self,
         node: Self::Node,
         label: &Self::Label,
+        skip: impl FnMut(Self::Node) -> bool,
         out: &mut Vec<Step<Self::Node, Self::Label, Self::Cost>>,
     );
 
@@ -176,12 +194,15 @@ where
     I: Item<S>,
 {
     let (s, start_label) = start;
-    *table.record(s) = Record {
-        g: S::Cost::ZERO,
-        parent: None,
-        label: start_label,
-        closed: false,
-    };
+    table.set(
+        s,
+        Record {
+            g: S::Cost::ZERO,
+            parent: None,
+            label: start_label,
+            closed: false,
+        },
+    );
     let h0 = space.heuristic(s, &start_label);
     open.push(h0, I::new(s, None, start_label, S::Cost::ZERO));
     let any_angle = space.any_angle();
@@ -211,9 +232,11 @@ where
                 expanded,
             };
         }
-        let h = search.space.heuristic(v, &here.label);
-        if h < best.0 {
-            best = (h, v);
+        if limits.partial {
+            let h = search.space.heuristic(v, &here.label);
+            if h < best.0 {
+                best = (h, v);
+            }
         }
         if expanded >= limits.budget {
             break Status::BudgetExhausted;
@@ -253,49 +276,59 @@ where
     /// it was closed already, or (lazy) its move failed its test.
     fn settle(&mut self, item: I) -> Option<Record<S::Node, S::Label, S::Cost>> {
         let v = item.node();
-        if self.table.record(v).closed {
+        let Some((from, label, g)) = item.arrival() else {
+            // Eager: the record holds how the node was reached.
+            let mut here = self.table.get(v);
+            if here.closed {
+                return None;
+            }
+            here.closed = true;
+            self.table.set(v, here);
+            return Some(here);
+        };
+        if self.table.get(v).closed {
             return None;
         }
-        if let Some((from, label, g)) = item.arrival() {
-            if let Some(p) = from {
-                if self.failed.contains(&(p, v)) {
-                    return None;
-                }
-                if !self.space.move_free(p, v, &label) {
-                    self.failed.insert((p, v));
-                    // The goal keeps every arrival it was given instead.
-                    if !self.space.is_goal(v) {
-                        self.reopen(v, &label);
-                    }
-                    return None;
-                }
+        // Lazy: the move is tested now, and written once it passes.
+        if let Some(p) = from {
+            if self.failed.contains(&(p, v)) {
+                return None;
             }
-            *self.table.record(v) = Record {
-                g,
-                parent: from,
-                label,
-                closed: false,
-            };
+            if !self.space.move_free(p, v, &label) {
+                self.failed.insert((p, v));
+                // The goal keeps every arrival it was given instead.
+                if !self.space.is_goal(v) {
+                    self.reopen(v, &label);
+                }
+                return None;
+            }
         }
-        let here = self.table.record(v);
-        here.closed = true;
-        Some(*here)
+        let here = Record {
+            g,
+            parent: from,
+            label,
+            closed: true,
+        };
+        self.table.set(v, here);
+        Some(here)
     }
 
     /// Queues the successors of `v` (closed, with record `here`) that this
     /// search reaches more cheaply, straight from `v`'s parent when the
     /// space is any-angle and that is cheaper still.
     fn expand(&mut self, v: S::Node, here: &Record<S::Node, S::Label, S::Cost>) {
-        self.space.successors(v, &here.label, &mut self.steps);
+        let table = &mut *self.table;
+        self.space
+            .successors(v, &here.label, |w| table.closed(w), &mut self.steps);
         for step in &self.steps {
             let w = step.to;
-            let there = *self.table.record(w);
+            let there = self.table.get(w);
             if there.closed || (I::LAZY && self.failed.contains(&(v, w))) {
                 continue;
             }
             let (mut g, mut from) = (here.g + step.cost, v);
             if let Some(p) = here.parent.filter(|_| self.any_angle) {
-                let up = *self.table.record(p);
+                let up = self.table.get(p);
                 if let Some(c) = self.space.straight((p, &up.label), (w, &step.label)) {
                     let via = up.g + c;
                     if via < g {
@@ -309,15 +342,18 @@ where
                     continue;
                 }
                 if g < there.g {
-                    self.table.record(w).g = g;
+                    self.table.set(w, Record { g, ..there });
                 }
             } else if g < there.g {
-                *self.table.record(w) = Record {
-                    g,
-                    parent: Some(from),
-                    label: step.label,
-                    closed: false,
-                };
+                self.table.set(
+                    w,
+                    Record {
+                        g,
+                        parent: Some(from),
+                        label: step.label,
+                        closed: false,
+                    },
+                );
             } else {
                 continue;
             }
@@ -330,19 +366,25 @@ where
     /// and it is queued again from every closed neighbour whose move into
     /// it has not failed.
     fn reopen(&mut self, v: S::Node, label: &S::Label) {
-        self.table.record(v).g = S::Cost::INFINITY;
+        let forgotten = Record {
+            g: S::Cost::INFINITY,
+            ..self.table.get(v)
+        };
+        self.table.set(v, forgotten);
         let mut steps = std::mem::take(&mut self.steps);
-        self.space.successors(v, label, &mut steps);
+        let table = &mut *self.table;
+        self.space
+            .successors(v, label, |w| !table.closed(w), &mut steps);
         for step in &steps {
             let w = step.to;
-            let there = *self.table.record(w);
+            let there = self.table.get(w);
             if !there.closed || self.failed.contains(&(w, v)) {
                 continue;
             }
             let g = there.g + step.cost;
-            let here = self.table.record(v);
+            let here = self.table.get(v);
             if g < here.g {
-                here.g = g;
+                self.table.set(v, Record { g, ..here });
             }
             let f = g + self.space.heuristic(v, &step.label);
             self.open.push(f, I::new(v, Some(w), step.label, g));
@@ -360,7 +402,7 @@ pub fn walk_back<N: Copy, L: Copy, C: Copy>(
     let mut out = Vec::new();
     let mut at = Some(end);
     while let Some(v) = at {
-        let r = *table.record(v);
+        let r = table.get(v);
         out.push((v, r.label));
         at = r.parent;
     }

@@ -61,19 +61,19 @@ impl<S: Space> Item<S> for Settled<S::Node> {
     }
 }
 
-/// A lazy search's item: the move into `node`. Items order by node, then
-/// by where they come from (the start's, from nowhere, last), label and
-/// cost.
+/// A lazy search's item: the move into a node. Items order by node, then
+/// by where they come from, label and cost.
 #[derive(Clone, Copy, Debug)]
 pub struct Arrival<N, L, C> {
     /// The node reached.
-    pub node: N,
-    /// The node the move starts at; `None` for the start.
-    pub from: Option<N>,
+    node: N,
+    /// The node the move starts at; the node itself for the start (a node
+    /// is never its own parent: the item stays as small as the move).
+    from: N,
     /// The move's label.
-    pub label: L,
+    label: L,
     /// The cost at `node`.
-    pub g: C,
+    g: C,
 }
 
 impl<S> Item<S> for Arrival<S::Node, S::Label, S::Cost>
@@ -85,7 +85,7 @@ where
     fn new(node: S::Node, from: Option<S::Node>, label: S::Label, g: S::Cost) -> Self {
         Self {
             node,
-            from,
+            from: from.unwrap_or(node),
             label,
             g,
         }
@@ -94,18 +94,19 @@ where
         self.node
     }
     fn arrival(&self) -> Option<Move<S>> {
-        Some((self.from, self.label, self.g))
+        Some((
+            (self.from != self.node).then_some(self.from),
+            self.label,
+            self.g,
+        ))
     }
 }
 
 impl<N: Ord, L: Ord, C: Cost> Ord for Arrival<N, L, C> {
     fn cmp(&self, other: &Self) -> Ordering {
-        // `None` after every node.
         self.node
             .cmp(&other.node)
-            .then_with(|| {
-                (self.from.is_none(), &self.from).cmp(&(other.from.is_none(), &other.from))
-            })
+            .then_with(|| self.from.cmp(&other.from))
             .then_with(|| self.label.cmp(&other.label))
             .then_with(|| self.g.total_cmp(&other.g))
     }
@@ -125,36 +126,10 @@ impl<N: Ord, L: Ord, C: Cost> PartialEq for Arrival<N, L, C> {
 
 impl<N: Ord, L: Ord, C: Cost> Eq for Arrival<N, L, C> {}
 
-/// An item at its key, ordered by key, then item.
-#[derive(Clone, Copy, Debug)]
-struct Keyed<C, I>(C, I);
-
-impl<C: Cost, I: Ord> Ord for Keyed<C, I> {
-    fn cmp(&self, other: &Self) -> Ordering {
-        self.0
-            .total_cmp(&other.0)
-            .then_with(|| self.1.cmp(&other.1))
-    }
-}
-
-impl<C: Cost, I: Ord> PartialOrd for Keyed<C, I> {
-    fn partial_cmp(&self, other: &Self) -> Option<Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl<C: Cost, I: Ord> PartialEq for Keyed<C, I> {
-    fn eq(&self, other: &Self) -> bool {
-        self.cmp(other) == Ordering::Equal
-    }
-}
-
-impl<C: Cost, I: Ord> Eq for Keyed<C, I> {}
-
 /// A binary heap: pops the least key, ties the least item.
 #[derive(Clone, Debug)]
-pub struct BinaryOpen<C, I> {
-    heap: BinaryHeap<Reverse<Keyed<C, I>>>,
+pub struct BinaryOpen<C: Cost, I> {
+    heap: BinaryHeap<Reverse<(C::Key, I)>>,
 }
 
 impl<C: Cost, I: Ord> Default for BinaryOpen<C, I> {
@@ -167,10 +142,10 @@ impl<C: Cost, I: Ord> Default for BinaryOpen<C, I> {
 
 impl<C: Cost, I: Ord> Open<C, I> for BinaryOpen<C, I> {
     fn push(&mut self, f: C, item: I) {
-        self.heap.push(Reverse(Keyed(f, item)));
+        self.heap.push(Reverse((f.key(), item)));
     }
     fn pop(&mut self) -> Option<I> {
-        self.heap.pop().map(|Reverse(Keyed(_, item))| item)
+        self.heap.pop().map(|Reverse((_, item))| item)
     }
 }
 
@@ -292,15 +267,35 @@ mod tests {
         assert_eq!(popped, expected);
     }
 
+    /// A space of one kind, for the item tests.
+    struct Line;
+    impl Space for Line {
+        type Node = u32;
+        type Label = u32;
+        type Cost = f32;
+        fn heuristic(&self, _: u32, _: &u32) -> f32 {
+            0.0
+        }
+        fn is_goal(&self, _: u32) -> bool {
+            false
+        }
+        fn successors(
+            &mut self,
+            _: u32,
+            _: &u32,
+            _: impl FnMut(u32) -> bool,
+            _: &mut Vec<crate::search::Step<u32, u32, f32>>,
+        ) {
+        }
+    }
+
     #[test]
-    fn arrivals_from_nowhere_order_last() {
-        let a = |from| Arrival {
-            node: 3u32,
-            from,
-            label: 0u32,
-            g: 1.0f32,
-        };
-        assert!(a(Some(u32::MAX - 1)) < a(None));
-        assert!(a(Some(1)) < a(Some(2)));
+    fn arrivals_keep_where_they_come_from() {
+        let start = <Arrival<u32, u32, f32> as Item<Line>>::new(3, None, 7, 0.0);
+        assert_eq!(Item::<Line>::arrival(&start), Some((None, 7, 0.0)));
+        let step = <Arrival<u32, u32, f32> as Item<Line>>::new(3, Some(5), 7, 1.5);
+        assert_eq!(Item::<Line>::arrival(&step), Some((Some(5), 7, 1.5)));
+        let other = <Arrival<u32, u32, f32> as Item<Line>>::new(3, Some(6), 7, 1.5);
+        assert!(step < other);
     }
 }

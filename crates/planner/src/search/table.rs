@@ -5,11 +5,11 @@
 //! of known size searched again and again (its arrays are kept between
 //! searches and reset by a generation stamp, not cleared); [`PagedTable`]
 //! a huge index space of which a search touches a small part (a voxel
-//! grid: pages of 4,096 records allocated on first touch).
-
-use rustc_hash::FxHashMap;
+//! grid: pages of 1,024 compact records allocated on first write).
 
 use std::hash::Hash;
+
+use rustc_hash::FxHashMap;
 
 use super::Cost;
 
@@ -42,8 +42,14 @@ impl<N, L: Default, C: Cost> Record<N, L, C> {
 
 /// Where a search keeps its records.
 pub trait Table<N, L, C> {
-    /// The record of `node`, fresh when the search has not touched it.
-    fn record(&mut self, node: N) -> &mut Record<N, L, C>;
+    /// The record of `node`, fresh when the search has not written it.
+    fn get(&mut self, node: N) -> Record<N, L, C>;
+    /// Writes the record of `node`.
+    fn set(&mut self, node: N, record: Record<N, L, C>);
+    /// Whether `node` is closed.
+    fn closed(&mut self, node: N) -> bool {
+        self.get(node).closed
+    }
 }
 
 /// Records in a hash map: memory follows the nodes touched.
@@ -59,9 +65,12 @@ impl<N, L, C> Default for HashTable<N, L, C> {
     }
 }
 
-impl<N: Eq + Hash, L: Default, C: Cost> Table<N, L, C> for HashTable<N, L, C> {
-    fn record(&mut self, node: N) -> &mut Record<N, L, C> {
-        self.map.entry(node).or_insert_with(Record::fresh)
+impl<N: Copy + Eq + Hash, L: Copy + Default, C: Cost> Table<N, L, C> for HashTable<N, L, C> {
+    fn get(&mut self, node: N) -> Record<N, L, C> {
+        self.map.get(&node).copied().unwrap_or_else(Record::fresh)
+    }
+    fn set(&mut self, node: N, record: Record<N, L, C>) {
+        self.map.insert(node, record);
     }
 }
 
@@ -100,35 +109,61 @@ impl<L: Copy + Default, C: Cost> DenseTable<L, C> {
     }
 }
 
-impl<L: Default, C: Cost> Table<u32, L, C> for DenseTable<L, C> {
-    fn record(&mut self, node: u32) -> &mut Record<u32, L, C> {
+impl<L: Copy + Default, C: Cost> Table<u32, L, C> for DenseTable<L, C> {
+    fn get(&mut self, node: u32) -> Record<u32, L, C> {
         let i = node as usize;
-        if self.stamp[i] != self.generation {
-            self.stamp[i] = self.generation;
-            self.records[i] = Record::fresh();
+        if self.stamp[i] == self.generation {
+            self.records[i]
+        } else {
+            Record::fresh()
         }
-        &mut self.records[i]
+    }
+    fn set(&mut self, node: u32, record: Record<u32, L, C>) {
+        let i = node as usize;
+        self.stamp[i] = self.generation;
+        self.records[i] = record;
+    }
+    fn closed(&mut self, node: u32) -> bool {
+        let i = node as usize;
+        self.stamp[i] == self.generation && self.records[i].closed
     }
 }
 
-/// Records a page.
-const PAGE_BITS: u32 = 12;
+/// Records a page (measured: 1,024 records keep a short search's pages
+/// few and cheap to fill; 4,096 made short grid searches 1.2-1.8x slower).
+const PAGE_BITS: u32 = 10;
 
-/// One page of a [`PagedTable`].
-type Page<L, C> = Box<[Record<u32, L, C>]>;
-
-/// Records of nodes `0..n` in pages of 4,096 allocated on first touch:
-/// direct indexing like an array, memory like a hash map. Only the page
-/// pointers (one per 4,096 nodes) are allocated per search; nothing of
-/// size `n` is cleared.
-pub struct PagedTable<L, C> {
-    pages: Vec<Option<Page<L, C>>>,
+/// A [`PagedTable`] record: the parent as an index, `u32::MAX` for none
+/// (16 bytes with an `f64` cost, where a [`Record`] takes 24).
+#[derive(Clone, Copy)]
+struct Slot<C> {
+    g: C,
+    parent: u32,
+    closed: bool,
 }
 
-impl<L, C> PagedTable<L, C> {
+/// One page of a [`PagedTable`].
+type Page<C> = Box<[Slot<C>]>;
+
+/// Records of nodes `0..n` (below `u32::MAX`) without labels, in pages of
+/// 1,024 compact records allocated on first write: direct indexing like
+/// an array, memory like a hash map. Only the page pointers (one per
+/// 1,024 nodes) are allocated per search; nothing of size `n` is cleared.
+pub struct PagedTable<C> {
+    pages: Vec<Option<Page<C>>>,
+}
+
+impl<C> PagedTable<C> {
     /// A table for nodes `0..n`.
+    ///
+    /// # Panics
+    /// When `n` exceeds `u32::MAX` (the index `u32::MAX` marks "no parent").
     #[must_use]
     pub fn new(n: usize) -> Self {
+        assert!(
+            n <= u32::MAX as usize,
+            "{n} nodes: a paged table holds fewer than 2^32"
+        );
         Self {
             pages: std::iter::repeat_with(|| None)
                 .take(n.div_ceil(1 << PAGE_BITS))
@@ -137,10 +172,68 @@ impl<L, C> PagedTable<L, C> {
     }
 }
 
-impl<L: Copy + Default, C: Cost> Table<u32, L, C> for PagedTable<L, C> {
-    fn record(&mut self, node: u32) -> &mut Record<u32, L, C> {
+impl<C: Cost> Table<u32, (), C> for PagedTable<C> {
+    fn get(&mut self, node: u32) -> Record<u32, (), C> {
+        let Some(page) = &self.pages[(node >> PAGE_BITS) as usize] else {
+            return Record::fresh();
+        };
+        let slot = page[(node & ((1 << PAGE_BITS) - 1)) as usize];
+        Record {
+            g: slot.g,
+            parent: (slot.parent != u32::MAX).then_some(slot.parent),
+            label: (),
+            closed: slot.closed,
+        }
+    }
+    fn set(&mut self, node: u32, record: Record<u32, (), C>) {
+        let fresh = Slot {
+            g: C::INFINITY,
+            parent: u32::MAX,
+            closed: false,
+        };
         let page = self.pages[(node >> PAGE_BITS) as usize]
-            .get_or_insert_with(|| vec![Record::fresh(); 1 << PAGE_BITS].into_boxed_slice());
-        &mut page[(node & ((1 << PAGE_BITS) - 1)) as usize]
+            .get_or_insert_with(|| vec![fresh; 1 << PAGE_BITS].into_boxed_slice());
+        page[(node & ((1 << PAGE_BITS) - 1)) as usize] = Slot {
+            g: record.g,
+            parent: record.parent.unwrap_or(u32::MAX),
+            closed: record.closed,
+        };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Every table answers like a map of records: fresh until written,
+    /// then what was written.
+    #[test]
+    fn tables_keep_what_was_written() {
+        let fresh = Record::<u32, (), f64>::fresh();
+        let mut paged = PagedTable::<f64>::new(5000);
+        let mut dense = DenseTable::<(), f64>::default();
+        dense.reset(5000);
+        let mut hash = HashTable::<u32, (), f64>::default();
+        for t in [
+            &mut paged as &mut dyn Table<u32, (), f64>,
+            &mut dense,
+            &mut hash,
+        ] {
+            assert_eq!(t.get(4999), fresh);
+            let r = Record {
+                g: 2.5,
+                parent: Some(7),
+                label: (),
+                closed: true,
+            };
+            t.set(4999, r);
+            t.set(3, Record { parent: None, ..r });
+            assert_eq!(t.get(4999), r);
+            assert_eq!(t.get(3).parent, None);
+            assert_eq!(t.get(1024), fresh);
+        }
+        // A reset forgets the search before it.
+        dense.reset(5000);
+        assert_eq!(dense.get(4999), fresh);
     }
 }

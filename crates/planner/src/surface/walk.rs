@@ -164,13 +164,23 @@ impl Space for Walk<'_, '_> {
         v == self.goal
     }
 
-    fn successors(&mut self, v: u32, _: &u32, out: &mut Vec<Step<u32, u32, f32>>) {
+    fn successors(
+        &mut self,
+        v: u32,
+        _: &u32,
+        mut skip: impl FnMut(u32) -> bool,
+        out: &mut Vec<Step<u32, u32, f32>>,
+    ) {
         out.clear();
         let pv = self.position(v);
-        let step = |(to, face): (u32, u32)| Step {
-            to,
-            label: face,
-            cost: pv.distance(self.position(to)),
+        let mut push = |(to, face): (u32, u32)| {
+            if !skip(to) {
+                out.push(Step {
+                    to,
+                    label: face,
+                    cost: pv.distance(self.position(to)),
+                });
+            }
         };
         if v == self.start || v == self.goal {
             let (list, f, other) = if v == self.start {
@@ -178,27 +188,26 @@ impl Space for Walk<'_, '_> {
             } else {
                 (&self.goal_near, self.gf, self.start)
             };
-            out.extend(list.iter().map(|&w| step((w, f))));
+            for &w in list {
+                push((w, f));
+            }
             if self.direct {
-                out.push(step((other, f)));
+                push((other, f));
             }
             return;
         }
         let m = self.model;
         let row = m.arcs.start[v as usize] as usize..m.arcs.start[v as usize + 1] as usize;
-        out.extend(
-            m.arcs.items[row.clone()]
-                .iter()
-                .copied()
-                .zip(m.arc_face[row].iter().copied())
-                .filter(|&(w, _)| m.valid[w as usize])
-                .map(step),
-        );
+        for (&w, &f) in m.arcs.items[row.clone()].iter().zip(&m.arc_face[row]) {
+            if m.valid[w as usize] {
+                push((w, f));
+            }
+        }
         if self.goal_near.binary_search(&v).is_ok() {
-            out.push(step((self.goal, self.gf)));
+            push((self.goal, self.gf));
         }
         if self.start_near.binary_search(&v).is_ok() {
-            out.push(step((self.start, self.sf)));
+            push((self.start, self.sf));
         }
     }
 
