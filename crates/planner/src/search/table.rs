@@ -161,7 +161,7 @@ impl<C> PagedTable<C> {
     #[must_use]
     pub fn new(n: usize) -> Self {
         assert!(
-            n <= u32::MAX as usize,
+            u32::try_from(n).is_ok(),
             "{n} nodes: a paged table holds fewer than 2^32"
         );
         Self {
