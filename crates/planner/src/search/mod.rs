@@ -409,3 +409,6 @@ pub fn walk_back<N: Copy, L: Copy, C: Copy>(
     out.reverse();
     out
 }
+
+#[cfg(test)]
+mod tests;
