@@ -342,7 +342,7 @@ where
                     continue;
                 }
                 if g < there.g {
-                    self.table.set(w, Record { g, ..there });
+                    self.table.set_g(w, g);
                 }
             } else if g < there.g {
                 self.table.set(
@@ -382,9 +382,8 @@ where
                 continue;
             }
             let g = there.g + step.cost;
-            let here = self.table.get(v);
-            if g < here.g {
-                self.table.set(v, Record { g, ..here });
+            if g < self.table.get(v).g {
+                self.table.set_g(v, g);
             }
             let f = g + self.space.heuristic(v, &step.label);
             self.open.push(f, I::new(v, Some(w), step.label, g));

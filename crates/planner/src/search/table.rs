@@ -50,6 +50,18 @@ pub trait Table<N, L, C> {
     fn closed(&mut self, node: N) -> bool {
         self.get(node).closed
     }
+    /// Lowers the cost of `node` to `g` (a node that is not closed),
+    /// keeping the rest of its record.
+    fn set_g(&mut self, node: N, g: C)
+    where
+        N: Copy,
+    {
+        let record = Record {
+            g,
+            ..self.get(node)
+        };
+        self.set(node, record);
+    }
 }
 
 /// Records in a hash map: memory follows the nodes touched.
@@ -126,6 +138,14 @@ impl<L: Copy + Default, C: Cost> Table<u32, L, C> for DenseTable<L, C> {
     fn closed(&mut self, node: u32) -> bool {
         let i = node as usize;
         self.stamp[i] == self.generation && self.records[i].closed
+    }
+    fn set_g(&mut self, node: u32, g: C) {
+        let i = node as usize;
+        if self.stamp[i] != self.generation {
+            self.stamp[i] = self.generation;
+            self.records[i] = Record::fresh();
+        }
+        self.records[i].g = g;
     }
 }
 

@@ -173,41 +173,47 @@ impl Space for Walk<'_, '_> {
     ) {
         out.clear();
         let pv = self.position(v);
-        let mut push = |(to, face): (u32, u32)| {
-            if !skip(to) {
-                out.push(Step {
-                    to,
-                    label: face,
-                    cost: pv.distance(self.position(to)),
-                });
-            }
-        };
         if v == self.start || v == self.goal {
             let (list, f, other) = if v == self.start {
                 (&self.start_near, self.sf, self.goal)
             } else {
                 (&self.goal_near, self.gf, self.start)
             };
-            for &w in list {
-                push((w, f));
-            }
-            if self.direct {
-                push((other, f));
+            let direct = self.direct.then_some(other);
+            for w in list.iter().copied().chain(direct) {
+                if !skip(w) {
+                    out.push(Step {
+                        to: w,
+                        label: f,
+                        cost: pv.distance(self.position(w)),
+                    });
+                }
             }
             return;
         }
+        // The graph's arcs (the hot loop: written out, not a closure).
         let m = self.model;
         let row = m.arcs.start[v as usize] as usize..m.arcs.start[v as usize + 1] as usize;
         for (&w, &f) in m.arcs.items[row.clone()].iter().zip(&m.arc_face[row]) {
-            if m.valid[w as usize] {
-                push((w, f));
+            if m.valid[w as usize] && !skip(w) {
+                out.push(Step {
+                    to: w,
+                    label: f,
+                    cost: pv.distance(m.pos[w as usize]),
+                });
             }
         }
-        if self.goal_near.binary_search(&v).is_ok() {
-            push((self.goal, self.gf));
-        }
-        if self.start_near.binary_search(&v).is_ok() {
-            push((self.start, self.sf));
+        for (near, end, face) in [
+            (&self.goal_near, self.goal, self.gf),
+            (&self.start_near, self.start, self.sf),
+        ] {
+            if near.binary_search(&v).is_ok() && !skip(end) {
+                out.push(Step {
+                    to: end,
+                    label: face,
+                    cost: pv.distance(self.position(end)),
+                });
+            }
         }
     }
 
