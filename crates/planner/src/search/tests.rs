@@ -96,46 +96,37 @@ fn steps(g: &Graph, v: u32, lazy: bool, out: &mut Vec<Step<u32, u32, f32>>) {
     );
 }
 
+/// The parts of [`Space`] the eager and lazy views share.
+macro_rules! graph_space {
+    ($lazy:expr) => {
+        type Node = u32;
+        type Label = u32;
+        type Cost = f32;
+        fn heuristic(&self, v: u32, _: &u32) -> f32 {
+            let g = &*self.0;
+            g.points[v as usize].distance(g.points[g.goal as usize])
+        }
+        fn is_goal(&self, v: u32) -> bool {
+            v == self.0.goal
+        }
+        fn successors(
+            &mut self,
+            v: u32,
+            _: &u32,
+            _: impl FnMut(u32) -> bool,
+            out: &mut Vec<Step<u32, u32, f32>>,
+        ) {
+            steps(&*self.0, v, $lazy, out);
+        }
+    };
+}
+
 impl Space for Eager<'_> {
-    type Node = u32;
-    type Label = u32;
-    type Cost = f32;
-    fn heuristic(&self, v: u32, _: &u32) -> f32 {
-        self.0.points[v as usize].distance(self.0.points[self.0.goal as usize])
-    }
-    fn is_goal(&self, v: u32) -> bool {
-        v == self.0.goal
-    }
-    fn successors(
-        &mut self,
-        v: u32,
-        _: &u32,
-        _: impl FnMut(u32) -> bool,
-        out: &mut Vec<Step<u32, u32, f32>>,
-    ) {
-        steps(self.0, v, false, out);
-    }
+    graph_space!(false);
 }
 
 impl Space for Lazy<'_> {
-    type Node = u32;
-    type Label = u32;
-    type Cost = f32;
-    fn heuristic(&self, v: u32, _: &u32) -> f32 {
-        self.0.points[v as usize].distance(self.0.points[self.0.goal as usize])
-    }
-    fn is_goal(&self, v: u32) -> bool {
-        v == self.0.goal
-    }
-    fn successors(
-        &mut self,
-        v: u32,
-        _: &u32,
-        _: impl FnMut(u32) -> bool,
-        out: &mut Vec<Step<u32, u32, f32>>,
-    ) {
-        steps(self.0, v, true, out);
-    }
+    graph_space!(true);
     fn move_free(&mut self, from: u32, to: u32, _: &u32) -> bool {
         self.0.tests += 1;
         !self.0.arcs[from as usize]
