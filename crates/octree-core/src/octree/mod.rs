@@ -9,6 +9,7 @@
 //! nothing for empty space, as in Gargantini's linear octrees. Empty leaves
 //! are enumerated and located on demand in `O(depth)` each.
 
+mod blocks;
 mod components;
 mod leaves;
 mod occupancy;
@@ -118,6 +119,13 @@ pub struct LinearOctree {
     root: RootCube,
     depth: u8,
     gray: Vec<MortonKey>,
+    /// The level every gray leaf has, when they all have one (the usual
+    /// case: gray leaves sit at the finest level): then the raw keys
+    /// order like the curve, and look-ups compare them directly.
+    gray_level: Option<u8>,
+    /// The gray leaves in blocks of 4x4x4 cells with a mask each, when
+    /// they share a level of two or more: the walks' look-up index.
+    blocks: Option<blocks::Blocks>,
     payload_kind: PayloadKind,
     payload_start: Vec<u32>,
     payload: Vec<u32>,
@@ -194,10 +202,17 @@ impl LinearOctree {
         payload: Vec<u32>,
         samples: Vec<Vec3>,
     ) -> Self {
+        let gray_level = gray
+            .first()
+            .map(|k| k.level())
+            .filter(|&level| gray.iter().all(|k| k.level() == level));
+        let blocks = gray_level.and_then(|level| blocks::Blocks::new(&gray, level));
         Self {
             root,
             depth,
             gray,
+            gray_level,
+            blocks,
             payload_kind,
             payload_start,
             payload,
@@ -319,5 +334,6 @@ impl LinearOctree {
         self.gray.capacity() * size_of::<MortonKey>()
             + (self.payload_start.capacity() + self.payload.capacity()) * size_of::<u32>()
             + self.samples.capacity() * size_of::<Vec3>()
+            + self.blocks.as_ref().map_or(0, blocks::Blocks::bytes)
     }
 }

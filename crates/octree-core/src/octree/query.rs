@@ -82,19 +82,27 @@ fn slab(a: DVec3, d: DVec3, min: DVec3, max: DVec3) -> (f64, f64) {
 
 impl LinearOctree {
     /// Leaves inside `cell` (or the leaf holding it) that satisfy `keep`,
-    /// descending only into sub-cells that `keep` accepts.
-    fn descend(&self, cell: MortonKey, keep: &impl Fn(MortonKey) -> bool, out: &mut Vec<Leaf>) {
+    /// descending only into sub-cells that `keep` accepts. `hint` is where
+    /// the last look-up landed in the gray keys (see
+    /// [`LinearOctree::search_near`]), and is updated.
+    fn descend(
+        &self,
+        cell: MortonKey,
+        keep: &impl Fn(MortonKey) -> bool,
+        out: &mut Vec<Leaf>,
+        hint: &mut usize,
+    ) {
         if !keep(cell) {
             return;
         }
-        let leaf = self.leaf_at_curve(cell.curve_range().start);
+        let leaf = self.leaf_and_gap_near(cell.curve_start(), hint).0;
         if leaf.key.contains(cell) {
             out.push(leaf);
             return;
         }
         for octant in 0..8 {
             if let Some(child) = cell.child(octant) {
-                self.descend(child, keep, out);
+                self.descend(child, keep, out, hint);
             }
         }
     }
@@ -105,29 +113,44 @@ impl LinearOctree {
     /// `key`, whatever their size. Empty outside the root cube.
     #[must_use]
     pub fn neighbors(&self, key: MortonKey, delta: [i8; 3]) -> Vec<Leaf> {
+        let mut out = Vec::new();
+        let mut hint = usize::MAX;
+        self.neighbors_into(key, delta, &mut out, &mut hint);
+        out
+    }
+
+    /// [`LinearOctree::neighbors`] appended to `out`, with a look-up hint.
+    fn neighbors_into(
+        &self,
+        key: MortonKey,
+        delta: [i8; 3],
+        out: &mut Vec<Leaf>,
+        hint: &mut usize,
+    ) {
         let Some(next) = key.neighbor(delta) else {
-            return Vec::new();
+            return;
         };
         let cell = deep_range(key);
-        let mut out = Vec::new();
-        self.descend(next, &|c| touches(cell, deep_range(c), delta), &mut out);
-        out
+        self.descend(next, &|c| touches(cell, deep_range(c), delta), out, hint);
     }
 
     /// The distinct leaves adjacent to `key` by `adjacency`, in Morton order.
     #[must_use]
     pub fn all_neighbors(&self, key: MortonKey, adjacency: Adjacency) -> Vec<Leaf> {
-        let mut out: Vec<Leaf> = crate::morton::neighbor_offsets()
-            .filter(|d| {
-                let nonzero = d.iter().filter(|&&c| c != 0).count();
-                match adjacency {
-                    Adjacency::Face => nonzero == 1,
-                    Adjacency::FaceEdge => nonzero <= 2,
-                    Adjacency::All => true,
-                }
-            })
-            .flat_map(|d| self.neighbors(key, d))
-            .collect();
+        let mut out = Vec::new();
+        // The neighbours lie near `key` on the curve, mostly.
+        let mut hint = usize::MAX;
+        self.leaf_and_gap_near(key.curve_start(), &mut hint);
+        for d in crate::morton::neighbor_offsets().filter(|d| {
+            let nonzero = d.iter().filter(|&&c| c != 0).count();
+            match adjacency {
+                Adjacency::Face => nonzero == 1,
+                Adjacency::FaceEdge => nonzero <= 2,
+                Adjacency::All => true,
+            }
+        }) {
+            self.neighbors_into(key, d, &mut out, &mut hint);
+        }
         out.sort_by_key(|l| l.key);
         out.dedup();
         out
@@ -139,6 +162,7 @@ impl LinearOctree {
         let root = self.root;
         let (qmin, qmax) = (query.min.as_dvec3(), query.max.as_dvec3());
         let mut out = Vec::new();
+        let mut hint = usize::MAX;
         self.descend(
             MortonKey::ROOT,
             &|c| {
@@ -148,6 +172,7 @@ impl LinearOctree {
                 min.cmple(qmax).all() && max.cmpge(qmin).all()
             },
             &mut out,
+            &mut hint,
         );
         out
     }
@@ -159,9 +184,19 @@ impl LinearOctree {
         let u = (p - self.root.min.as_dvec3()) / f64::from(self.root.size) * n;
         let mut c = U64Vec3::ZERO;
         for i in 0..3 {
-            let f = u[i].floor();
-            let v = if d[i] < 0.0 && f == u[i] { f - 1.0 } else { f };
-            c[i] = v.clamp(0.0, n - 1.0) as u64;
+            // `floor` without a call: truncation, for the positive side
+            // (NaN and the negative side clamp to 0 as before).
+            let v = if u[i] > 0.0 {
+                let f = u[i] as u64;
+                if d[i] < 0.0 && f as f64 == u[i] {
+                    f - 1
+                } else {
+                    f
+                }
+            } else {
+                0
+            };
+            c[i] = v.min(n as u64 - 1);
         }
         c
     }
@@ -198,6 +233,9 @@ impl LinearOctree {
         // The empty gap of the curve the last empty leaf came from: a walk
         // through open space often stays in one, and needs no search there.
         let mut gap = 0..0;
+        // Where the last look-up landed: the next cell is a neighbour,
+        // usually in the same block or a few keys away.
+        let mut hint = usize::MAX;
         // A segment crosses at most 3 * 2^depth cells of the finest level,
         // and fewer of coarser leaves: a bound that never stops a real walk.
         let limit = 3 * (1usize << self.depth) + 8;
@@ -209,11 +247,15 @@ impl LinearOctree {
                     gray: None,
                 }
             } else {
-                let (leaf, found_gap) = self.leaf_and_gap(position);
+                let (leaf, found_gap) = self.leaf_and_gap_near(position, &mut hint);
                 gap = found_gap;
                 leaf
             };
-            let (lo, hi) = deep_range(leaf.key);
+            // The leaf holds `cell`: its corners are `cell` rounded down
+            // to the leaf's size, and one size on.
+            let shift = u32::from(MAX_LEVEL - leaf.key.level());
+            let lo = (cell >> shift) << shift;
+            let hi = lo + U64Vec3::splat(1 << shift);
             let (bmin, bmax) = (rmin + lo.as_dvec3() * scale, rmin + hi.as_dvec3() * scale);
             // Exit parameter and axis.
             let mut t_exit = f64::INFINITY;

@@ -6,7 +6,7 @@ use octree_core::{Leaf, MortonKey};
 
 use super::{FlightModel, FlightOptions};
 use crate::outcome::{Answer, Status};
-use crate::search::{self, BinaryOpen, HashTable, Limits, Settled, Space, Step, Table};
+use crate::search::{self, AnyAngle, BinaryOpen, HashTable, Limits, Settled, Space, Step, Table};
 
 impl FlightModel {
     /// The search from `start` in `start_leaf` to `goal` in `goal_leaf`,
@@ -22,6 +22,20 @@ impl FlightModel {
         path: &mut Answer,
     ) {
         let goal_d = goal.as_dvec3();
+        // An end in sight of the other is the shortest path: no search.
+        if options.any_angle {
+            path.tests += 1;
+            if self.line_of_sight(start, goal) {
+                path.status = Status::Found;
+                path.length = Some(start.as_dvec3().distance(goal_d));
+                path.waypoints = if start == goal {
+                    vec![start]
+                } else {
+                    vec![start, goal]
+                };
+                return;
+            }
+        }
         let mut leaves = Leaves {
             model: self,
             options,
@@ -43,7 +57,7 @@ impl FlightModel {
             &limits,
         );
         path.expanded = outcome.expanded;
-        path.tests = leaves.los_tests;
+        path.tests += leaves.los_tests;
         path.status = outcome.status;
         let Some(end) = outcome.end else {
             return;
@@ -88,13 +102,53 @@ impl FlightModel {
 /// The free leaves of a flight model as a search space: a node is a leaf
 /// (its raw Morton key), its label the point where the path enters it.
 /// Each step goes from that point to the point of the shared face (edge,
-/// corner) nearest it, so it stays inside one free leaf.
+/// corner) nearest it, so it stays inside one free leaf. The any-angle
+/// mode is Lazy Theta*: straight moves are tested once, when their leaf
+/// is expanded.
 pub(super) struct Leaves<'a> {
     model: &'a FlightModel,
     options: &'a FlightOptions,
     goal: DVec3,
     goal_key: u64,
     los_tests: usize,
+}
+
+impl Leaves<'_> {
+    /// Where a step from `point` crosses the shared face (edge, corner)
+    /// `lo..hi` of two leaves, chosen to keep `|point - x| + |x - goal|`
+    /// small: on a face, where the straight line to the goal meets its
+    /// plane, clamped onto it (`point`'s nearest face point when the goal
+    /// lies behind it); on an edge, the edge's point nearest the line once
+    /// the two sides are unfolded into one plane, clamped; a corner is
+    /// itself. Any such point keeps the step inside the leaf; this one
+    /// keeps the search's costs near the taut path's, so that it goes
+    /// round an obstacle on the side the shortened path is shortest.
+    fn crossing(&self, point: DVec3, lo: DVec3, hi: DVec3) -> DVec3 {
+        let flat: Vec<usize> = (0..3).filter(|&i| lo[i] == hi[i]).collect();
+        let to_goal = self.goal - point;
+        let target = match flat[..] {
+            [i] if to_goal[i] != 0.0 => {
+                let t = ((lo[i] - point[i]) / to_goal[i]).clamp(0.0, 1.0);
+                point + to_goal * t
+            }
+            [i, k] => {
+                // Along the edge's own axis `j`: split the run between the
+                // two ends in the ratio of their distances from the edge.
+                let j = 3 - i - k;
+                let off = |q: DVec3| (q[i] - lo[i]).hypot(q[k] - lo[k]);
+                let (a, b) = (off(point), off(self.goal));
+                let mut x = lo;
+                x[j] = if a + b > 0.0 {
+                    point[j] + (self.goal[j] - point[j]) * (a / (a + b))
+                } else {
+                    point[j]
+                };
+                x
+            }
+            _ => point,
+        };
+        target.clamp(lo, hi)
+    }
 }
 
 impl Space for Leaves<'_> {
@@ -127,7 +181,7 @@ impl Space for Leaves<'_> {
                 continue;
             }
             let (lo_b, hi_b) = self.model.bounds(next.key);
-            let cross = point.clamp(lo_a.max(lo_b), hi_a.min(hi_b));
+            let cross = self.crossing(*point, lo_a.max(lo_b), hi_a.min(hi_b));
             out.push(Step {
                 to: next.key.raw(),
                 label: cross,
@@ -136,14 +190,34 @@ impl Space for Leaves<'_> {
         }
     }
 
-    fn any_angle(&self) -> bool {
-        self.options.any_angle
+    fn any_angle(&self) -> AnyAngle {
+        if self.options.any_angle {
+            AnyAngle::Lazy
+        } else {
+            AnyAngle::No
+        }
     }
 
     fn straight(&mut self, (_, from): (u64, &DVec3), (_, to): (u64, &DVec3)) -> Option<f64> {
+        Some(from.distance(*to))
+    }
+
+    fn sight(&mut self, (leaf, from): (u64, &DVec3), (_, to): (u64, &DVec3)) -> bool {
+        // A plain move stays in its (closed, convex, free) leaf.
+        if let Some(key) = MortonKey::from_raw(leaf) {
+            let (lo, hi) = self.model.bounds(key);
+            if to.cmpge(lo).all() && to.cmple(hi).all() {
+                return true;
+            }
+        }
         self.los_tests += 1;
-        self.model
-            .line_of_sight(from.as_vec3(), to.as_vec3())
-            .then(|| from.distance(*to))
+        self.model.line_of_sight(from.as_vec3(), to.as_vec3())
+    }
+
+    fn step_into(&mut self, (from, point): (u64, &DVec3), to: u64) -> Option<(DVec3, f64)> {
+        let (a, b) = (MortonKey::from_raw(from)?, MortonKey::from_raw(to)?);
+        let ((lo_a, hi_a), (lo_b, hi_b)) = (self.model.bounds(a), self.model.bounds(b));
+        let cross = self.crossing(*point, lo_a.max(lo_b), hi_a.min(hi_b));
+        Some((cross, point.distance(cross)))
     }
 }

@@ -10,8 +10,12 @@
 //! each step goes from the point where the path entered a leaf to the point
 //! of the shared face nearest to it, so every segment lies inside one free
 //! (convex) leaf and costs its Euclidean length. The any-angle mode
-//! (Theta*) replaces a parent by its own parent whenever the straight
-//! segment between them crosses only free leaves.
+//! (Lazy Theta*) reaches a leaf straight from its parent's parent, and
+//! tests that the segment crosses only free leaves once, when the leaf is
+//! expanded (a failing one falls back to the best plain step from a
+//! closed neighbour). Before any search, a
+//! start in sight of its goal is answered with the straight segment
+//! between them, the shortest path there is.
 //!
 //! The free leaves' connected components (face adjacency) are labelled
 //! with the model: a query whose ends lie in different components is
@@ -44,7 +48,7 @@ use ends::Ends;
 /// Search options.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FlightOptions {
-    /// Any-angle paths (Theta*) instead of leaf-to-leaf A*.
+    /// Any-angle paths (Lazy Theta*) instead of leaf-to-leaf A*.
     pub any_angle: bool,
     /// Nodes expanded at most: the search is `budget_exhausted` when it
     /// would expand one more.

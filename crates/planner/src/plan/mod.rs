@@ -75,7 +75,7 @@ pub struct PlanOptions {
 /// line's flags, the viewer's search panel).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Search {
-    /// Flyers: any-angle paths (Theta*) instead of leaf-to-leaf A*.
+    /// Flyers: any-angle paths (Lazy Theta*) instead of leaf-to-leaf A*.
     pub any_angle: bool,
     /// Nodes a search expands at most.
     pub node_budget: usize,

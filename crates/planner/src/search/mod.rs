@@ -7,7 +7,10 @@
 //! search without copying it:
 //! * [`Space::straight`] makes it any-angle (Theta*): a successor is
 //!   reached straight from the current node's parent when that move is
-//!   free and cheaper;
+//!   free and cheaper; in the lazy variant ([`AnyAngle::Lazy`], Lazy
+//!   Theta*) the straight move is assumed free and tested with
+//!   [`Space::sight`] once, when the node is expanded, falling back to
+//!   the best plain move from a closed neighbour ([`Space::step_into`]);
 //! * lazy items ([`Arrival`]) make it lazy: a move is tested with
 //!   [`Space::move_free`] only when it pops, and a node whose move fails
 //!   is reopened from its closed neighbours.
@@ -83,6 +86,25 @@ pub struct Step<N, L, C> {
     pub cost: C,
 }
 
+/// Whether a search is any-angle, and how.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AnyAngle {
+    /// Moves only along the space's steps.
+    No,
+    /// Theta*: a successor is reached straight from the expanded node's
+    /// parent when [`Space::straight`] says that move is free and it is
+    /// cheaper.
+    Eager,
+    /// Lazy Theta*: the straight move from the parent is taken untested
+    /// ([`Space::straight`] gives its cost) and tested with
+    /// [`Space::sight`] when the node is expanded; a failing one is
+    /// replaced by the cheapest plain move from a closed neighbour
+    /// ([`Space::step_into`]).
+    /// One test per expanded node instead of one per successor. For
+    /// eager items ([`Settled`]) only.
+    Lazy,
+}
+
 /// What a search explores.
 pub trait Space {
     /// A node: an index or a key.
@@ -116,21 +138,42 @@ pub trait Space {
         out: &mut Vec<Step<Self::Node, Self::Label, Self::Cost>>,
     );
 
-    /// Whether [`Space::straight`] is asked (any-angle search); the
-    /// default is no.
-    fn any_angle(&self) -> bool {
-        false
+    /// Whether [`Space::straight`] is asked (any-angle search), and how;
+    /// the default is no.
+    fn any_angle(&self) -> AnyAngle {
+        AnyAngle::No
     }
 
     /// Any-angle hook: the cost of the straight move from `from` (a closed
     /// node, the parent of the one being expanded) to `to` with its
-    /// label, when that move is free; `None` (the default) when it is
-    /// not.
+    /// label, when that move is free (for [`AnyAngle::Lazy`]: without a
+    /// test, `None` when it cannot be taken at all); `None` (the default)
+    /// when it is not.
     fn straight(
         &mut self,
         from: (Self::Node, &Self::Label),
         to: (Self::Node, &Self::Label),
     ) -> Option<Self::Cost> {
+        let _ = (from, to);
+        None
+    }
+
+    /// Lazy any-angle hook: whether the straight move from `from` (closed)
+    /// to `to` is free, asked when `to` is expanded; the default is free.
+    fn sight(&mut self, from: (Self::Node, &Self::Label), to: (Self::Node, &Self::Label)) -> bool {
+        let _ = (from, to);
+        true
+    }
+
+    /// Lazy any-angle hook: the plain move from `from` (with its label)
+    /// into its neighbour `to`, as [`Space::successors`] of `from` would
+    /// list it: the label it gives `to` and its cost; `None` (the
+    /// default) when there is none.
+    fn step_into(
+        &mut self,
+        from: (Self::Node, &Self::Label),
+        to: Self::Node,
+    ) -> Option<(Self::Label, Self::Cost)> {
         let _ = (from, to);
         None
     }
@@ -261,7 +304,7 @@ struct Search<'a, S: Space, T, O, I> {
     failed: FxHashSet<(S::Node, S::Node)>,
     /// Scratch for successors.
     steps: Vec<Step<S::Node, S::Label, S::Cost>>,
-    any_angle: bool,
+    any_angle: AnyAngle,
     _item: std::marker::PhantomData<I>,
 }
 
@@ -283,6 +326,9 @@ where
                 return None;
             }
             here.closed = true;
+            if self.any_angle == AnyAngle::Lazy {
+                self.check_straight(v, &mut here);
+            }
             self.table.set(v, here);
             return Some(here);
         };
@@ -313,6 +359,41 @@ where
         Some(here)
     }
 
+    /// Lazy Theta*: tests the move from `v`'s parent into `v` (record
+    /// `here`), and replaces a failing one by the cheapest plain move
+    /// from a closed neighbour (there is one: the node that queued `v`).
+    fn check_straight(&mut self, v: S::Node, here: &mut Record<S::Node, S::Label, S::Cost>) {
+        let Some(p) = here.parent else {
+            return;
+        };
+        let up = self.table.get(p);
+        if self.space.sight((p, &up.label), (v, &here.label)) {
+            return;
+        }
+        let mut steps = std::mem::take(&mut self.steps);
+        let table = &mut *self.table;
+        self.space
+            .successors(v, &here.label, |w| !table.closed(w), &mut steps);
+        let mut best: Option<(S::Cost, S::Node, S::Label)> = None;
+        for step in &steps {
+            let u = self.table.get(step.to);
+            if !u.closed {
+                continue;
+            }
+            if let Some((label, cost)) = self.space.step_into((step.to, &u.label), v) {
+                let g = u.g + cost;
+                if best.is_none_or(|(b, _, _)| g < b) {
+                    best = Some((g, step.to, label));
+                }
+            }
+        }
+        self.steps = steps;
+        debug_assert!(best.is_some(), "the node that queued it is closed");
+        if let Some((g, u, label)) = best {
+            (here.g, here.parent, here.label) = (g, Some(u), label);
+        }
+    }
+
     /// Queues the successors of `v` (closed, with record `here`) that this
     /// search reaches more cheaply, straight from `v`'s parent when the
     /// space is any-angle and that is cheaper still.
@@ -327,7 +408,7 @@ where
                 continue;
             }
             let (mut g, mut from) = (here.g + step.cost, v);
-            if let Some(p) = here.parent.filter(|_| self.any_angle) {
+            if let Some(p) = here.parent.filter(|_| self.any_angle != AnyAngle::No) {
                 let up = self.table.get(p);
                 if let Some(c) = self.space.straight((p, &up.label), (w, &step.label)) {
                     let via = up.g + c;

@@ -247,3 +247,189 @@ fn budgets_and_partial_answers() {
     let reached = dist.iter().filter(|d| d.is_finite()).count();
     assert_eq!(out.expanded, reached, "every reachable node expanded once");
 }
+
+/// A square grid of cells, some blocked, as an any-angle space: nodes are
+/// the free cells (4-connected, unit steps between centres) and a straight
+/// move between centres is free when the segment enters no blocked cell's
+/// interior.
+struct Grid {
+    n: i32,
+    blocked: Vec<bool>,
+    goal: u32,
+    lazy: bool,
+}
+
+impl Grid {
+    fn random(seed: u64, n: i32, share: f32) -> Self {
+        let mut rand = generator(seed);
+        let mut blocked: Vec<bool> = (0..n * n).map(|_| rand() < share).collect();
+        let goal = (n * n - 1) as u32;
+        blocked[0] = false;
+        blocked[goal as usize] = false;
+        Self {
+            n,
+            blocked,
+            goal,
+            lazy: false,
+        }
+    }
+
+    fn centre(&self, v: u32) -> Vec2 {
+        let v = v as i32;
+        Vec2::new((v % self.n) as f32 + 0.5, (v / self.n) as f32 + 0.5)
+    }
+
+    /// The exact test: the segment against every blocked cell's open
+    /// square (slab clipping).
+    fn clear(&self, a: Vec2, b: Vec2) -> bool {
+        let d = b - a;
+        (0..self.n * self.n)
+            .filter(|&c| self.blocked[c as usize])
+            .all(|c| {
+                let lo = Vec2::new((c % self.n) as f32, (c / self.n) as f32);
+                let hi = lo + Vec2::ONE;
+                let (mut t0, mut t1) = (0.0f32, 1.0f32);
+                for i in 0..2 {
+                    if d[i].abs() < 1e-12 {
+                        if a[i] <= lo[i] || a[i] >= hi[i] {
+                            return true;
+                        }
+                    } else {
+                        let (u, w) = ((lo[i] - a[i]) / d[i], (hi[i] - a[i]) / d[i]);
+                        t0 = t0.max(u.min(w));
+                        t1 = t1.min(u.max(w));
+                    }
+                }
+                // Touching a corner or running along an edge is allowed.
+                t1 - t0 <= 1e-6
+            })
+    }
+
+    /// Dijkstra over the 4-connected free cells: the grid path's length.
+    fn grid_length(&self) -> f32 {
+        let cells = (self.n * self.n) as usize;
+        let mut dist = vec![f32::INFINITY; cells];
+        let mut done = vec![false; cells];
+        dist[0] = 0.0;
+        while let Some(u) = (0..cells)
+            .filter(|&u| !done[u] && dist[u].is_finite())
+            .min_by(|&a, &b| dist[a].total_cmp(&dist[b]))
+        {
+            done[u] = true;
+            let mut out = Vec::new();
+            self.steps(u as u32, &mut out);
+            for s in out {
+                dist[s.to as usize] = dist[s.to as usize].min(dist[u] + s.cost);
+            }
+        }
+        dist[self.goal as usize]
+    }
+
+    fn steps(&self, v: u32, out: &mut Vec<Step<u32, u32, f32>>) {
+        out.clear();
+        let (x, y) = (v as i32 % self.n, v as i32 / self.n);
+        for (dx, dy) in [(1, 0), (-1, 0), (0, 1), (0, -1)] {
+            let (a, b) = (x + dx, y + dy);
+            if (0..self.n).contains(&a) && (0..self.n).contains(&b) {
+                let w = (b * self.n + a) as u32;
+                if !self.blocked[w as usize] {
+                    out.push(Step {
+                        to: w,
+                        label: 0,
+                        cost: 1.0,
+                    });
+                }
+            }
+        }
+    }
+}
+
+impl Space for Grid {
+    type Node = u32;
+    type Label = u32;
+    type Cost = f32;
+    fn heuristic(&self, v: u32, _: &u32) -> f32 {
+        self.centre(v).distance(self.centre(self.goal))
+    }
+    fn is_goal(&self, v: u32) -> bool {
+        v == self.goal
+    }
+    fn successors(
+        &mut self,
+        v: u32,
+        _: &u32,
+        _: impl FnMut(u32) -> bool,
+        out: &mut Vec<Step<u32, u32, f32>>,
+    ) {
+        self.steps(v, out);
+    }
+    fn any_angle(&self) -> AnyAngle {
+        if self.lazy {
+            AnyAngle::Lazy
+        } else {
+            AnyAngle::Eager
+        }
+    }
+    fn straight(&mut self, (p, _): (u32, &u32), (w, _): (u32, &u32)) -> Option<f32> {
+        let (a, b) = (self.centre(p), self.centre(w));
+        (self.lazy || self.clear(a, b)).then(|| a.distance(b))
+    }
+    fn sight(&mut self, (p, _): (u32, &u32), (w, _): (u32, &u32)) -> bool {
+        self.clear(self.centre(p), self.centre(w))
+    }
+    fn step_into(&mut self, (from, _): (u32, &u32), to: u32) -> Option<(u32, f32)> {
+        let mut out = Vec::new();
+        self.steps(from, &mut out);
+        out.iter().find(|s| s.to == to).map(|s| (s.label, s.cost))
+    }
+}
+
+/// Theta* and Lazy Theta* on seeded random grids: every link of the path
+/// is a grid step or in sight (the exact test, run again here), the
+/// search's cost is the path's length, no path is longer than the grid
+/// optimum, and on an empty grid both give the straight line.
+#[test]
+fn any_angle_searches_give_paths_in_sight_and_no_longer_than_the_grid() {
+    let mut found = 0;
+    for seed in 0..30 {
+        let share = if seed == 0 { 0.0 } else { 0.3 };
+        let mut grid = Grid::random(seed, 16, share);
+        let optimum = grid.grid_length();
+        for lazy in [false, true] {
+            grid.lazy = lazy;
+            let mut table = HashTable::default();
+            let out = run::<_, _, _, Settled<u32>>(
+                &mut grid,
+                &mut table,
+                &mut BinaryOpen::default(),
+                (0, 0),
+                &Limits::EXACT,
+            );
+            if !optimum.is_finite() {
+                assert_eq!(out.status, Status::Unreachable, "seed {seed}");
+                continue;
+            }
+            assert_eq!(out.status, Status::Found, "seed {seed}");
+            let g = table.get(grid.goal).g;
+            let path = walk_back(&mut table, grid.goal);
+            let mut length = 0.0;
+            for w in path.windows(2) {
+                let (a, b) = (grid.centre(w[0].0), grid.centre(w[1].0));
+                assert!(grid.clear(a, b), "seed {seed} lazy {lazy}: {a} -> {b}");
+                length += a.distance(b);
+            }
+            assert!((length - g).abs() <= 1e-4, "seed {seed}: {length} vs {g}");
+            assert!(
+                length <= optimum + 1e-4,
+                "seed {seed} lazy {lazy}: {length} > {optimum}"
+            );
+            if seed == 0 {
+                let straight = grid.centre(0).distance(grid.centre(grid.goal));
+                assert!((length - straight).abs() <= 1e-4, "{length} vs {straight}");
+                assert_eq!(path.len(), 2);
+            }
+            found += 1;
+        }
+    }
+    assert!(found >= 20, "{found}");
+}
