@@ -45,11 +45,20 @@ fn grid(c: &mut Criterion) {
 }
 
 /// The octree planner (any-angle, point character, between voxel centres)
-/// on the same problems; the octree is built once, outside the timing.
+/// on the same problems of every shared map (grid A* takes seconds a
+/// problem on the four big ones); the octree is built once, outside the
+/// timing.
 fn octree(c: &mut Criterion) {
     let mut group = c.benchmark_group("movingai/octree");
     group.sample_size(10);
-    for map in ["Simple.3dmap", "Complex.3dmap"] {
+    for map in [
+        "Simple.3dmap",
+        "Complex.3dmap",
+        "A1.3dmap",
+        "BC1.3dmap",
+        "DA1.3dmap",
+        "EB1.3dmap",
+    ] {
         let Some((voxels, sample)) = fixed_sample(map) else {
             continue;
         };

@@ -401,6 +401,11 @@ where
         let table = &mut *self.table;
         self.space
             .successors(v, &here.label, |w| table.closed(w), &mut self.steps);
+        // The parent, for straight moves: one look-up for every successor.
+        let parent = here
+            .parent
+            .filter(|_| self.any_angle != AnyAngle::No)
+            .map(|p| (p, self.table.get(p)));
         for step in &self.steps {
             let w = step.to;
             let there = self.table.get(w);
@@ -408,8 +413,8 @@ where
                 continue;
             }
             let (mut g, mut from) = (here.g + step.cost, v);
-            if let Some(p) = here.parent.filter(|_| self.any_angle != AnyAngle::No) {
-                let up = self.table.get(p);
+            if let Some((p, up)) = &parent {
+                let p = *p;
                 if let Some(c) = self.space.straight((p, &up.label), (w, &step.label)) {
                     let via = up.g + c;
                     if via < g {
