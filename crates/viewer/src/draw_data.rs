@@ -12,9 +12,13 @@ use octree_core::{Aabb, Contact, MortonKey, Scene};
 
 use crate::palette::{self, Rgba};
 
-/// Boxes drawn at most, whatever the filter lets through: beyond it every
-/// k-th matching leaf (in Morton order) is drawn, k = ceil(matching / cap),
-/// so the picture stays spread over the whole tree. 50,000 boxes keep a
+/// Boxes drawn at most, whatever the filter lets through: beyond it the
+/// gray leaves are merged into the cells of a coarser *display level*,
+/// the deepest at which the cells holding a matching gray leaf fit the
+/// cap (each drawn once, so the picture still covers every gray leaf),
+/// and every k-th empty leaf (in Morton order) is drawn, k =
+/// ceil(matching / cap), so it stays spread over the whole tree. 50,000
+/// boxes keep a
 /// 1280x720 frame of munich.glb with the eagle's octree (90 million gray
 /// leaves) at about 80 ms on lavapipe, inside the viewer issue's 100 ms
 /// (100,000 boxes: about 106 ms; docs/viewer.md has the figures).
@@ -25,7 +29,7 @@ pub const PATH_WIDTH_PX: f32 = 3.0;
 pub const CONTACT_WIDTH_PX: f32 = 2.0;
 /// Side of a sample point, pixels.
 pub const SAMPLE_PX: f32 = 3.0;
-/// Sample points drawn at most (every k-th beyond it, as for boxes).
+/// Sample points drawn at most (every k-th beyond it, as for empty leaves).
 pub const MAX_SAMPLES: usize = 200_000;
 /// Side of the start and goal markers, pixels.
 pub const MARKER_PX: f32 = 11.0;
@@ -186,6 +190,9 @@ pub struct BoxSelection {
     pub boxes: Vec<BoxInstance>,
     /// Leaves that passed the filter (drawn or not).
     pub matching: usize,
+    /// The display level the gray leaves were merged to, when they did
+    /// not fit the cap.
+    pub merged_level: Option<u8>,
 }
 
 /// Leaves of `tree` passing `filter`, thinned to its cap (see
@@ -224,12 +231,17 @@ pub fn select_boxes(tree: &LinearOctree, filter: &BoxFilter) -> BoxSelection {
         }
     };
     let mut boxes = Vec::with_capacity(matching.min(filter.cap));
+    let mut merged_level = None;
     if filter.gray {
-        boxes.extend(
-            gray_keys()
-                .step_by(stride)
-                .map(|k| make(k, palette::GRAY_LEAF)),
-        );
+        if matching <= filter.cap {
+            boxes.extend(gray_keys().map(|k| make(k, palette::GRAY_LEAF)));
+        } else {
+            // The gray leaves' share of the cap.
+            let cap = (filter.cap as f64 * gray as f64 / matching as f64) as usize;
+            let level = display_level(gray_keys, cap.max(1));
+            merged_level = Some(level);
+            boxes.extend(cells_at(gray_keys(), level).map(|k| make(k, palette::GRAY_LEAF)));
+        }
     }
     if filter.empty {
         boxes.extend(
@@ -239,7 +251,41 @@ pub fn select_boxes(tree: &LinearOctree, filter: &BoxFilter) -> BoxSelection {
         );
     }
     boxes.truncate(filter.cap);
-    BoxSelection { boxes, matching }
+    BoxSelection {
+        boxes,
+        matching,
+        merged_level,
+    }
+}
+
+/// The cells at `level` that hold the keys (sorted along the curve, as
+/// gray keys are), each once; a key at `level` or coarser is its own cell.
+fn cells_at(keys: impl Iterator<Item = MortonKey>, level: u8) -> impl Iterator<Item = MortonKey> {
+    let mut last = None;
+    // The keys inside one cell are contiguous along the curve.
+    keys.filter_map(move |k| {
+        let cell = k.ancestor(level).unwrap_or(k);
+        (last != Some(cell)).then(|| {
+            last = Some(cell);
+            cell
+        })
+    })
+}
+
+/// The deepest level at which [`cells_at`] gives at most `cap` cells (the
+/// root's level 0 when none does): their number grows with the level, so
+/// a binary search over the levels finds it.
+fn display_level<I: Iterator<Item = MortonKey>>(keys: impl Fn() -> I, cap: usize) -> u8 {
+    let (mut lo, mut hi) = (0u8, octree_core::MAX_LEVEL);
+    while lo < hi {
+        let mid = lo + (hi - lo).div_ceil(2);
+        if cells_at(keys(), mid).count() <= cap {
+            lo = mid;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    lo
 }
 
 /// Contact segments (coplanar overlaps as their outlines),
@@ -405,7 +451,7 @@ mod tests {
             },
         );
         assert_eq!(capped.matching, gray);
-        assert!(capped.boxes.len() <= 10 && capped.boxes.len() >= 5);
+        assert!(!capped.boxes.is_empty() && capped.boxes.len() <= 10);
         let both = select_boxes(
             &tree,
             &BoxFilter {
@@ -422,6 +468,55 @@ mod tests {
             },
         );
         assert!(none.boxes.is_empty() && none.matching == 0);
+    }
+
+    /// Merged gray leaves against brute force: at the display level the
+    /// distinct ancestors fit the cap and one level deeper they do not,
+    /// the drawn boxes are those ancestors, and every gray leaf lies in
+    /// one of them.
+    #[test]
+    fn gray_leaves_over_the_cap_merge_to_the_deepest_level_that_fits() {
+        let scene = two_boxes();
+        let tree = LinearOctree::build_occupancy(&scene, &OccupancyParams::cell(0.1)).unwrap();
+        let keys = tree.gray_keys();
+        let root = tree.root();
+        let ancestors = |level: u8| {
+            keys.iter()
+                .map(|k| k.ancestor(level).unwrap_or(*k))
+                .collect::<std::collections::BTreeSet<_>>()
+        };
+        for cap in [1, 7, 40, 300, keys.len() - 1] {
+            let s = select_boxes(
+                &tree,
+                &BoxFilter {
+                    cap,
+                    ..BoxFilter::default()
+                },
+            );
+            let level = s.merged_level.expect("over the cap");
+            let want = ancestors(level);
+            assert!(want.len() <= cap, "cap {cap}: {}", want.len());
+            if level < tree.depth() {
+                assert!(ancestors(level + 1).len() > cap, "cap {cap}, level {level}");
+            }
+            let drawn: Vec<[f32; 3]> = s.boxes.iter().map(|b| b.min).collect();
+            let expected: Vec<[f32; 3]> = want
+                .iter()
+                .map(|&k| root.cell_bounds(k).min.to_array())
+                .collect();
+            assert_eq!(drawn, expected, "cap {cap}");
+            for k in keys {
+                let c = root.cell_bounds(*k).center();
+                assert!(
+                    s.boxes.iter().any(|b| {
+                        (0..3).all(|i| c[i] >= b.min[i] && c[i] <= b.min[i] + b.size[i])
+                    }),
+                    "cap {cap}: {k:?} not covered"
+                );
+            }
+        }
+        let fits = select_boxes(&tree, &BoxFilter::default());
+        assert_eq!((fits.merged_level, fits.boxes.len()), (None, keys.len()));
     }
 
     #[test]

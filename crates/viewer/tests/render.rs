@@ -334,3 +334,67 @@ fn sample_points_are_drawn_where_the_test_projects_them() {
     let image = screenshot::render_image(&gpu, &prepared.frame, &off, W, H).unwrap();
     assert_eq!(count_color(&image, palette::SAMPLE), 0);
 }
+
+/// An octree over the box cap (the eagle's configuration-space octree of
+/// the demo scene, 1,000 boxes at most): the gray leaves are merged into
+/// the cells of one display level, which cover every gray leaf of the
+/// test's own build of that octree, and the merged boxes are drawn where
+/// the test projects them.
+#[test]
+fn an_octree_over_the_cap_is_drawn_merged_to_a_display_level() {
+    let Some(gpu) = software_gpu("render merged boxes") else {
+        return;
+    };
+    let cap = 1_000;
+    let prepared = screenshot::prepare(&ScreenshotOptions {
+        character: Some("eagle".to_owned()),
+        from: None,
+        to: None,
+        max_boxes: cap,
+        ..options(true)
+    })
+    .unwrap();
+    let boxes = &prepared.frame.boxes;
+    assert!(!boxes.is_empty() && boxes.len() <= cap, "{}", boxes.len());
+    let scene = viewer::demo::demo_scene();
+    let profiles =
+        planner::character::Profiles::load(viewer::session::default_profiles_path()).unwrap();
+    let eagle = profiles.get("eagle").unwrap();
+    let pool = planner::octree_build::pool(Some(1)).unwrap();
+    let request = BuildRequest::for_character(eagle, planner::flight::DEFAULT_REFINE);
+    let (tree, _) = build_tree(&scene, &request, &pool, &BuildLimits::default()).unwrap();
+    let gray = tree.gray_keys();
+    assert!(gray.len() > cap, "{} gray leaves", gray.len());
+    // Every merged box is one size (one level), and covers gray leaves.
+    let size = boxes[0].size;
+    assert!(boxes.iter().all(|b| b.size == size));
+    let root = tree.root();
+    let inside = |c: glam::Vec3, b: &viewer::draw_data::BoxInstance| {
+        (0..3).all(|i| c[i] >= b.min[i] && c[i] <= b.min[i] + b.size[i])
+    };
+    for key in gray {
+        let c = root.cell_bounds(*key).center();
+        assert!(boxes.iter().any(|b| inside(c, b)), "{key:?} not covered");
+    }
+    let camera = camera_of(&scene);
+    let mut segments = Vec::new();
+    for b in boxes {
+        let min = glam::Vec3::from(b.min);
+        segments.extend(box_edges(min, min + glam::Vec3::from(b.size)));
+    }
+    let boxes_only = Layers {
+        mesh: false,
+        grid: false,
+        boxes: true,
+        contacts: false,
+        samples: false,
+        paths: false,
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &boxes_only, W, H).unwrap();
+    let (share, pixels) = Mask::around(&camera, &segments, 2).share_of(&image, palette::GRAY_LEAF);
+    assert!(
+        pixels > 100 && share >= 0.98,
+        "{pixels} box pixels, {:.1}% near the projection",
+        share * 100.0
+    );
+}

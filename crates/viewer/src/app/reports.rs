@@ -53,6 +53,7 @@ impl ViewerApp {
             Report::Boxes(selection) => {
                 self.session.stats.boxes_matching = selection.matching;
                 self.session.stats.boxes_drawn = selection.boxes.len();
+                self.session.stats.boxes_level = selection.merged_level;
                 self.handles
                     .with_viewport(|v| v.set_boxes(&selection.boxes));
             }

@@ -187,7 +187,13 @@ fn stats_section(app: &ViewerApp, ui: &mut egui::Ui) {
         ("build", ms(s.build_ms)),
         (
             "boxes drawn",
-            format!("{} of {}", s.boxes_drawn, s.boxes_matching),
+            match s.boxes_level {
+                Some(level) => format!(
+                    "{} of {}, merged to level {level}",
+                    s.boxes_drawn, s.boxes_matching
+                ),
+                None => format!("{} of {}", s.boxes_drawn, s.boxes_matching),
+            },
         ),
         (
             "contacts",

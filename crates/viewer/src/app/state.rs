@@ -37,6 +37,8 @@ pub struct Stats {
     pub boxes_matching: usize,
     /// Boxes drawn.
     pub boxes_drawn: usize,
+    /// The display level the gray leaves were merged to (over the cap).
+    pub boxes_level: Option<u8>,
     /// Contact lines drawn.
     pub contact_lines: Option<usize>,
     /// Contact search time, milliseconds.
