@@ -147,6 +147,18 @@ fn box_edges(min: glam::Vec3, max: glam::Vec3) -> Vec<(DVec3, DVec3)> {
     .collect()
 }
 
+/// The octree boxes alone.
+fn boxes_only() -> Layers {
+    Layers {
+        mesh: false,
+        grid: false,
+        boxes: true,
+        contacts: false,
+        samples: false,
+        paths: false,
+    }
+}
+
 #[test]
 fn octree_boxes_are_drawn_where_the_test_projects_them() {
     let Some(gpu) = software_gpu("render boxes") else {
@@ -178,14 +190,7 @@ fn octree_boxes_are_drawn_where_the_test_projects_them() {
         }
     }
     assert!(points.len() > 100, "{} samples", points.len());
-    let boxes_only = Layers {
-        mesh: false,
-        grid: false,
-        boxes: true,
-        contacts: false,
-        samples: false,
-        paths: false,
-    };
+    let boxes_only = boxes_only();
     let image = screenshot::render_image(&gpu, &prepared.frame, &boxes_only, W, H).unwrap();
     let ratio = hit_ratio(&image, &points, palette::GRAY_LEAF);
     assert!(
@@ -382,14 +387,7 @@ fn an_octree_over_the_cap_is_drawn_merged_to_a_display_level() {
         let min = glam::Vec3::from(b.min);
         segments.extend(box_edges(min, min + glam::Vec3::from(b.size)));
     }
-    let boxes_only = Layers {
-        mesh: false,
-        grid: false,
-        boxes: true,
-        contacts: false,
-        samples: false,
-        paths: false,
-    };
+    let boxes_only = boxes_only();
     let image = screenshot::render_image(&gpu, &prepared.frame, &boxes_only, W, H).unwrap();
     let (share, pixels) = Mask::around(&camera, &segments, 2).share_of(&image, palette::GRAY_LEAF);
     assert!(

@@ -14,7 +14,7 @@
 use std::ops::Range;
 
 use super::Leaf;
-use super::leaves::{CURVE_END, coarsest_in_gap};
+use super::leaves::{CURVE_END, coarsest_in_gap, partition_from};
 use crate::morton::{MAX_LEVEL, MortonKey};
 
 /// The blocks of a tree's gray leaves (see the module docs).
@@ -78,27 +78,11 @@ impl Blocks {
             return self.index.partition_point(|&i| i <= index);
         }
         let below = |j: usize| self.index[j] <= index;
-        let (lo, hi) = if hint < n && below(hint) {
-            if hint + 1 >= n || !below(hint + 1) {
-                return hint + 1;
-            }
-            let mut lo = hint + 1;
-            let mut step = 1;
-            while lo + step <= n && below(lo + step - 1) {
-                lo += step;
-                step *= 2;
-            }
-            (lo, (lo + step - 1).min(n))
-        } else {
-            let mut hi = hint;
-            let mut step = 1;
-            while hi >= step && !below(hi - step) {
-                hi -= step;
-                step *= 2;
-            }
-            (hi.saturating_sub(step - 1), hi)
-        };
-        lo + self.index[lo..hi].partition_point(|&i| i <= index)
+        // Most steps of a walk stay in the block of the last look-up.
+        if hint < n && below(hint) && (hint + 1 >= n || !below(hint + 1)) {
+            return hint + 1;
+        }
+        partition_from(n, hint, below)
     }
 
     /// The leaf holding the deepest-level curve position `position` and,

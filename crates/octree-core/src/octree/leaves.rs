@@ -43,6 +43,41 @@ pub(crate) fn coarsest_in_gap(position: u64, gap: &std::ops::Range<u64>) -> Mort
     MortonKey::from_curve(position, MAX_LEVEL - k.min(u32::from(MAX_LEVEL)) as u8)
 }
 
+/// The partition point of `0..n` under `below` (true for a prefix of the
+/// indices), searched outwards from `hint` (clamped to `n`) and then
+/// binary: `O(log d)` probes for an answer `d` away from the hint.
+pub(crate) fn partition_from(n: usize, hint: usize, below: impl Fn(usize) -> bool) -> usize {
+    let hint = hint.min(n);
+    // The answer lies in `lo..=hi`.
+    let (lo, hi) = if hint < n && below(hint) {
+        let mut lo = hint + 1;
+        let mut step = 1;
+        while lo + step <= n && below(lo + step - 1) {
+            lo += step;
+            step *= 2;
+        }
+        (lo, (lo + step - 1).min(n))
+    } else {
+        let mut hi = hint;
+        let mut step = 1;
+        while hi >= step && !below(hi - step) {
+            hi -= step;
+            step *= 2;
+        }
+        (hi.saturating_sub(step - 1), hi)
+    };
+    let (mut lo, mut hi) = (lo, hi);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if below(mid) {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
 /// The raw key of the cell at `level` holding the deepest-level curve
 /// position `position`: for keys of that level, `key.raw() <= this`
 /// exactly when `key.curve_start() <= position`.
@@ -149,28 +184,7 @@ impl LinearOctree {
         hint: usize,
         starts_before: impl Fn(MortonKey) -> bool,
     ) -> Result<usize, usize> {
-        let n = self.gray.len();
-        let hint = hint.min(n);
-        let below = |i: usize| starts_before(self.gray[i]);
-        // The answer `i` of the partition lies in `lo..=hi`.
-        let (lo, hi) = if hint < n && below(hint) {
-            let mut lo = hint + 1;
-            let mut step = 1;
-            while lo + step <= n && below(lo + step - 1) {
-                lo += step;
-                step *= 2;
-            }
-            (lo, (lo + step - 1).min(n))
-        } else {
-            let mut hi = hint;
-            let mut step = 1;
-            while hi >= step && !below(hi - step) {
-                hi -= step;
-                step *= 2;
-            }
-            (hi.saturating_sub(step - 1), hi)
-        };
-        let i = lo + self.gray[lo..hi].partition_point(|&k| starts_before(k));
+        let i = partition_from(self.gray.len(), hint, |i| starts_before(self.gray[i]));
         self.found_at(i, position)
     }
 
