@@ -176,6 +176,13 @@ fn movingai_grid_reports_the_summary() {
     assert_eq!(v["solved"], 2);
     assert_eq!(v["mismatches"], 1);
     assert!((v["max_ratio"].as_f64().unwrap() - 1.0).abs() < 1e-9);
+    // The worst problem: the first of the two exact ones.
+    assert_eq!(
+        (&v["worst"]["start"], &v["worst"]["goal"]),
+        (&serde_json::json!([0, 0, 0]), &serde_json::json!([2, 2, 0])),
+        "{v}"
+    );
+    assert_eq!(v["worst"]["ratio"], v["max_ratio"]);
     for key in ["mean_ratio", "p50_ms", "p95_ms", "max_ms"] {
         assert!(v[key].is_number(), "{key}");
     }

@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 
 pub use grid::{GridResult, grid_astar};
 pub use octree::{segment_enters_blocked, voxel_octree};
-pub use report::{Report, run_grid, run_octree};
+pub use report::{Report, Worst, run_grid, run_octree};
 
 /// A bad map or scenario file.
 #[derive(Debug, thiserror::Error)]

@@ -44,7 +44,7 @@ pub fn run_octree(
                 .waypoints
                 .windows(2)
                 .any(|w| segment_enters_blocked(map, w[0].as_dvec3(), w[1].as_dvec3()));
-        tally.record(path.plan_ms, path.expanded, length, p.optimal, clean);
+        tally.record(p, path.plan_ms, path.expanded, length, clean);
     }
     Ok(tally.report("octree", problems.len(), load_ms + build_ms))
 }
@@ -58,18 +58,26 @@ pub(super) struct Tally {
     expanded: usize,
     ratio_sum: f64,
     max_ratio: f64,
+    worst: Option<Worst>,
 }
 
 impl Tally {
     /// One problem: its time, nodes expanded, length (`None` unsolved) and
     /// whether the path is acceptable (`ok`; an unsolved one never is).
-    fn record(&mut self, ms: f64, expanded: usize, length: Option<f64>, optimal: f64, ok: bool) {
+    fn record(&mut self, p: &Problem, ms: f64, expanded: usize, length: Option<f64>, ok: bool) {
         self.times.push(ms);
         self.expanded += expanded;
         if let Some(len) = length {
             self.solved += 1;
-            let ratio = len / optimal;
+            let ratio = len / p.optimal;
             self.ratio_sum += ratio;
+            if self.worst.is_none() || ratio > self.max_ratio {
+                self.worst = Some(Worst {
+                    start: p.start,
+                    goal: p.goal,
+                    ratio,
+                });
+            }
             self.max_ratio = self.max_ratio.max(ratio);
         }
         if !ok || length.is_none() {
@@ -90,6 +98,7 @@ impl Tally {
                 0.0
             },
             max_ratio: self.max_ratio,
+            worst: self.worst,
             p50_ms: percentile(&self.times, 0.5),
             p95_ms: percentile(&self.times, 0.95),
             max_ms: self.times.last().copied().unwrap_or(0.0),
@@ -116,6 +125,9 @@ pub struct Report {
     pub mean_ratio: f64,
     /// Largest length / file optimum.
     pub max_ratio: f64,
+    /// The problem with that ratio (the first of equals), to run again
+    /// alone; `None` when none was solved.
+    pub worst: Option<Worst>,
     /// Median time per problem, ms.
     pub p50_ms: f64,
     /// 95th percentile time per problem, ms.
@@ -127,6 +139,17 @@ pub struct Report {
     /// Loading the map and scenarios (and, in octree mode, building the
     /// octree), ms: not in the times above.
     pub load_ms: f64,
+}
+
+/// A problem of a report, by its voxels.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Worst {
+    /// Start voxel.
+    pub start: [u32; 3],
+    /// Goal voxel.
+    pub goal: [u32; 3],
+    /// Length / the file's optimum.
+    pub ratio: f64,
 }
 
 pub(super) fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -148,7 +171,7 @@ pub fn run_grid(map: &VoxelMap, problems: &[Problem], load_ms: f64) -> Report {
         let exact = r
             .length
             .is_some_and(|len| (len - p.optimal).abs() <= 1e-6 * p.optimal.max(1.0));
-        tally.record(ms, r.expanded, r.length, p.optimal, exact);
+        tally.record(p, ms, r.expanded, r.length, exact);
     }
     tally.report("grid", problems.len(), load_ms)
 }

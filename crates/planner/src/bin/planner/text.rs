@@ -73,8 +73,13 @@ pub(crate) fn build_report(r: &BuildReport) -> String {
 
 /// `planner movingai`.
 pub(crate) fn movingai_report(r: &Report) -> String {
+    let worst = r.worst.map_or_else(String::new, |w| {
+        let [a, b, c] = w.start;
+        let [d, e, f] = w.goal;
+        format!(" ({a} {b} {c} to {d} {e} {f})")
+    });
     format!(
-        "{} mode: {} of {} solved, {} mismatches; ratio mean {:.6} max {:.6}; per problem p50 {:.2} ms, p95 {:.2} ms, max {:.2} ms; {:.0} nodes expanded on average; loaded in {:.0} ms",
+        "{} mode: {} of {} solved, {} mismatches; ratio mean {:.6} max {:.6}{worst}; per problem p50 {:.2} ms, p95 {:.2} ms, max {:.2} ms; {:.0} nodes expanded on average; loaded in {:.0} ms",
         r.mode,
         r.solved,
         r.problems,
