@@ -115,14 +115,16 @@ impl LinearOctree {
     pub fn neighbors(&self, key: MortonKey, delta: [i8; 3]) -> Vec<Leaf> {
         let mut out = Vec::new();
         let mut hint = usize::MAX;
-        self.neighbors_into(key, delta, &mut out, &mut hint);
+        self.neighbors_into(key, deep_range(key), delta, &mut out, &mut hint);
         out
     }
 
-    /// [`LinearOctree::neighbors`] appended to `out`, with a look-up hint.
+    /// [`LinearOctree::neighbors`] appended to `out`, with `key`'s corners
+    /// at the deepest level (`cell`) and a look-up hint.
     fn neighbors_into(
         &self,
         key: MortonKey,
+        cell: (U64Vec3, U64Vec3),
         delta: [i8; 3],
         out: &mut Vec<Leaf>,
         hint: &mut usize,
@@ -130,17 +132,35 @@ impl LinearOctree {
         let Some(next) = key.neighbor(delta) else {
             return;
         };
-        let cell = deep_range(key);
-        self.descend(next, &|c| touches(cell, deep_range(c), delta), out, hint);
+        // The same-size neighbour touches `key`: no test at this level.
+        let leaf = self.leaf_and_gap_near(next.curve_start(), hint).0;
+        if leaf.key.contains(next) {
+            out.push(leaf);
+            return;
+        }
+        let keep = |c| touches(cell, deep_range(c), delta);
+        for octant in 0..8 {
+            if let Some(child) = next.child(octant) {
+                self.descend(child, &keep, out, hint);
+            }
+        }
     }
 
     /// The distinct leaves adjacent to `key` by `adjacency`, in Morton order.
     #[must_use]
     pub fn all_neighbors(&self, key: MortonKey, adjacency: Adjacency) -> Vec<Leaf> {
         let mut out = Vec::new();
-        // The neighbours lie near `key` on the curve, mostly.
+        self.all_neighbors_into(key, adjacency, &mut out);
+        out
+    }
+
+    /// [`LinearOctree::all_neighbors`] into `out` (cleared first), which a
+    /// search reuses from leaf to leaf.
+    pub fn all_neighbors_into(&self, key: MortonKey, adjacency: Adjacency, out: &mut Vec<Leaf>) {
+        out.clear();
+        let cell = deep_range(key);
+        // The neighbours lie near each other on the curve, mostly.
         let mut hint = usize::MAX;
-        self.leaf_and_gap_near(key.curve_start(), &mut hint);
         for d in crate::morton::neighbor_offsets().filter(|d| {
             let nonzero = d.iter().filter(|&&c| c != 0).count();
             match adjacency {
@@ -149,11 +169,10 @@ impl LinearOctree {
                 Adjacency::All => true,
             }
         }) {
-            self.neighbors_into(key, d, &mut out, &mut hint);
+            self.neighbors_into(key, cell, d, out, &mut hint);
         }
         out.sort_by_key(|l| l.key);
         out.dedup();
-        out
     }
 
     /// The leaves whose closed cells overlap the closed box `query`.

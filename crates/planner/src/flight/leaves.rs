@@ -42,6 +42,7 @@ impl FlightModel {
             goal: goal_d,
             goal_key: goal_leaf.key.raw(),
             los_tests: 0,
+            near: Vec::new(),
         };
         let mut table = HashTable::default();
         let mut open = BinaryOpen::default();
@@ -111,6 +112,8 @@ pub(super) struct Leaves<'a> {
     goal: DVec3,
     goal_key: u64,
     los_tests: usize,
+    /// Scratch for a leaf's neighbours.
+    near: Vec<Leaf>,
 }
 
 impl Leaves<'_> {
@@ -176,7 +179,11 @@ impl Space for Leaves<'_> {
             return;
         };
         let (lo_a, hi_a) = self.model.bounds(here);
-        for next in self.model.tree.all_neighbors(here, self.options.adjacency) {
+        let mut near = std::mem::take(&mut self.near);
+        self.model
+            .tree
+            .all_neighbors_into(here, self.options.adjacency, &mut near);
+        for &next in &near {
             if !next.is_empty() || skip(next.key.raw()) {
                 continue;
             }
@@ -188,6 +195,7 @@ impl Space for Leaves<'_> {
                 cost: point.distance(cross),
             });
         }
+        self.near = near;
     }
 
     fn any_angle(&self) -> AnyAngle {
