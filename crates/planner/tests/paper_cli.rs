@@ -100,8 +100,9 @@ fn a_crawl_on_the_shipped_scene_exports_to_gltf() {
 /// cube's bottom. Before the free-space components, the start snapped
 /// up into the air and the search exhausted the air above the ground
 /// (260,854 leaves, 21 s) for a `partial` answer; now the start moves
-/// into the goal's component (0.24 m down), found in a few thousand
-/// leaves. Across edges and corners (no components) the old search runs.
+/// into the goal's component (0.24 m down), found in 275 leaves (1,320
+/// before the crossing points toward the goal). Across edges and corners
+/// (no components) the old search runs.
 #[test]
 fn a_drone_between_two_points_under_the_ground_is_answered_quickly() {
     let scene = root().join("assets/scenes/paper_scene2.glb");
@@ -121,7 +122,7 @@ fn a_drone_between_two_points_under_the_ground_is_answered_quickly() {
     ]);
     assert_eq!(out["status"], "found", "{out}");
     assert_eq!(out["validated"], "swept_box");
-    assert!(out["expanded"].as_u64().unwrap() <= 5_000, "{out}");
+    assert!(out["expanded"].as_u64().unwrap() <= 1_000, "{out}");
     // Both ends stay within the drone's snap distance (its 0.6 m edge).
     assert!(out["snap_distance"].as_f64().unwrap() <= 0.6, "{out}");
     // No shorter than the straight line between the asked points, and
