@@ -249,6 +249,11 @@ where
     let h0 = space.heuristic(s, &start_label);
     open.push(h0, I::new(s, None, start_label, S::Cost::ZERO));
     let any_angle = space.any_angle();
+    // A lazy item's move is tested when it pops, not its straight move.
+    assert!(
+        !(I::LAZY && any_angle == AnyAngle::Lazy),
+        "Lazy Theta* needs eager items"
+    );
     let mut search = Search {
         space,
         table,
@@ -325,10 +330,10 @@ where
             if here.closed {
                 return None;
             }
-            here.closed = true;
-            if self.any_angle == AnyAngle::Lazy {
-                self.check_straight(v, &mut here);
+            if self.any_angle == AnyAngle::Lazy && !self.check_straight(v, &mut here) {
+                return None;
             }
+            here.closed = true;
             self.table.set(v, here);
             return Some(here);
         };
@@ -361,14 +366,20 @@ where
 
     /// Lazy Theta*: tests the move from `v`'s parent into `v` (record
     /// `here`), and replaces a failing one by the cheapest plain move
-    /// from a closed neighbour (there is one: the node that queued `v`).
-    fn check_straight(&mut self, v: S::Node, here: &mut Record<S::Node, S::Label, S::Cost>) {
+    /// from a closed neighbour (there is one, the node that queued `v`,
+    /// when the space's moves are symmetric). Returns whether `v` has a
+    /// move that holds; a node without one is left unexpanded.
+    fn check_straight(
+        &mut self,
+        v: S::Node,
+        here: &mut Record<S::Node, S::Label, S::Cost>,
+    ) -> bool {
         let Some(p) = here.parent else {
-            return;
+            return true;
         };
         let up = self.table.get(p);
         if self.space.sight((p, &up.label), (v, &here.label)) {
-            return;
+            return true;
         }
         let mut steps = std::mem::take(&mut self.steps);
         let table = &mut *self.table;
@@ -389,9 +400,11 @@ where
         }
         self.steps = steps;
         debug_assert!(best.is_some(), "the node that queued it is closed");
-        if let Some((g, u, label)) = best {
-            (here.g, here.parent, here.label) = (g, Some(u), label);
-        }
+        let Some((g, u, label)) = best else {
+            return false;
+        };
+        (here.g, here.parent, here.label) = (g, Some(u), label);
+        true
     }
 
     /// Queues the successors of `v` (closed, with record `here`) that this
