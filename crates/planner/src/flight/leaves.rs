@@ -127,9 +127,17 @@ impl Leaves<'_> {
     /// keeps the search's costs near the taut path's, so that it goes
     /// round an obstacle on the side the shortened path is shortest.
     fn crossing(&self, point: DVec3, lo: DVec3, hi: DVec3) -> DVec3 {
-        let flat: Vec<usize> = (0..3).filter(|&i| lo[i] == hi[i]).collect();
+        // The axes the face (edge, corner) is flat along.
+        let mut axes = [0; 3];
+        let mut flat = 0;
+        for i in 0..3 {
+            if lo[i] == hi[i] {
+                axes[flat] = i;
+                flat += 1;
+            }
+        }
         let to_goal = self.goal - point;
-        let target = match flat[..] {
+        let target = match axes[..flat] {
             [i] if to_goal[i] != 0.0 => {
                 let t = ((lo[i] - point[i]) / to_goal[i]).clamp(0.0, 1.0);
                 point + to_goal * t
