@@ -83,8 +83,8 @@ fn slab(a: DVec3, d: DVec3, min: DVec3, max: DVec3) -> (f64, f64) {
 impl LinearOctree {
     /// Leaves inside `cell` (or the leaf holding it) that satisfy `keep`,
     /// descending only into sub-cells that `keep` accepts. `hint` is where
-    /// the last look-up landed in the gray keys (see
-    /// [`LinearOctree::search_near`]), and is updated.
+    /// the last look-up landed (see [`LinearOctree::leaf_and_gap_near`]),
+    /// and is updated.
     fn descend(
         &self,
         cell: MortonKey,

@@ -102,8 +102,8 @@ impl FlightModel {
 
 /// The free leaves of a flight model as a search space: a node is a leaf
 /// (its raw Morton key), its label the point where the path enters it.
-/// Each step goes from that point to the point of the shared face (edge,
-/// corner) nearest it, so it stays inside one free leaf. The any-angle
+/// Each step goes from that point to a point of the shared face (edge,
+/// corner), [`Leaves::crossing`], so it stays inside one free leaf. The any-angle
 /// mode is Lazy Theta*: straight moves are tested once, when their leaf
 /// is expanded.
 pub(super) struct Leaves<'a> {

@@ -7,9 +7,10 @@
 //! the character's centre. The paper's 2/3 rule sets the resolution and
 //! `refine` levels below it keep narrow passages open (empty space stays
 //! coarse). The search moves the centre from leaf to face-adjacent leaf;
-//! each step goes from the point where the path entered a leaf to the point
-//! of the shared face nearest to it, so every segment lies inside one free
-//! (convex) leaf and costs its Euclidean length. The any-angle mode
+//! each step goes from the point where the path entered a leaf to a point
+//! of the shared face (where the line to the goal meets it, clamped onto
+//! it), so every segment lies inside one free (convex) leaf and costs its
+//! Euclidean length. The any-angle mode
 //! (Lazy Theta*) reaches a leaf straight from its parent's parent, and
 //! tests that the segment crosses only free leaves once, when the leaf is
 //! expanded (a failing one falls back to the best plain step from a

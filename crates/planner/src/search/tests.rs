@@ -147,6 +147,15 @@ fn length(g: &Graph, path: &[(u32, u32)]) -> f32 {
         .sum()
 }
 
+/// An eager search from node 0 (label 0) with a binary heap.
+fn run_eager<S: Space<Node = u32, Label = u32>>(
+    space: &mut S,
+    table: &mut impl Table<u32, u32, S::Cost>,
+    limits: &Limits,
+) -> Outcome<u32> {
+    run::<_, _, _, Settled<u32>>(space, table, &mut BinaryOpen::default(), (0, 0), limits)
+}
+
 #[test]
 fn eager_and_lazy_searches_find_dijkstras_lengths() {
     let mut reached = 0;
@@ -156,13 +165,7 @@ fn eager_and_lazy_searches_find_dijkstras_lengths() {
         let limits = Limits::EXACT;
         let mut table = DenseTable::default();
         table.reset(g.points.len());
-        let eager = run::<_, _, _, Settled<u32>>(
-            &mut Eager(&g),
-            &mut table,
-            &mut BinaryOpen::default(),
-            (0, 0),
-            &limits,
-        );
+        let eager = run_eager(&mut Eager(&g), &mut table, &limits);
         let eager_len = eager.end.map(|e| length(&g, &walk_back(&mut table, e)));
         table.reset(g.points.len());
         let lazy = run::<_, _, _, Arrival<u32, u32, f32>>(
@@ -203,13 +206,7 @@ fn budgets_and_partial_answers() {
         budget: 0,
         partial: true,
     };
-    let out = run::<_, _, _, Settled<u32>>(
-        &mut Eager(&g),
-        &mut table,
-        &mut BinaryOpen::default(),
-        (0, 0),
-        &zero,
-    );
+    let out = run_eager(&mut Eager(&g), &mut table, &zero);
     assert_eq!(
         (out.status, out.end, out.expanded),
         (Status::BudgetExhausted, None, 0)
@@ -236,13 +233,7 @@ fn budgets_and_partial_answers() {
         budget: usize::MAX,
         partial: true,
     };
-    let out = run::<_, _, _, Settled<u32>>(
-        &mut Eager(&cut),
-        &mut table,
-        &mut BinaryOpen::default(),
-        (0, 0),
-        &limits,
-    );
+    let out = run_eager(&mut Eager(&cut), &mut table, &limits);
     assert_eq!((out.status, out.end), (Status::Partial, Some(nearest)));
     let reached = dist.iter().filter(|d| d.is_finite()).count();
     assert_eq!(out.expanded, reached, "every reachable node expanded once");
@@ -398,13 +389,7 @@ fn any_angle_searches_give_paths_in_sight_and_no_longer_than_the_grid() {
         for lazy in [false, true] {
             grid.lazy = lazy;
             let mut table = HashTable::default();
-            let out = run::<_, _, _, Settled<u32>>(
-                &mut grid,
-                &mut table,
-                &mut BinaryOpen::default(),
-                (0, 0),
-                &Limits::EXACT,
-            );
+            let out = run_eager(&mut grid, &mut table, &Limits::EXACT);
             if !optimum.is_finite() {
                 assert_eq!(out.status, Status::Unreachable, "seed {seed}");
                 continue;
