@@ -39,12 +39,8 @@ fn dungeon_voxels_cover_the_paper_samples() {
     v.validate().unwrap_or_else(|e| panic!("{e}"));
     s.validate().unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(v.depth(), 10);
-    let voxels: HashSet<u64> = v.gray_keys().iter().map(|k| k.raw()).collect();
-    let missing = s
-        .gray_keys()
-        .iter()
-        .filter(|k| !voxels.contains(&k.raw()))
-        .count();
+    let voxels: HashSet<u64> = v.gray_keys().map(octree_core::MortonKey::raw).collect();
+    let missing = s.gray_keys().filter(|k| !voxels.contains(&k.raw())).count();
     assert_eq!(missing, 0, "sampled cells the voxeliser missed");
     eprintln!(
         "dungeon at {cell:.5} m: voxelised {} gray cells, res/2 samples mark {} ({} samples), {:+.1}%",

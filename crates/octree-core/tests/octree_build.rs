@@ -55,7 +55,7 @@ fn assert_complete(tree: &LinearOctree) {
         assert_eq!(w[0].key.curve_range().end, w[1].key.curve_range().start);
     }
     // Empty leaves are the coarsest: a parent of an empty leaf holds gray.
-    let gray: Vec<MortonKey> = tree.gray_keys().to_vec();
+    let gray: Vec<MortonKey> = tree.gray_keys().collect();
     for leaf in leaves.iter().filter(|l| l.is_empty()) {
         if let Some(parent) = leaf.key.parent() {
             assert!(
@@ -84,7 +84,7 @@ fn voxelisation_matches_brute_force() {
             };
             let tree = LinearOctree::build_occupancy(&scene, &params).unwrap();
             assert_complete(&tree);
-            let got: BTreeSet<u64> = tree.gray_keys().iter().map(|k| k.raw()).collect();
+            let got: BTreeSet<u64> = tree.gray_keys().map(MortonKey::raw).collect();
             let expected = brute_force_gray(&scene, &tree, inflate.as_dvec3());
             assert_eq!(
                 got, expected,
@@ -111,11 +111,11 @@ fn samples_mark_a_subset_of_voxels() {
             let s = LinearOctree::build_occupancy(&scene, &sampled).unwrap();
             assert_complete(&s);
             assert_eq!(v.root(), s.root());
-            let voxels: BTreeSet<MortonKey> = v.gray_keys().iter().copied().collect();
-            assert!(s.gray_keys().iter().all(|k| voxels.contains(k)));
+            let voxels: BTreeSet<MortonKey> = v.gray_keys().collect();
+            assert!(s.gray_keys().all(|k| voxels.contains(&k)));
             // Every sample lies in its gray leaf.
             for g in 0..s.gray_count() as u32 {
-                let bounds = s.root().cell_bounds(s.gray_keys()[g as usize]);
+                let bounds = s.root().cell_bounds(s.gray_key(g));
                 for &id in s.payload(g) {
                     let p = s.samples()[id as usize];
                     assert!(bounds.min.cmple(p + 1e-5).all() && bounds.max.cmpge(p - 1e-5).all());
@@ -279,7 +279,7 @@ fn fans_around_an_edge_do_not_split_to_the_deepest_level() {
     assert_complete(&tree);
     assert!(tree.leaf_count() < 5_000, "{} leaves", tree.leaf_count());
     for g in 0..tree.gray_count() as u32 {
-        let key = tree.gray_keys()[g as usize];
+        let key = tree.gray_key(g);
         let mut ids = tree.payload(g).to_vec();
         ids.sort_unstable();
         if ids.len() > 8 {
@@ -384,4 +384,56 @@ fn bad_parameters_are_errors() {
     };
     assert!(LinearOctree::build_triangles(&scene, &deep).is_err());
     assert!(LinearOctree::build_occupancy(&scene, &OccupancyParams::cell(0.0)).is_err());
+}
+
+/// A change to a saved octree's arrays.
+type Damage = fn(&mut octree_core::RawOctree);
+
+/// An occupancy octree keeps its gray leaves as 4x4x4 block masks; its
+/// raw arrays read back to the same tree, as do the same leaves given as
+/// keys, and damaged blocks are refused with the reason.
+#[test]
+fn gray_blocks_round_trip_and_damaged_ones_are_refused() {
+    let scene = random_scene(3, 60, 2);
+    let tree = LinearOctree::build_occupancy(&scene, &OccupancyParams::cell(0.3)).unwrap();
+    assert!(tree.has_gray_blocks() && tree.depth() >= 2);
+    let raw = tree.to_raw();
+    assert!(raw.gray.is_empty() && raw.gray_block_level == tree.depth());
+    assert_eq!(
+        raw.gray_masks
+            .iter()
+            .map(|m| m.count_ones() as usize)
+            .sum::<usize>(),
+        tree.gray_count()
+    );
+    let n = scene.triangles().len();
+    assert_eq!(LinearOctree::from_raw(raw.clone(), n).unwrap(), tree);
+    let as_keys = octree_core::RawOctree {
+        gray: tree.gray_keys().map(MortonKey::raw).collect(),
+        gray_block_level: 0,
+        gray_blocks: vec![],
+        gray_masks: vec![],
+        ..raw.clone()
+    };
+    assert_eq!(LinearOctree::from_raw(as_keys.clone(), n).unwrap(), tree);
+    let damaged: [(&str, Damage); 5] = [
+        ("is empty", |r| r.gray_masks[0] = 0),
+        ("unsorted", |r| r.gray_blocks.swap(0, 1)),
+        ("masks", |r| {
+            r.gray_masks.pop();
+        }),
+        ("deeper than", |r| r.depth -= 1),
+        ("both as keys and as blocks", |r| r.gray.push(8)),
+    ];
+    for (want, damage) in damaged {
+        let mut r = raw.clone();
+        damage(&mut r);
+        let e = LinearOctree::from_raw(r, n).map_or_else(|e| e.to_string(), |_| "read".into());
+        assert!(e.contains(want), "{want}: {e}");
+    }
+    // The keys layout still checks its keys.
+    let mut r = as_keys;
+    r.gray.swap(0, 1);
+    let e = LinearOctree::from_raw(r, n).unwrap_err().to_string();
+    assert!(e.contains("overlap or are unsorted"), "{e}");
 }

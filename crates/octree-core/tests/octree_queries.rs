@@ -28,8 +28,19 @@ fn trees() -> Vec<(octree_core::Scene, LinearOctree)> {
         )
         .unwrap();
         let o = LinearOctree::build_occupancy(&scene, &OccupancyParams::cell(0.8)).unwrap();
+        // Configuration space: thick gray walls, whole 4x4x4 blocks gray.
+        let c = LinearOctree::build_occupancy(
+            &scene,
+            &OccupancyParams {
+                inflate: Vec3::splat(1.2),
+                ..OccupancyParams::cell(0.6)
+            },
+        )
+        .unwrap();
+        assert!(o.has_gray_blocks() && c.has_gray_blocks() && !t.has_gray_blocks());
         out.push((scene.clone(), t));
-        out.push((scene, o));
+        out.push((scene.clone(), o));
+        out.push((scene, c));
     }
     out
 }
@@ -97,6 +108,14 @@ fn neighbors_match_a_scan_of_all_leaves() {
                 .copied()
                 .collect();
             assert_eq!(all, expected, "{:?}", leaf.key);
+            // The free ones, found with whole gray blocks skipped.
+            let mut free = Vec::new();
+            for adjacency in [Adjacency::Face, Adjacency::All] {
+                tree.free_neighbors_into(leaf.key, adjacency, &mut free);
+                let mut expected = tree.all_neighbors(leaf.key, adjacency);
+                expected.retain(Leaf::is_empty);
+                assert_eq!(free, expected, "{:?} {adjacency:?}", leaf.key);
+            }
         }
     }
 }
@@ -198,7 +217,11 @@ fn box_queries_match_a_scan() {
 #[test]
 fn first_hit_matches_all_triangles() {
     let mut rng = Rng(7);
-    for (scene, tree) in trees().into_iter().step_by(2) {
+    // The triangle octrees (the others hold no triangles to hit).
+    let with_triangles = trees()
+        .into_iter()
+        .filter(|(_, t)| t.payload_kind() == octree_core::PayloadKind::Triangles);
+    for (scene, tree) in with_triangles {
         let root = tree.root();
         let mut hits = 0;
         for _ in 0..500 {

@@ -147,6 +147,9 @@ pub struct BuildReport {
     pub sealed_components: Option<usize>,
     /// Time of the component labelling in milliseconds (a flyer's build).
     pub components_ms: Option<f64>,
+    /// Heap bytes of the components' labels (a flyer's build), apart from
+    /// `bytes`.
+    pub components_bytes: Option<usize>,
     /// Worker threads used.
     pub threads: usize,
     /// Where `--out` wrote the structure, its size and the write time.
@@ -262,6 +265,7 @@ pub fn run(
             .as_ref()
             .map(|c| (0..c.count() as u32).filter(|&i| !c.is_open(i)).count()),
         components_ms,
+        components_bytes: components.as_ref().map(FreeComponents::heap_bytes),
         threads: pool.current_num_threads(),
         saved: None,
     };

@@ -9,7 +9,7 @@
 //! | 8 | magic number [`MAGIC`] |
 //! | 4 | format version [`FORMAT_VERSION`] |
 //! | 8 | body length `n` |
-//! | `n` | body: postcard of the [`StoreHeader`] and of the octree's shape (root, depth, payload kind, array lengths), then the arrays as raw little-endian numbers; then the free leaves' components (flight builds; a postcard shape, then raw arrays) or a zero byte |
+//! | `n` | body: postcard of the [`StoreHeader`] and of the octree's shape (root, depth, payload kind, array lengths), then the arrays as raw little-endian numbers (the gray leaves as keys, or as 4x4x4 block indices and masks; payload; samples); then the free leaves' components (flight builds; a postcard shape, then raw arrays) or a zero byte |
 //! | 8 | FNV-1a 64 of everything before, taken a 64-bit word at a time |
 //!
 //! The checksum catches any single changed word, so any flipped byte
@@ -30,7 +30,7 @@ use serde::{Deserialize, Serialize};
 pub const MAGIC: [u8; 8] = *b"OCTPLAN\x1a";
 
 /// The layout version this planner writes and reads.
-pub const FORMAT_VERSION: u32 = 2;
+pub const FORMAT_VERSION: u32 = 3;
 
 const PREFIX: usize = 8 + 4 + 8;
 
@@ -178,6 +178,10 @@ struct Shape {
     depth: u8,
     payload_kind: u8,
     gray: u64,
+    /// The level of gray leaves stored as 4x4x4 blocks, 0 for keys.
+    gray_block_level: u8,
+    /// Blocks; as many masks follow their indices.
+    gray_blocks: u64,
     payload_start: u64,
     payload: u64,
     samples: u64,
@@ -209,6 +213,8 @@ pub fn encode(
         depth: raw.depth,
         payload_kind: raw.payload_kind,
         gray: raw.gray.len() as u64,
+        gray_block_level: raw.gray_block_level,
+        gray_blocks: raw.gray_blocks.len() as u64,
         payload_start: raw.payload_start.len() as u64,
         payload: raw.payload.len() as u64,
         samples: raw.samples.len() as u64,
@@ -216,11 +222,13 @@ pub fn encode(
     let mut body = postcard::to_stdvec(header)?;
     body.extend(postcard::to_stdvec(&shape)?);
     body.reserve(
-        8 * raw.gray.len()
+        8 * (raw.gray.len() + raw.gray_blocks.len() + raw.gray_masks.len())
             + 4 * (raw.payload_start.len() + raw.payload.len())
             + 12 * raw.samples.len(),
     );
     body.extend(raw.gray.iter().flat_map(|k| k.to_le_bytes()));
+    body.extend(raw.gray_blocks.iter().flat_map(|k| k.to_le_bytes()));
+    body.extend(raw.gray_masks.iter().flat_map(|k| k.to_le_bytes()));
     body.extend(raw.payload_start.iter().flat_map(|k| k.to_le_bytes()));
     body.extend(raw.payload.iter().flat_map(|k| k.to_le_bytes()));
     body.extend(raw.samples.iter().flatten().flat_map(|c| c.to_le_bytes()));
@@ -368,6 +376,7 @@ impl Stored {
             .map_err(|e| bad(format!("cannot decode the octree: {e}")))?;
         let sizes = [
             (shape.gray, 8u64),
+            (shape.gray_blocks, 16),
             (shape.payload_start, 4),
             (shape.payload, 4),
             (shape.samples, 12),
@@ -384,6 +393,8 @@ impl Stored {
         };
         let (arrays, after) = rest.split_at(need as usize);
         let (gray, rest) = arrays.split_at(8 * shape.gray as usize);
+        let (blocks, rest) = rest.split_at(8 * shape.gray_blocks as usize);
+        let (masks, rest) = rest.split_at(8 * shape.gray_blocks as usize);
         let (starts, rest) = rest.split_at(4 * shape.payload_start as usize);
         let (payload, samples) = rest.split_at(4 * shape.payload as usize);
         let raw = RawOctree {
@@ -391,6 +402,9 @@ impl Stored {
             root_size: shape.root_size,
             depth: shape.depth,
             gray: u64s(gray),
+            gray_block_level: shape.gray_block_level,
+            gray_blocks: u64s(blocks),
+            gray_masks: u64s(masks),
             payload_kind: shape.payload_kind,
             payload_start: u32s(starts),
             payload: u32s(payload),
@@ -515,10 +529,34 @@ mod tests {
         b.build().unwrap()
     }
 
+    /// Both layouts of the gray leaves: 4x4x4 blocks (an occupancy
+    /// octree) and keys (a triangle octree's leaves of several levels).
+    #[test]
+    fn a_tree_of_keys_round_trips() {
+        let scene = scene();
+        let tree =
+            LinearOctree::build_triangles(&scene, &octree_core::TriangleParams::default()).unwrap();
+        assert!(!tree.has_gray_blocks());
+        let header = StoreHeader::new(
+            &scene,
+            UpAxis::Y,
+            BuildKey::Triangles {
+                max_per_leaf: 8,
+                max_depth: 10,
+            },
+        );
+        let bytes = encode(&header, &tree, None).unwrap();
+        assert_eq!(
+            decode(Path::new("mem"), bytes).unwrap().octree(1).unwrap(),
+            tree
+        );
+    }
+
     #[test]
     fn round_trip_and_every_flipped_byte_is_refused() {
         let scene = scene();
         let tree = LinearOctree::build_occupancy(&scene, &OccupancyParams::cell(0.5)).unwrap();
+        assert!(tree.has_gray_blocks());
         let header = StoreHeader::new(
             &scene,
             UpAxis::Y,

@@ -203,8 +203,6 @@ pub fn select_boxes(tree: &LinearOctree, filter: &BoxFilter) -> BoxSelection {
     let levels = filter.min_level..=filter.max_level;
     let gray_keys = || {
         tree.gray_keys()
-            .iter()
-            .copied()
             .filter(|k| filter.gray && levels.contains(&k.level()))
     };
     let empty_keys = || {
@@ -478,7 +476,7 @@ mod tests {
     fn gray_leaves_over_the_cap_merge_to_the_deepest_level_that_fits() {
         let scene = two_boxes();
         let tree = LinearOctree::build_occupancy(&scene, &OccupancyParams::cell(0.1)).unwrap();
-        let keys = tree.gray_keys();
+        let keys: Vec<MortonKey> = tree.gray_keys().collect();
         let root = tree.root();
         let ancestors = |level: u8| {
             keys.iter()
@@ -505,7 +503,7 @@ mod tests {
                 .map(|&k| root.cell_bounds(k).min.to_array())
                 .collect();
             assert_eq!(drawn, expected, "cap {cap}");
-            for k in keys {
+            for k in &keys {
                 let c = root.cell_bounds(*k).center();
                 assert!(
                     s.boxes.iter().any(|b| {

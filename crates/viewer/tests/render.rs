@@ -6,7 +6,7 @@ mod common;
 
 use common::{Mask, TestCamera, color_near, count_color, samples, software_gpu};
 use glam::DVec3;
-use octree_core::{BuildLimits, TriangleParams};
+use octree_core::{BuildLimits, MortonKey, TriangleParams};
 use planner::octree_build::{BuildRequest, build_tree};
 use planner::plan::Endpoint;
 use viewer::draw_data::MAX_BOXES;
@@ -171,7 +171,7 @@ fn octree_boxes_are_drawn_where_the_test_projects_them() {
     let pool = planner::octree_build::pool(Some(1)).unwrap();
     let request = BuildRequest::Triangles(TriangleParams::default());
     let (tree, _) = build_tree(&scene, &request, &pool, &BuildLimits::default()).unwrap();
-    let gray = tree.gray_keys();
+    let gray: Vec<MortonKey> = tree.gray_keys().collect();
     assert!(
         !gray.is_empty() && gray.len() <= MAX_BOXES,
         "{}",
@@ -182,7 +182,7 @@ fn octree_boxes_are_drawn_where_the_test_projects_them() {
     let root = tree.root();
     let mut points = Vec::new();
     let mut segments = Vec::new();
-    for &key in gray {
+    for &key in &gray {
         let b = root.cell_bounds(key);
         for (a, c) in box_edges(b.min, b.max) {
             points.extend(samples(&camera, a, c, 4.0));
@@ -368,7 +368,7 @@ fn an_octree_over_the_cap_is_drawn_merged_to_a_display_level() {
     let pool = planner::octree_build::pool(Some(1)).unwrap();
     let request = BuildRequest::for_character(eagle, planner::flight::DEFAULT_REFINE);
     let (tree, _) = build_tree(&scene, &request, &pool, &BuildLimits::default()).unwrap();
-    let gray = tree.gray_keys();
+    let gray: Vec<MortonKey> = tree.gray_keys().collect();
     assert!(gray.len() > cap, "{} gray leaves", gray.len());
     // Every merged box is one size (one level), and covers gray leaves.
     let size = boxes[0].size;
@@ -378,7 +378,7 @@ fn an_octree_over_the_cap_is_drawn_merged_to_a_display_level() {
         (0..3).all(|i| c[i] >= b.min[i] && c[i] <= b.min[i] + b.size[i])
     };
     for key in gray {
-        let c = root.cell_bounds(*key).center();
+        let c = root.cell_bounds(key).center();
         assert!(boxes.iter().any(|b| inside(c, b)), "{key:?} not covered");
     }
     let camera = camera_of(&scene);

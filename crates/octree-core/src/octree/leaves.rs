@@ -78,21 +78,13 @@ pub(crate) fn partition_from(n: usize, hint: usize, below: impl Fn(usize) -> boo
     lo
 }
 
-/// The raw key of the cell at `level` holding the deepest-level curve
-/// position `position`: for keys of that level, `key.raw() <= this`
-/// exactly when `key.curve_start() <= position`.
-fn raw_at_level(position: u64, level: u8) -> u64 {
-    let level = u32::from(level);
-    (position >> (3 * (u32::from(MAX_LEVEL) - level))) | (1u64 << (3 * level))
-}
-
 /// The end of the root's curve range.
 pub(crate) const CURVE_END: u64 = 1u64 << (3 * MAX_LEVEL as u32);
 
 impl LinearOctree {
     pub(crate) fn for_each_gap(&self, mut f: impl FnMut(u64, u64)) {
         let mut at = 0u64;
-        for key in &self.gray {
+        for key in self.gray.keys() {
             let range = key.curve_range();
             if range.start > at {
                 f(at, range.start);
@@ -109,7 +101,7 @@ impl LinearOctree {
         let mut out = Vec::new();
         let mut at = 0u64;
         // Materialised per gap: gaps are O(depth) cells each.
-        let mut gray = self.gray.iter().enumerate();
+        let mut gray = self.gray.keys().enumerate();
         std::iter::from_fn(move || {
             loop {
                 if let Some(leaf) = out.pop() {
@@ -122,7 +114,7 @@ impl LinearOctree {
                         fill_gap(at, range.start, |k| gap.push(Leaf { key: k, gray: None }));
                         at = range.end;
                         out.push(Leaf {
-                            key: *key,
+                            key,
                             gray: Some(i as u32),
                         });
                         out.extend(gap.into_iter().rev());
@@ -139,55 +131,6 @@ impl LinearOctree {
         })
     }
 
-    /// Index of the gray leaf whose curve range holds `position`, or the
-    /// index where such a leaf would be inserted (as `Err`).
-    pub(crate) fn search(&self, position: u64) -> Result<usize, usize> {
-        let i = match self.gray_level {
-            Some(level) => {
-                let target = raw_at_level(position, level);
-                self.gray.partition_point(|k| k.raw() <= target)
-            }
-            None => self.gray.partition_point(|k| k.curve_start() <= position),
-        };
-        self.found_at(i, position)
-    }
-
-    /// The search's answer from the partition point `i` (the number of
-    /// gray leaves that start at or before `position`).
-    fn found_at(&self, i: usize, position: u64) -> Result<usize, usize> {
-        if i > 0 && position < self.gray[i - 1].curve_range().end {
-            Ok(i - 1)
-        } else {
-            Err(i)
-        }
-    }
-
-    /// [`LinearOctree::search`] started from index `hint` (the answer of
-    /// a nearby position): an exponential search outwards from it, then
-    /// a binary one, so a walk from cell to neighbouring cell touches a
-    /// few nearby keys instead of the whole array's binary search. The
-    /// answer is the same for every hint.
-    pub(crate) fn search_near(&self, position: u64, hint: usize) -> Result<usize, usize> {
-        match self.gray_level {
-            Some(level) => {
-                let target = raw_at_level(position, level);
-                self.search_near_by(position, hint, |k| k.raw() <= target)
-            }
-            None => self.search_near_by(position, hint, |k| k.curve_start() <= position),
-        }
-    }
-
-    /// [`LinearOctree::search_near`] with the partition's predicate.
-    fn search_near_by(
-        &self,
-        position: u64,
-        hint: usize,
-        starts_before: impl Fn(MortonKey) -> bool,
-    ) -> Result<usize, usize> {
-        let i = partition_from(self.gray.len(), hint, |i| starts_before(self.gray[i]));
-        self.found_at(i, position)
-    }
-
     /// [`LinearOctree::leaf_and_gap`] from `hint`, where the last look-up
     /// landed (in the blocks when the tree has them, else in the keys;
     /// `usize::MAX` for none), updated: a walk from cell to neighbouring
@@ -197,16 +140,7 @@ impl LinearOctree {
         position: u64,
         hint: &mut usize,
     ) -> (Leaf, std::ops::Range<u64>) {
-        if let Some(blocks) = &self.blocks {
-            return blocks.leaf_and_gap(&self.gray, position, hint);
-        }
-        let found = if *hint > self.gray.len() {
-            self.search(position)
-        } else {
-            self.search_near(position, *hint)
-        };
-        *hint = found.unwrap_or_else(|i| i);
-        self.leaf_and_gap_from(found, position)
+        self.gray.leaf_and_gap_near(position, hint)
     }
 
     /// The leaf holding the deepest-level curve position `position`.
@@ -219,40 +153,7 @@ impl LinearOctree {
     /// of the curve between gray leaves that it lies in (empty for a gray
     /// leaf).
     pub(crate) fn leaf_and_gap(&self, position: u64) -> (Leaf, std::ops::Range<u64>) {
-        self.leaf_and_gap_from(self.search(position), position)
-    }
-
-    /// [`LinearOctree::leaf_and_gap`] from the answer of
-    /// [`LinearOctree::search`] (or [`LinearOctree::search_near`]) for
-    /// `position`.
-    pub(crate) fn leaf_and_gap_from(
-        &self,
-        found: Result<usize, usize>,
-        position: u64,
-    ) -> (Leaf, std::ops::Range<u64>) {
-        match found {
-            Ok(i) => (
-                Leaf {
-                    key: self.gray[i],
-                    gray: Some(i as u32),
-                },
-                0..0,
-            ),
-            Err(i) => {
-                let lo = if i == 0 {
-                    0
-                } else {
-                    self.gray[i - 1].curve_range().end
-                };
-                let hi = self
-                    .gray
-                    .get(i)
-                    .map_or(CURVE_END, |k| k.curve_range().start);
-                let gap = lo..hi;
-                let key = coarsest_in_gap(position, &gap);
-                (Leaf { key, gray: None }, gap)
-            }
-        }
+        self.gray.leaf_and_gap(position)
     }
 
     /// The leaf holding `p` (local frame); points outside the root cube are
@@ -264,6 +165,15 @@ impl LinearOctree {
         self.leaf_at_curve(crate::morton::encode(cell))
     }
 
+    /// The gray leaves inside cell `key`, in curve order.
+    pub(crate) fn gray_keys_in(&self, key: MortonKey) -> impl Iterator<Item = MortonKey> + '_ {
+        let range = key.curve_range();
+        self.gray
+            .keys_from(range.start)
+            .1
+            .take_while(move |k| k.curve_start() < range.end)
+    }
+
     /// The leaves inside cell `key` (the leaf holding it when `key` lies
     /// inside one leaf), in Morton order.
     #[must_use]
@@ -273,19 +183,17 @@ impl LinearOctree {
         if outer.key.contains(key) {
             return vec![outer];
         }
-        let first = self
-            .gray
-            .partition_point(|k| k.curve_range().start < range.start);
+        let (first, keys) = self.gray.keys_from(range.start);
         let mut out = Vec::new();
         let mut at = range.start;
-        for (i, k) in self.gray.iter().enumerate().skip(first) {
+        for (i, k) in (first..).zip(keys) {
             let r = k.curve_range();
             if r.start >= range.end {
                 break;
             }
             fill_gap(at, r.start, |k| out.push(Leaf { key: k, gray: None }));
             out.push(Leaf {
-                key: *k,
+                key: k,
                 gray: Some(i as u32),
             });
             at = r.end;
@@ -301,62 +209,6 @@ mod tests {
     use crate::octree::PayloadKind;
     use crate::octree::RootCube;
     use glam::UVec3;
-
-    /// The search, plain and from every hint, against a scan, on gray
-    /// cells of mixed levels and on cells of one level (where the raw keys
-    /// are compared).
-    #[test]
-    fn a_search_from_any_hint_gives_the_scan_answer() {
-        let root = RootCube {
-            min: Vec3::ZERO,
-            size: 1.0,
-        };
-        for levels in [3u32, 1] {
-            let mut keys: Vec<MortonKey> = (0u32..40)
-                .map(|i| {
-                    let level = 3 + (i % levels) as u8;
-                    let n = 1u32 << level;
-                    let cell = UVec3::new(i * 7 % n, i * 3 % n, (i * 11 + 5) % n);
-                    MortonKey::from_cell(level, cell).unwrap()
-                })
-                .collect();
-            keys.sort_by_key(|k| k.curve_start());
-            // Nested or repeated cells are dropped: gray leaves are disjoint.
-            keys.dedup_by(|b, a| a.curve_range().end > b.curve_start());
-            let tree =
-                LinearOctree::from_parts(root, 5, keys, PayloadKind::None, vec![], vec![], vec![]);
-            tree.validate().unwrap();
-            assert_eq!(tree.gray_level.is_some(), levels == 1);
-            let n = tree.gray.len();
-            let positions = (0..200u64).map(|i| i * (CURVE_END / 200) + i % 7).chain(
-                tree.gray.iter().flat_map(|k| {
-                    let r = k.curve_range();
-                    [
-                        r.start,
-                        r.end - 1,
-                        r.end.min(CURVE_END - 1),
-                        r.start.saturating_sub(1),
-                    ]
-                }),
-            );
-            for position in positions {
-                let scan = tree
-                    .gray
-                    .iter()
-                    .position(|k| k.curve_range().contains(&position))
-                    .ok_or_else(|| {
-                        tree.gray
-                            .iter()
-                            .filter(|k| k.curve_start() <= position)
-                            .count()
-                    });
-                assert_eq!(tree.search(position), scan, "{position}");
-                for hint in 0..=n + 1 {
-                    assert_eq!(tree.search_near(position, hint), scan, "{position} {hint}");
-                }
-            }
-        }
-    }
 
     /// The closed form against trying every level from the root down.
     #[test]

@@ -11,6 +11,7 @@
 
 mod blocks;
 mod components;
+mod gray;
 mod leaves;
 mod occupancy;
 mod query;
@@ -19,6 +20,7 @@ mod triangles;
 mod voxelize;
 
 pub use components::{BUCKET_LEVELS, ComponentLookup, FreeComponents, RawComponents};
+pub use gray::GrayKeys;
 pub use occupancy::{Marking, OccupancyParams, Resolution, sample_triangle};
 pub use query::{Adjacency, Crossing, Hit};
 pub use raw::{InvariantError, RawOctree};
@@ -30,6 +32,7 @@ use crate::error::OctreeError;
 use crate::geometry::Aabb;
 use crate::morton::MortonKey;
 
+use gray::Gray;
 use leaves::fill_gap;
 
 /// The cube the octree subdivides, in the scene's local frame.
@@ -118,14 +121,10 @@ pub enum PayloadKind {
 pub struct LinearOctree {
     root: RootCube,
     depth: u8,
-    gray: Vec<MortonKey>,
-    /// The level every gray leaf has, when they all have one (the usual
-    /// case: gray leaves sit at the finest level): then the raw keys
-    /// order like the curve, and look-ups compare them directly.
-    gray_level: Option<u8>,
-    /// The gray leaves in blocks of 4x4x4 cells with a mask each, when
-    /// they share a level of two or more: the walks' look-up index.
-    blocks: Option<blocks::Blocks>,
+    /// The gray leaves: 4x4x4 block masks when they share a level of two
+    /// or more (the usual case: gray leaves sit at the finest level), else
+    /// sorted keys.
+    gray: Gray,
     payload_kind: PayloadKind,
     payload_start: Vec<u32>,
     payload: Vec<u32>,
@@ -202,22 +201,60 @@ impl LinearOctree {
         payload: Vec<u32>,
         samples: Vec<Vec3>,
     ) -> Self {
-        let gray_level = gray
-            .first()
-            .map(|k| k.level())
-            .filter(|&level| gray.iter().all(|k| k.level() == level));
-        let blocks = gray_level.and_then(|level| blocks::Blocks::new(&gray, level));
         Self {
             root,
             depth,
-            gray,
-            gray_level,
-            blocks,
+            gray: Gray::from_keys(gray),
             payload_kind,
             payload_start,
             payload,
             samples,
         }
+    }
+
+    /// An occupancy octree (no payload) from the voxeliser's words of 64
+    /// cells of level `depth` (cell `64 * index[j] + bit` for each set bit
+    /// of `mask[j]`): stored as blocks from two levels on, as keys below.
+    ///
+    /// # Errors
+    /// [`OctreeError::InvalidParameter`] for more than `u32::MAX` gray
+    /// cells (gray leaves are numbered with `u32`).
+    pub(crate) fn from_words(
+        root: RootCube,
+        depth: u8,
+        index: Vec<u64>,
+        mask: Vec<u64>,
+    ) -> Result<Self, OctreeError> {
+        let gray = if depth >= 2 {
+            let blocks = blocks::Blocks::from_masks(depth, index, mask).map_err(|e| {
+                OctreeError::InvalidParameter {
+                    name: "resolution".to_owned(),
+                    message: e.0,
+                }
+            })?;
+            Gray::Blocks(blocks)
+        } else {
+            let sentinel = 1u64 << (3 * u32::from(depth));
+            let mut keys = Vec::new();
+            for (&i, &m) in index.iter().zip(&mask) {
+                let mut bits = m;
+                while bits != 0 {
+                    let raw = sentinel | (i << 6) | u64::from(bits.trailing_zeros());
+                    keys.extend(MortonKey::from_raw(raw));
+                    bits &= bits - 1;
+                }
+            }
+            Gray::from_keys(keys)
+        };
+        Ok(Self {
+            root,
+            depth,
+            gray,
+            payload_kind: PayloadKind::None,
+            payload_start: vec![],
+            payload: vec![],
+            samples: vec![],
+        })
     }
 
     /// An occupancy octree (no payload) from gray cells given directly,
@@ -260,10 +297,29 @@ impl LinearOctree {
         self.depth
     }
 
-    /// The gray leaves' keys, sorted along the Morton curve.
+    /// The gray leaves' keys, in curve order (gray leaf `i` is the
+    /// `i`-th). They are stored as 4x4x4 block masks when they share a
+    /// level of two or more, and made as they are read.
     #[must_use]
-    pub fn gray_keys(&self) -> &[MortonKey] {
-        &self.gray
+    pub fn gray_keys(&self) -> GrayKeys<'_> {
+        self.gray.keys()
+    }
+
+    /// The key of gray leaf `gray` (below [`LinearOctree::gray_count`]);
+    /// a binary search over the blocks when the tree has them.
+    ///
+    /// # Panics
+    /// When `gray` is out of range.
+    #[must_use]
+    pub fn gray_key(&self, gray: u32) -> MortonKey {
+        self.gray.key(gray as usize)
+    }
+
+    /// Whether the gray leaves are stored as 4x4x4 block masks (see
+    /// [`LinearOctree::gray_keys`]).
+    #[must_use]
+    pub fn has_gray_blocks(&self) -> bool {
+        matches!(self.gray, Gray::Blocks(_))
     }
 
     /// What the payload ids refer to.
@@ -300,7 +356,10 @@ impl LinearOctree {
     #[must_use]
     pub fn leaf_stats(&self) -> (usize, u8) {
         let mut empty = 0;
-        let mut level = self.gray.iter().map(|k| k.level()).max().unwrap_or(0);
+        let mut level = match self.gray.level() {
+            Some(level) if self.gray.len() > 0 => level,
+            _ => self.gray_keys().map(MortonKey::level).max().unwrap_or(0),
+        };
         self.for_each_gap(|a, b| {
             fill_gap(a, b, |k| {
                 empty += 1;
@@ -331,9 +390,8 @@ impl LinearOctree {
     /// Heap bytes of the whole structure (every array, by capacity).
     #[must_use]
     pub fn heap_bytes(&self) -> usize {
-        self.gray.capacity() * size_of::<MortonKey>()
+        self.gray.bytes()
             + (self.payload_start.capacity() + self.payload.capacity()) * size_of::<u32>()
             + self.samples.capacity() * size_of::<Vec3>()
-            + self.blocks.as_ref().map_or(0, blocks::Blocks::bytes)
     }
 }

@@ -5,7 +5,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::voxelize::voxel_keys;
+use super::voxelize::voxel_words;
 use super::{BuildLimits, LinearOctree, PayloadKind, RootCube};
 use crate::error::OctreeError;
 use crate::morton::{MAX_LEVEL, MortonKey, encode};
@@ -189,18 +189,9 @@ impl LinearOctree {
         let parallel = crate::parallel::take(scene.triangles().len() >= params.parallel_threshold);
         match params.marking {
             Marking::Voxelize => {
-                let keys = voxel_keys(scene, root, depth, params.inflate, parallel, limits)?;
-                let mut gray: Vec<MortonKey> = keys.into_iter().map(key_of).collect();
-                gray.shrink_to_fit();
-                Ok(Self::from_parts(
-                    root,
-                    depth,
-                    gray,
-                    PayloadKind::None,
-                    vec![],
-                    vec![],
-                    vec![],
-                ))
+                let (index, mask) =
+                    voxel_words(scene, root, depth, params.inflate, parallel, limits)?;
+                Self::from_words(root, depth, index, mask)
             }
             Marking::PaperSamples { spacing } => {
                 let cell = root.cell_size(depth);

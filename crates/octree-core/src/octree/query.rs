@@ -89,20 +89,23 @@ impl LinearOctree {
         &self,
         cell: MortonKey,
         keep: &impl Fn(MortonKey) -> bool,
+        free_only: bool,
         out: &mut Vec<Leaf>,
         hint: &mut usize,
     ) {
-        if !keep(cell) {
+        if !keep(cell) || (free_only && self.gray.all_gray(cell, hint)) {
             return;
         }
         let leaf = self.leaf_and_gap_near(cell.curve_start(), hint).0;
         if leaf.key.contains(cell) {
-            out.push(leaf);
+            if !free_only || leaf.is_empty() {
+                out.push(leaf);
+            }
             return;
         }
         for octant in 0..8 {
             if let Some(child) = cell.child(octant) {
-                self.descend(child, keep, out, hint);
+                self.descend(child, keep, free_only, out, hint);
             }
         }
     }
@@ -115,7 +118,7 @@ impl LinearOctree {
     pub fn neighbors(&self, key: MortonKey, delta: [i8; 3]) -> Vec<Leaf> {
         let mut out = Vec::new();
         let mut hint = usize::MAX;
-        self.neighbors_into(key, deep_range(key), delta, &mut out, &mut hint);
+        self.neighbors_into(key, deep_range(key), delta, false, &mut out, &mut hint);
         out
     }
 
@@ -126,6 +129,7 @@ impl LinearOctree {
         key: MortonKey,
         cell: (U64Vec3, U64Vec3),
         delta: [i8; 3],
+        free_only: bool,
         out: &mut Vec<Leaf>,
         hint: &mut usize,
     ) {
@@ -133,15 +137,20 @@ impl LinearOctree {
             return;
         };
         // The same-size neighbour touches `key`: no test at this level.
+        if free_only && self.gray.all_gray(next, hint) {
+            return;
+        }
         let leaf = self.leaf_and_gap_near(next.curve_start(), hint).0;
         if leaf.key.contains(next) {
-            out.push(leaf);
+            if !free_only || leaf.is_empty() {
+                out.push(leaf);
+            }
             return;
         }
         let keep = |c| touches(cell, deep_range(c), delta);
         for octant in 0..8 {
             if let Some(child) = next.child(octant) {
-                self.descend(child, &keep, out, hint);
+                self.descend(child, &keep, free_only, out, hint);
             }
         }
     }
@@ -157,6 +166,23 @@ impl LinearOctree {
     /// [`LinearOctree::all_neighbors`] into `out` (cleared first), which a
     /// search reuses from leaf to leaf.
     pub fn all_neighbors_into(&self, key: MortonKey, adjacency: Adjacency, out: &mut Vec<Leaf>) {
+        self.neighbors_by(key, adjacency, false, out);
+    }
+
+    /// The empty leaves of [`LinearOctree::all_neighbors_into`] (a flight
+    /// search's moves): cells that one 4x4x4 block's mask shows gray all
+    /// through are skipped without visiting their leaves.
+    pub fn free_neighbors_into(&self, key: MortonKey, adjacency: Adjacency, out: &mut Vec<Leaf>) {
+        self.neighbors_by(key, adjacency, true, out);
+    }
+
+    fn neighbors_by(
+        &self,
+        key: MortonKey,
+        adjacency: Adjacency,
+        free_only: bool,
+        out: &mut Vec<Leaf>,
+    ) {
         out.clear();
         let cell = deep_range(key);
         // The neighbours lie near each other on the curve, mostly.
@@ -169,7 +195,7 @@ impl LinearOctree {
                 Adjacency::All => true,
             }
         }) {
-            self.neighbors_into(key, cell, d, out, &mut hint);
+            self.neighbors_into(key, cell, d, free_only, out, &mut hint);
         }
         out.sort_by_key(|l| l.key);
         out.dedup();
@@ -190,6 +216,7 @@ impl LinearOctree {
                 let max = min + DVec3::splat(h);
                 min.cmple(qmax).all() && max.cmpge(qmin).all()
             },
+            false,
             &mut out,
             &mut hint,
         );

@@ -3,6 +3,8 @@
 
 use glam::Vec3;
 
+use super::blocks::Blocks;
+use super::gray::Gray;
 use super::{LinearOctree, PayloadKind, RootCube};
 use crate::morton::{MAX_LEVEL, MortonKey};
 
@@ -17,8 +19,17 @@ pub struct RawOctree {
     pub root_size: f32,
     /// Deepest level.
     pub depth: u8,
-    /// Gray leaves: raw Morton keys, in curve order.
+    /// Gray leaves: raw Morton keys, in curve order (empty when they are
+    /// stored as blocks).
     pub gray: Vec<u64>,
+    /// The level of the gray leaves stored as 4x4x4 blocks (at least 2),
+    /// or 0 when they are stored as keys.
+    pub gray_block_level: u8,
+    /// The blocks' Morton codes at `gray_block_level - 2`, ascending.
+    pub gray_blocks: Vec<u64>,
+    /// Each block's gray cells: bit `i` for its `i`-th cell along the
+    /// curve.
+    pub gray_masks: Vec<u64>,
     /// 0 none, 1 triangles, 2 samples.
     pub payload_kind: u8,
     /// Payload offsets per gray leaf (empty without payload).
@@ -38,11 +49,26 @@ impl LinearOctree {
     /// The octree's arrays as plain numbers.
     #[must_use]
     pub fn to_raw(&self) -> RawOctree {
+        let (gray, gray_block_level, gray_blocks, gray_masks) = match &self.gray {
+            Gray::Keys(_) => (
+                self.gray_keys().map(MortonKey::raw).collect(),
+                0,
+                vec![],
+                vec![],
+            ),
+            Gray::Blocks(blocks) => {
+                let (index, mask) = blocks.parts();
+                (vec![], blocks.level(), index.to_vec(), mask.to_vec())
+            }
+        };
         RawOctree {
             root_min: self.root.min.to_array(),
             root_size: self.root.size,
             depth: self.depth,
-            gray: self.gray.iter().map(|k| k.raw()).collect(),
+            gray,
+            gray_block_level,
+            gray_blocks,
+            gray_masks,
             payload_kind: match self.payload_kind {
                 PayloadKind::None => 0,
                 PayloadKind::Triangles => 1,
@@ -71,12 +97,26 @@ impl LinearOctree {
                 "gray leaf {i}: {k:#x} is not a key"
             )));
         }
-        // Checked above; a plain map collects in place (no second array).
-        let gray: Vec<MortonKey> = raw
-            .gray
-            .into_iter()
-            .map(|k| MortonKey::from_raw(k).unwrap_or(MortonKey::ROOT))
-            .collect();
+        let gray = if raw.gray_block_level == 0 && raw.gray_blocks.is_empty() {
+            // Checked above; a plain map collects in place (no second array).
+            let keys: Vec<MortonKey> = raw
+                .gray
+                .into_iter()
+                .map(|k| MortonKey::from_raw(k).unwrap_or(MortonKey::ROOT))
+                .collect();
+            Gray::from_keys(keys)
+        } else {
+            if !raw.gray.is_empty() {
+                return Err(InvariantError(
+                    "gray leaves stored both as keys and as blocks".to_owned(),
+                ));
+            }
+            Gray::Blocks(Blocks::from_masks(
+                raw.gray_block_level,
+                raw.gray_blocks,
+                raw.gray_masks,
+            )?)
+        };
         let payload_kind = match raw.payload_kind {
             0 => PayloadKind::None,
             1 => PayloadKind::Triangles,
@@ -90,18 +130,18 @@ impl LinearOctree {
                 "triangle {t} out of range ({triangles} triangles)"
             )));
         }
-        let tree = Self::from_parts(
-            RootCube {
+        let tree = Self {
+            root: RootCube {
                 min: Vec3::from_array(raw.root_min),
                 size: raw.root_size,
             },
-            raw.depth,
+            depth: raw.depth,
             gray,
             payload_kind,
-            raw.payload_start,
-            raw.payload,
-            raw.samples.into_iter().map(Vec3::from_array).collect(),
-        );
+            payload_start: raw.payload_start,
+            payload: raw.payload,
+            samples: raw.samples.into_iter().map(Vec3::from_array).collect(),
+        };
         tree.validate()?;
         Ok(tree)
     }
@@ -121,20 +161,33 @@ impl LinearOctree {
         if self.depth > MAX_LEVEL {
             return fail(format!("depth {} > {MAX_LEVEL}", self.depth));
         }
-        let mut previous_end = 0u64;
-        for (i, key) in self.gray.iter().enumerate() {
-            let level = key.level();
-            if level > self.depth {
-                return fail(format!("gray leaf {i} {key:?} deeper than {}", self.depth));
+        if let Gray::Blocks(blocks) = &self.gray
+            && blocks.level() > self.depth
+        {
+            return fail(format!(
+                "gray blocks of level {} deeper than {}",
+                blocks.level(),
+                self.depth
+            ));
+        }
+        // Blocks are sorted, disjoint and of one level by construction
+        // (`Blocks::from_masks` checks stored ones): only keys are walked.
+        if let Gray::Keys(_) = &self.gray {
+            let mut previous_end = 0u64;
+            for (i, key) in self.gray_keys().enumerate() {
+                let level = key.level();
+                if level > self.depth {
+                    return fail(format!("gray leaf {i} {key:?} deeper than {}", self.depth));
+                }
+                let start = key.curve_start();
+                if i > 0 && start < previous_end {
+                    return fail(format!(
+                        "gray leaves {} and {i} overlap or are unsorted",
+                        i - 1
+                    ));
+                }
+                previous_end = start + (1u64 << (3 * u32::from(MAX_LEVEL - level)));
             }
-            let start = key.curve_start();
-            if i > 0 && start < previous_end {
-                return fail(format!(
-                    "gray leaves {} and {i} overlap or are unsorted",
-                    i - 1
-                ));
-            }
-            previous_end = start + (1u64 << (3 * u32::from(MAX_LEVEL - level)));
         }
         match self.payload_kind {
             PayloadKind::None => {
@@ -143,7 +196,7 @@ impl LinearOctree {
                 }
             }
             PayloadKind::Triangles | PayloadKind::Samples => {
-                if self.payload_start.len() != self.gray.len() + 1 {
+                if self.payload_start.len() != self.gray_count() + 1 {
                     return fail("payload offsets do not match the gray leaves".to_owned());
                 }
                 if self.payload_start.first() != Some(&0)

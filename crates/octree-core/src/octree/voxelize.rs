@@ -1,12 +1,13 @@
-//! Exact triangle voxelisation into sorted, unique cell keys.
+//! Exact triangle voxelisation into 4x4x4 block masks.
 //!
 //! The cells of the finest level are grouped in *buckets* of 64^3 cells
 //! (the cells of one ancestor six levels up). Triangles are listed per
 //! bucket they may reach; each bucket is voxelised into a 32 KiB bitmap
-//! indexed by the local Morton code, so its keys come out sorted and
-//! unique with no global sort. Buckets are independent (parallel) and are
-//! concatenated in Morton order, so the result does not depend on the
-//! thread count.
+//! indexed by the local Morton code, whose 64-bit words are the bucket's
+//! 4x4x4 blocks: they come out sorted with no global sort, and only the
+//! non-empty words are kept (never a key per cell). Buckets are
+//! independent (parallel) and are concatenated in Morton order, so the
+//! result does not depend on the thread count.
 
 use glam::{DVec2, DVec3, UVec3};
 use rayon::prelude::*;
@@ -51,21 +52,24 @@ fn floor_i64(x: f64) -> i64 {
     }
 }
 
-/// Sorted, unique raw keys (level `depth`) of every cell a triangle of
-/// `scene` overlaps. The memory it needs is estimated first and checked
-/// against `limits`; the cancel flag is polled between buckets.
+/// The cells (level `depth`) a triangle of `scene` overlaps, as words of
+/// 64 cells along the curve: the indices of the non-empty words,
+/// ascending, and their masks (cell `64 * index + bit` for each set bit;
+/// for `depth >= 2` the words are the blocks of [`super::blocks::Blocks`]).
+/// The memory it needs is estimated first and checked against `limits`;
+/// the cancel flag is polled between buckets.
 #[expect(
     clippy::too_many_lines,
     reason = "estimate, budget check and the bucketed pass share one set of sizes"
 )]
-pub(super) fn voxel_keys(
+pub(super) fn voxel_words(
     scene: &Scene,
     root: RootCube,
     depth: u8,
     inflate: glam::Vec3,
     parallel: bool,
     limits: &BuildLimits,
-) -> Result<Vec<u64>, OctreeError> {
+) -> Result<(Vec<u64>, Vec<u64>), OctreeError> {
     let sub = depth.min(BUCKET_DEPTH);
     let scale = f64::from(1u32 << depth) / f64::from(root.size);
     let origin = root.min.as_dvec3();
@@ -126,7 +130,6 @@ pub(super) fn voxel_keys(
             start = i;
         }
     }
-    let sentinel = 1u64 << (3 * u32::from(depth));
     let words = (1usize << (3 * u32::from(sub))).div_ceil(64);
     let bucket = |bitmap: &mut Vec<u64>, range: std::ops::Range<usize>| {
         if limits.cancelled() {
@@ -144,18 +147,19 @@ pub(super) fn voxel_keys(
                 bitmap[local / 64] |= 1 << (local % 64);
             });
         }
-        let base = sentinel | (code << (3 * u32::from(sub)));
-        let mut keys = Vec::new();
+        // The bucket's first word along the curve (one word a bucket below
+        // two levels, where the tree has one bucket).
+        let base = (code << (3 * u32::from(sub))) >> 6;
+        let mut out = Vec::new();
         for (w, word) in bitmap.iter_mut().enumerate() {
-            let mut bits = std::mem::take(word);
-            while bits != 0 {
-                keys.push(base | (w * 64 + bits.trailing_zeros() as usize) as u64);
-                bits &= bits - 1;
+            let bits = std::mem::take(word);
+            if bits != 0 {
+                out.push((base | w as u64, bits));
             }
         }
-        keys
+        out
     };
-    let per_bucket: Vec<Vec<u64>> = if parallel {
+    let per_bucket: Vec<Vec<(u64, u64)>> = if parallel {
         groups
             .into_par_iter()
             .map_init(|| vec![0u64; words], bucket)
@@ -165,25 +169,32 @@ pub(super) fn voxel_keys(
         groups.into_iter().map(|g| bucket(&mut bitmap, g)).collect()
     };
     limits.check_cancel()?;
-    let mut out = Vec::with_capacity(per_bucket.iter().map(Vec::len).sum());
-    for keys in per_bucket {
-        out.extend(keys);
+    drop(pairs);
+    let n = per_bucket.iter().map(Vec::len).sum();
+    let (mut index, mut mask) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    // Each bucket's words are freed once copied.
+    for words in per_bucket {
+        for (i, m) in words {
+            index.push(i);
+            mask.push(m);
+        }
     }
-    Ok(out)
+    Ok((index, mask))
 }
 
-/// Bytes [`voxel_keys`] will hold at its peak, estimated from each
-/// triangle's bounds: 16 a (bucket, triangle) pair, and 16 a marked cell
-/// (the per-bucket keys and the final array), the cells of a triangle taken
-/// as the volume of the triangle grown by the cell and the inflation (area
-/// times thickness, plus the rims and corners), at most its grown bounds.
+/// Bytes [`voxel_words`] will hold at its peak, estimated from each
+/// triangle's bounds: 16 a (bucket, triangle) pair, and 32 a block of
+/// 4x4x4 cells it marks (the per-bucket words and the final arrays). A
+/// triangle's blocks are taken as the volume of the triangle grown by the
+/// cell, the inflation and a block (area times thickness, plus the rims
+/// and corners), in blocks, at most its cells and its grown bounds.
 fn estimate_bytes(scene: &Scene, root: RootCube, depth: u8, grow: DVec3, sub: u8) -> u64 {
     let scale = f64::from(1u32 << depth) / f64::from(root.size);
     let origin = root.min.as_dvec3();
     let cells_per_axis = f64::from(1u32 << depth);
     let bucket_side = f64::from(1u32 << sub);
     let w = 2.0 * grow.max_element() + 2.0;
-    let (mut pairs, mut cells) = (0f64, 0f64);
+    let (mut pairs, mut blocks) = (0f64, 0f64);
     for t in 0..scene.triangles().len() {
         let v = scene.triangle(t).map(|p| (p.as_dvec3() - origin) * scale);
         let lo = (v[0].min(v[1]).min(v[2]) - grow).floor().max(DVec3::ZERO);
@@ -196,12 +207,16 @@ fn estimate_bytes(scene: &Scene, root: RootCube, depth: u8, grow: DVec3, sub: u8
         pairs += buckets.x * buckets.y * buckets.z;
         let area = 0.5 * (v[1] - v[0]).cross(v[2] - v[0]).length();
         let rim = (v[1] - v[0]).length() + (v[2] - v[1]).length() + (v[0] - v[2]).length();
-        let volume = area * w + rim * w * w + w * w * w;
-        cells += volume.min(extent.x * extent.y * extent.z);
+        let volume = |w: f64, unit: f64| {
+            let (area, rim) = (area / (unit * unit), rim / unit);
+            area * w + rim * w * w + w * w * w
+        };
+        let in_cells = volume(w, 1.0).min(extent.x * extent.y * extent.z);
+        blocks += volume(w / 4.0 + 2.0, 4.0).min(in_cells);
     }
     let threads = rayon::current_num_threads() as f64;
     let bitmaps = threads * bucket_side.powi(3) / 8.0;
-    (16.0 * pairs + 16.0 * cells + bitmaps).min(u64::MAX as f64) as u64
+    (16.0 * pairs + 32.0 * blocks + bitmaps).min(u64::MAX as f64) as u64
 }
 
 /// Calls `emit` with every cell in `lo..=hi` (cell units) that the

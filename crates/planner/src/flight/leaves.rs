@@ -190,7 +190,7 @@ impl Space for Leaves<'_> {
         let mut near = std::mem::take(&mut self.near);
         self.model
             .tree
-            .all_neighbors_into(here, self.options.adjacency, &mut near);
+            .free_neighbors_into(here, self.options.adjacency, &mut near);
         for &next in &near {
             if !next.is_empty() || skip(next.key.raw()) {
                 continue;

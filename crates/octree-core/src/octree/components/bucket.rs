@@ -90,14 +90,23 @@ impl BucketLabels {
 
     /// Labels the free cells of `bucket`, whose gray leaves are `gray`
     /// (all inside it and deeper), at level `depth`.
-    pub(super) fn new(bucket: MortonKey, gray: &[MortonKey], depth: u8) -> Self {
+    pub(super) fn new(
+        bucket: MortonKey,
+        gray: impl IntoIterator<Item = MortonKey>,
+        depth: u8,
+    ) -> Self {
         let mut labels = Self::empty();
         labels.fill(bucket, gray, depth);
         labels
     }
 
     /// [`BucketLabels::new`] into this one's buffers.
-    pub(super) fn fill(&mut self, bucket: MortonKey, gray: &[MortonKey], depth: u8) {
+    pub(super) fn fill(
+        &mut self,
+        bucket: MortonKey,
+        gray: impl IntoIterator<Item = MortonKey>,
+        depth: u8,
+    ) {
         let levels = u32::from(depth - bucket.level());
         let side = 1u32 << levels;
         self.side = side;

@@ -26,6 +26,7 @@
 use glam::{DVec3, UVec3, Vec3};
 use rayon::prelude::*;
 
+use super::gray::Gray;
 use super::leaves::{CURVE_END, fill_gap};
 use super::{InvariantError, LinearOctree, RootCube};
 use crate::morton::{MAX_LEVEL, MortonKey, decode};
@@ -104,8 +105,8 @@ impl LinearOctree {
 enum Upper {
     Empty,
     Gray,
-    /// A bucket with the range of its gray leaves.
-    Bucket(std::ops::Range<usize>),
+    /// A bucket that holds deeper gray leaves.
+    Bucket,
 }
 
 /// Components ranked by their first node along the curve: each node's
@@ -121,24 +122,20 @@ fn ranked(parent: &mut [u32], node_open: &[bool]) -> (Vec<u32>, Vec<bool>) {
 
 /// The upper leaves of an octree with gray leaves `gray`, in Morton order:
 /// gray leaves at or above `bucket_level`, the buckets at that level that
-/// hold deeper gray leaves (with their range in `gray`), and the empty
-/// cells of the gaps between them.
-fn upper_leaves(gray: &[MortonKey], bucket_level: u8) -> (Vec<MortonKey>, Vec<Upper>) {
+/// hold deeper gray leaves, and the empty cells of the gaps between them.
+fn upper_leaves(gray: &Gray, bucket_level: u8) -> (Vec<MortonKey>, Vec<Upper>) {
     let mut keys: Vec<MortonKey> = Vec::new();
     let mut kinds: Vec<Upper> = Vec::new();
     let mut at = 0u64;
-    let mut i = 0;
-    while i < gray.len() {
-        let key = gray[i];
+    let mut rest = gray.keys();
+    while let Some(key) = rest.next() {
         let (upper, kind) = if key.level() <= bucket_level {
-            i += 1;
             (key, Upper::Gray)
         } else {
             let bucket = key.ancestor(bucket_level).unwrap_or(key);
-            let end = bucket.curve_range().end;
-            let start = i;
-            i += gray[i..].partition_point(|k| k.curve_start() < end);
-            (bucket, Upper::Bucket(start..i))
+            // On past the bucket's gray leaves.
+            rest = gray.keys_from(bucket.curve_range().end).1;
+            (bucket, Upper::Bucket)
         };
         let range = upper.curve_range();
         fill_gap(at, range.start, |k| {
@@ -164,17 +161,13 @@ impl FreeComponents {
     fn label(tree: &LinearOctree, parallel: bool) -> Self {
         let depth = tree.depth;
         let bucket_level = depth.saturating_sub(BUCKET_LEVELS);
-        let gray = &tree.gray;
-        let (keys, kinds) = upper_leaves(gray, bucket_level);
+        let (keys, kinds) = upper_leaves(&tree.gray, bucket_level);
         // Buckets, each on its own.
         let bucket_ids: Vec<usize> = (0..kinds.len())
-            .filter(|&u| matches!(kinds[u], Upper::Bucket(_)))
+            .filter(|&u| matches!(kinds[u], Upper::Bucket))
             .collect();
         let summarise = |scratch: &mut BucketLabels, &u: &usize| {
-            let Upper::Bucket(range) = &kinds[u] else {
-                unreachable!("only buckets are listed")
-            };
-            scratch.fill(keys[u], &gray[range.clone()], depth);
+            scratch.fill(keys[u], tree.gray_keys_in(keys[u]), depth);
             scratch.summary()
         };
         let summaries: Vec<BucketSummary> =
@@ -201,7 +194,7 @@ impl FreeComponents {
             nodes += match kind {
                 Upper::Empty => 1,
                 Upper::Gray => 0,
-                Upper::Bucket(_) => summaries[summary_of[u] as usize].count,
+                Upper::Bucket => summaries[summary_of[u] as usize].count,
             };
         }
         first.push(nodes);
@@ -209,7 +202,7 @@ impl FreeComponents {
         let mut node_open = vec![false; nodes as usize];
         let face_of = |u: usize, f: usize| -> Option<&[FaceRun]> {
             match kinds[u] {
-                Upper::Bucket(_) => Some(&summaries[summary_of[u] as usize].faces[f]),
+                Upper::Bucket => Some(&summaries[summary_of[u] as usize].faces[f]),
                 _ => None,
             }
         };
@@ -438,10 +431,7 @@ impl FreeComponents {
 
     fn bucket(&self, tree: &LinearOctree, u: usize) -> BucketLabels {
         let key = self.keys[u];
-        let range = key.curve_range();
-        let lo = tree.gray.partition_point(|k| k.curve_start() < range.start);
-        let hi = tree.gray.partition_point(|k| k.curve_start() < range.end);
-        BucketLabels::new(key, &tree.gray[lo..hi], self.depth)
+        BucketLabels::new(key, tree.gray_keys_in(key), self.depth)
     }
 }
 

@@ -63,7 +63,17 @@ pub(crate) fn build_report(r: &BuildReport) -> String {
             (Some(n), Some(ms)) => format!("\ncontacts   {n} between objects ({ms:.1} ms)"),
             _ => String::new(),
         }
-    ) + &r.saved.as_ref().map_or_else(String::new, |s| {
+    ) + &match (
+        r.components,
+        r.sealed_components,
+        r.components_bytes,
+        r.components_ms,
+    ) {
+        (Some(n), Some(sealed), Some(bytes), Some(ms)) => {
+            format!("\ncomponents {n} ({sealed} sealed), {bytes} bytes ({ms:.1} ms)")
+        }
+        _ => String::new(),
+    } + &r.saved.as_ref().map_or_else(String::new, |s| {
         format!(
             "\nsaved      {} ({} bytes, {:.1} ms)",
             s.path, s.file_bytes, s.save_ms
