@@ -7,9 +7,13 @@ use octree_core::{LinearOctree, MAX_LEVEL, MortonKey, RootCube};
 use super::{MovingAiError, VoxelMap};
 
 /// The map as an occupancy octree of unit voxels: blocked voxels are gray
-/// cells of the finest level, and everything of the root cube outside the
-/// map is gray too (the coarsest cells covering it), so the outside is a
-/// closed solid. Voxel `(i, j, k)` is the cube `[i, i+1) x [j, j+1) x [k, k+1)`.
+/// cells of the finest level, and so is a shell one voxel thick just past
+/// the map's far faces (its near faces lie on the root cube's), which
+/// seals the rest of the root cube off: no free leaf of the map touches a
+/// free leaf outside it, and a cube holding voxels of both holds shell
+/// voxels, so the map's free leaves are those of an octree whose outside
+/// is all gray. Every gray leaf is then a voxel, kept as 4x4x4 block
+/// masks. Voxel `(i, j, k)` is the cube `[i, i+1) x [j, j+1) x [k, k+1)`.
 ///
 /// # Errors
 /// [`MovingAiError::TooLargeForOctree`] for a side over `2^21` voxels.
@@ -30,17 +34,24 @@ pub fn voxel_octree(map: &VoxelMap) -> Result<LinearOctree, MovingAiError> {
         .blocked_voxels()
         .filter_map(|v| MortonKey::from_cell(depth, UVec3::from(v)))
         .collect();
-    // The outside of the map within the root cube.
-    let size = UVec3::from(map.size).as_u64vec3();
-    let mut stack = vec![MortonKey::ROOT];
-    while let Some(key) = stack.pop() {
-        let shift = u32::from(depth - key.level());
-        let lo = key.cell().as_u64vec3() << shift;
-        let hi = lo + (1u64 << shift);
-        if lo.cmpge(size).any() {
-            cells.push(key);
-        } else if hi.cmpgt(size).any() {
-            stack.extend((0..8).filter_map(|o| key.child(o)));
+    // The shell: on each axis where the map ends before the root cube,
+    // the layer of voxels just past it, over the map's extent on the other
+    // two axes and one voxel beyond (the edges and the corner).
+    let size = UVec3::from(map.size);
+    let last = (1u32 << depth) - 1;
+    for axis in 0..3 {
+        if size[axis] > last {
+            continue;
+        }
+        let (a, b) = ((axis + 1) % 3, (axis + 2) % 3);
+        for u in 0..=size[a].min(last) {
+            for v in 0..=size[b].min(last) {
+                let mut cell = UVec3::ZERO;
+                cell[axis] = size[axis];
+                cell[a] = u;
+                cell[b] = v;
+                cells.extend(MortonKey::from_cell(depth, cell));
+            }
         }
     }
     // The depth is within the levels, the cells within the root: the
@@ -122,6 +133,7 @@ pub fn segment_enters_blocked(map: &VoxelMap, a: DVec3, b: DVec3) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use octree_core::octree::Adjacency;
     use std::path::Path;
 
     fn map(text: &str) -> VoxelMap {
@@ -154,12 +166,30 @@ mod tests {
         let tree = voxel_octree(&m).unwrap();
         tree.validate().unwrap();
         assert_eq!(tree.depth(), 3);
+        assert!(tree.has_gray_blocks());
+        let inside = |key: MortonKey| {
+            let b = tree.root().cell_bounds(key);
+            b.max.cmple(Vec3::new(5.0, 3.0, 2.0)).all()
+        };
         for x in 0..8 {
             for y in 0..8 {
                 for z in 0..8 {
                     let p = Vec3::new(x as f32 + 0.5, y as f32 + 0.5, z as f32 + 0.5);
-                    let blocked = m.is_blocked([x, y, z]);
-                    assert_eq!(!tree.locate(p).is_empty(), blocked, "{x} {y} {z}");
+                    let leaf = tree.locate(p);
+                    if x < 5 && y < 3 && z < 2 {
+                        // A map voxel: gray when blocked; a free one lies
+                        // in a free leaf inside the map that touches free
+                        // leaves inside the map only.
+                        assert_eq!(!leaf.is_empty(), m.is_blocked([x, y, z]), "{x} {y} {z}");
+                        if leaf.is_empty() {
+                            assert!(inside(leaf.key), "{x} {y} {z}");
+                            for n in tree.all_neighbors(leaf.key, Adjacency::All) {
+                                assert!(!n.is_empty() || inside(n.key), "{x} {y} {z}: {n:?}");
+                            }
+                        }
+                    } else if x <= 5 && y <= 3 && z <= 2 {
+                        assert!(!leaf.is_empty(), "the shell at {x} {y} {z}");
+                    }
                 }
             }
         }
