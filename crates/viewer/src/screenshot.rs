@@ -190,12 +190,15 @@ fn character_layers(
     let mut drawn = CharacterLayers::default();
     drawn.notes.extend(model.note.clone());
     if options.octree_layer {
+        // Over the cap, cells near the screenshot camera are drawn finer.
+        let eye = screenshot_view(frame, options.width, options.height).eye;
         let selection = draw_data::select_boxes(
             model.tree(),
             &BoxFilter {
                 cap: options.max_boxes,
                 ..BoxFilter::default()
             },
+            Some(eye),
         );
         drawn.boxes_matching = selection.matching;
         frame.boxes = selection.boxes;

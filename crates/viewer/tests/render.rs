@@ -340,13 +340,14 @@ fn sample_points_are_drawn_where_the_test_projects_them() {
     assert_eq!(count_color(&image, palette::SAMPLE), 0);
 }
 
-/// An octree over the box cap (the eagle's configuration-space octree of
+/// The eagle's configuration-space octree over the cap (its gray leaves on
 /// the demo scene, 1,000 boxes at most): the gray leaves are merged into
-/// the cells of one display level, which cover every gray leaf of the
-/// test's own build of that octree, and the merged boxes are drawn where
-/// the test projects them.
+/// cells by how large they look from the screenshot camera, which cover
+/// every gray leaf of the test's own build of that octree, are finer near
+/// the camera than far from it, and are drawn where the test projects
+/// them.
 #[test]
-fn an_octree_over_the_cap_is_drawn_merged_to_a_display_level() {
+fn an_octree_over_the_cap_is_drawn_merged_by_distance_to_the_camera() {
     let Some(gpu) = software_gpu("render merged boxes") else {
         return;
     };
@@ -370,9 +371,23 @@ fn an_octree_over_the_cap_is_drawn_merged_to_a_display_level() {
     let (tree, _) = build_tree(&scene, &request, &pool, &BuildLimits::default()).unwrap();
     let gray: Vec<MortonKey> = tree.gray_keys().collect();
     assert!(gray.len() > cap, "{} gray leaves", gray.len());
-    // Every merged box is one size (one level), and covers gray leaves.
-    let size = boxes[0].size;
-    assert!(boxes.iter().all(|b| b.size == size));
+    // Boxes of several sizes, the one nearest the camera no larger than
+    // the farthest.
+    let camera = camera_of(&scene);
+    let eye = camera.eye().as_vec3();
+    let distance = |b: &&viewer::draw_data::BoxInstance| {
+        let min = glam::Vec3::from(b.min);
+        eye.clamp(min, min + glam::Vec3::from(b.size)).distance(eye)
+    };
+    let near = boxes
+        .iter()
+        .min_by(|a, b| distance(a).total_cmp(&distance(b)))
+        .unwrap();
+    let far = boxes
+        .iter()
+        .max_by(|a, b| distance(a).total_cmp(&distance(b)))
+        .unwrap();
+    assert!(near.size[0] < far.size[0], "{near:?} {far:?}");
     let root = tree.root();
     let inside = |c: glam::Vec3, b: &viewer::draw_data::BoxInstance| {
         (0..3).all(|i| c[i] >= b.min[i] && c[i] <= b.min[i] + b.size[i])
@@ -381,7 +396,6 @@ fn an_octree_over_the_cap_is_drawn_merged_to_a_display_level() {
         let c = root.cell_bounds(key).center();
         assert!(boxes.iter().any(|b| inside(c, b)), "{key:?} not covered");
     }
-    let camera = camera_of(&scene);
     let mut segments = Vec::new();
     for b in boxes {
         let min = glam::Vec3::from(b.min);

@@ -165,8 +165,9 @@ impl LinearOctree {
         self.leaf_at_curve(crate::morton::encode(cell))
     }
 
-    /// The gray leaves inside cell `key`, in curve order.
-    pub(crate) fn gray_keys_in(&self, key: MortonKey) -> impl Iterator<Item = MortonKey> + '_ {
+    /// The gray leaves inside cell `key`, in curve order (none when `key`
+    /// lies inside one leaf, gray or empty).
+    pub fn gray_keys_in(&self, key: MortonKey) -> impl Iterator<Item = MortonKey> + '_ {
         let range = key.curve_range();
         self.gray
             .keys_from(range.start)

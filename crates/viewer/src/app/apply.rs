@@ -12,6 +12,10 @@ use super::settings::{CharacterEdit, SearchSettings};
 use super::worker::{Job, SceneSource};
 use super::{Command, PickTarget, Stale, Stats, ViewerApp};
 use crate::camera::OrbitCamera;
+
+/// Seconds the camera stays still before the octree boxes are selected
+/// again for it (see [`ViewerApp::refresh_box_lod`]).
+pub const LOD_SETTLE_S: f64 = 0.3;
 use crate::draw_data::{self, PathDraw};
 use crate::session;
 
@@ -202,6 +206,7 @@ impl ViewerApp {
                 c.azimuth_rad,
                 c.elevation_rad,
             );
+            self.ui.camera_moved_at = Some(f64::NEG_INFINITY);
         }
     }
 
@@ -238,8 +243,10 @@ impl ViewerApp {
         let jobs = &mut self.handles.jobs;
         let mut asked = Vec::new();
         if layers.boxes && jobs.boxes_for != Some(self.settings.boxes) {
+            let eye = self.ui.camera.eye();
             jobs.boxes_for = Some(self.settings.boxes);
-            asked.push(Job::Boxes(self.settings.boxes));
+            jobs.boxes_eye = Some(eye);
+            asked.push(Job::Boxes(self.settings.boxes, Some(eye)));
         }
         if layers.contacts && !jobs.contacts_asked {
             jobs.contacts_asked = true;
@@ -254,6 +261,36 @@ impl ViewerApp {
         for job in asked {
             self.handles.send(job);
         }
+    }
+
+    /// Over the cap the octree boxes are merged by how large they look
+    /// from the eye ([`draw_data::lod_cells`]): once the camera has been
+    /// still for [`LOD_SETTLE_S`] after moving, and its eye is a tenth of
+    /// its distance or more from the eye they were selected for, they are
+    /// selected again. `now` is egui's clock; the answer is how long to
+    /// wait before asking again (`None`: nothing to wait for).
+    pub(super) fn refresh_box_lod(&mut self, now: f64) -> Option<f64> {
+        let moved = self.ui.camera_moved_at?;
+        if !self.settings.layers.boxes || self.session.stats.boxes_level.is_none() {
+            return None;
+        }
+        let wait = LOD_SETTLE_S - (now - moved);
+        if wait > 0.0 {
+            return Some(wait);
+        }
+        self.ui.camera_moved_at = None;
+        let eye = self.ui.camera.eye();
+        let jobs = &mut self.handles.jobs;
+        if jobs
+            .boxes_eye
+            .is_some_and(|old| old.distance(eye) < 0.1 * self.ui.camera.distance)
+        {
+            return None;
+        }
+        jobs.boxes_eye = Some(eye);
+        self.handles
+            .send(Job::Boxes(self.settings.boxes, Some(eye)));
+        None
     }
 
     /// Hands the 3D view every character's path, and the asked endpoints

@@ -13,7 +13,13 @@ impl ViewerApp {
             ui.allocate_exact_size(ui.available_size(), egui::Sense::click_and_drag());
         self.ui.aspect = rect.width() / rect.height().max(1.0);
         self.ui.view_rect = Some(rect);
-        viewport::camera_input(ui, &response, &mut self.ui.camera);
+        if viewport::camera_input(ui, &response, &mut self.ui.camera) {
+            self.ui.camera_moved_at = Some(ui.input(|i| i.time));
+        }
+        if let Some(wait) = self.refresh_box_lod(ui.input(|i| i.time)) {
+            ui.ctx()
+                .request_repaint_after(std::time::Duration::from_secs_f64(wait));
+        }
         if response.double_clicked()
             || (response.hovered()
                 && !ui.ctx().egui_wants_keyboard_input()

@@ -29,6 +29,8 @@ pub struct Jobs {
     pub busy: Option<Busy>,
     /// The box filter the drawn boxes were asked with.
     pub boxes_for: Option<BoxFilter>,
+    /// The eye they were asked for.
+    pub boxes_eye: Option<glam::Vec3>,
     /// Whether contacts were asked for this scene.
     pub contacts_asked: bool,
     /// The character size the drawn samples were asked for (bits of the
@@ -40,6 +42,7 @@ impl Jobs {
     /// Forgets the overlays asked for (a new scene or character).
     pub fn forget_overlays(&mut self) {
         self.boxes_for = None;
+        self.boxes_eye = None;
         self.contacts_asked = false;
         self.samples_for = None;
     }

@@ -53,7 +53,8 @@ impl ViewerApp {
             Report::Boxes(selection) => {
                 self.session.stats.boxes_matching = selection.matching;
                 self.session.stats.boxes_drawn = selection.boxes.len();
-                self.session.stats.boxes_level = selection.merged_level;
+                self.session.stats.boxes_level = selection.merged_levels;
+                self.session.stats.boxes_eye = selection.eye;
                 self.handles
                     .with_viewport(|v| v.set_boxes(&selection.boxes));
             }
@@ -117,6 +118,7 @@ impl ViewerApp {
             v.set_samples(&[]);
         });
         self.ui.camera = OrbitCamera::screenshot(&scene.bounds(), self.ui.aspect);
+        self.ui.camera_moved_at = Some(f64::NEG_INFINITY);
         self.ui.status = format!("opened {name}");
         let session = &mut self.session;
         session.plans.clear();

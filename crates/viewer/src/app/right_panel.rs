@@ -188,8 +188,12 @@ fn stats_section(app: &ViewerApp, ui: &mut egui::Ui) {
         (
             "boxes drawn",
             match s.boxes_level {
-                Some(level) => format!(
+                Some((level, finest)) if level == finest => format!(
                     "{} of {}, merged to level {level}",
+                    s.boxes_drawn, s.boxes_matching
+                ),
+                Some((level, finest)) => format!(
+                    "{} of {}, levels {level}-{finest}",
                     s.boxes_drawn, s.boxes_matching
                 ),
                 None => format!("{} of {}", s.boxes_drawn, s.boxes_matching),

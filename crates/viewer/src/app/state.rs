@@ -37,8 +37,11 @@ pub struct Stats {
     pub boxes_matching: usize,
     /// Boxes drawn.
     pub boxes_drawn: usize,
-    /// The display level the gray leaves were merged to (over the cap).
-    pub boxes_level: Option<u8>,
+    /// The coarsest and finest levels the gray leaves were merged to (over
+    /// the cap).
+    pub boxes_level: Option<(u8, u8)>,
+    /// The eye they were merged for by distance.
+    pub boxes_eye: Option<glam::Vec3>,
     /// Contact lines drawn.
     pub contact_lines: Option<usize>,
     /// Contact search time, milliseconds.

@@ -29,6 +29,10 @@ pub struct UiState {
     pub aspect: f32,
     /// Where the 3D view was laid out last.
     pub view_rect: Option<egui::Rect>,
+    /// When the camera last moved (egui's clock, seconds; `-inf` when it
+    /// was set without a frame's clock), until the octree boxes were
+    /// selected again for it.
+    pub camera_moved_at: Option<f64>,
 }
 
 impl UiState {
@@ -47,6 +51,7 @@ impl UiState {
             browser: Browser::default(),
             aspect,
             view_rect: None,
+            camera_moved_at: None,
         }
     }
 }

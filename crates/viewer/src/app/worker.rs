@@ -52,8 +52,9 @@ pub enum Job {
     /// Build a character's structures over the scene (flyers: `refine`
     /// levels below the 2/3 rule near geometry).
     Character(Box<Character>, u8),
-    /// Select octree boxes of the character's tree.
-    Boxes(BoxFilter),
+    /// Select octree boxes of the character's tree (gray leaves over the
+    /// cap merged by how large they look from the eye, when given).
+    Boxes(BoxFilter, Option<glam::Vec3>),
     /// Find the triangle-intersection contacts.
     Contacts,
     /// Sample the surfaces as the paper does for a character whose largest
@@ -123,7 +124,7 @@ impl Job {
         match self {
             Self::Load(_) => JobKind::Load,
             Self::Character(..) => JobKind::Character,
-            Self::Boxes(_) => JobKind::Boxes,
+            Self::Boxes(..) => JobKind::Boxes,
             Self::Contacts => JobKind::Contacts,
             Self::Samples(_) => JobKind::Samples,
             Self::Plan { .. } => JobKind::Plan,

@@ -184,7 +184,7 @@ impl Thread<'_> {
                     drop(model.take());
                     model = self.build(scene, up, &character, refine);
                 }
-                Job::Boxes(filter) => self.boxes(model.as_ref(), &filter),
+                Job::Boxes(filter, eye) => self.boxes(model.as_ref(), &filter, eye),
                 Job::Contacts => self.contacts(scene),
                 Job::Samples(agent_size) => self.samples(scene, agent_size),
                 Job::Plan {
@@ -278,12 +278,13 @@ impl Thread<'_> {
         }
     }
 
-    fn boxes(&self, model: Option<&Model<'_>>, filter: &BoxFilter) {
+    fn boxes(&self, model: Option<&Model<'_>>, filter: &BoxFilter, eye: Option<glam::Vec3>) {
         if let Some(m) = model {
             (self.send)(Report::Started(Stage::Boxes));
             (self.send)(Report::Boxes(draw_data::select_boxes(
                 m.model.tree(),
                 filter,
+                eye,
             )));
         }
     }

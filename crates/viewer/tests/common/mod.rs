@@ -71,6 +71,11 @@ impl TestCamera {
     }
 
     /// Pixel coordinates (x right, y down, pixel centres at +0.5) of `p`,
+    /// The eye.
+    pub fn eye(&self) -> DVec3 {
+        self.eye
+    }
+
     /// `None` behind the eye.
     pub fn project(&self, p: DVec3) -> Option<(f64, f64)> {
         let v = p - self.eye;

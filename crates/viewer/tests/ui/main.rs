@@ -123,6 +123,26 @@ fn ui_plans_switches_character_and_layers() {
     assert!(h.state().session.stats.boxes_drawn > 0);
     mask_timings(&mut h);
     h.snapshot("demo_drone_octree");
+
+    // Over the cap the boxes are merged by distance to the eye; once the
+    // camera has moved and stayed still, they are merged again for it.
+    let stats = &h.state().session.stats;
+    let (coarsest, finest) = stats.boxes_level.expect("over the cap");
+    assert!(coarsest < finest, "{coarsest} {finest}");
+    assert_eq!(stats.boxes_eye, Some(h.state().ui.camera.eye()));
+    h.state_mut().ui.camera.azimuth_rad += 1.5;
+    h.state_mut().ui.camera.distance *= 0.5;
+    h.state_mut().ui.camera_moved_at = Some(f64::NEG_INFINITY);
+    h.run_steps(2);
+    settle(&mut h);
+    let eye = h.state().ui.camera.eye();
+    assert_eq!(h.state().session.stats.boxes_eye, Some(eye));
+    // A small move keeps the boxes.
+    h.state_mut().ui.camera.azimuth_rad += 0.01;
+    h.state_mut().ui.camera_moved_at = Some(f64::NEG_INFINITY);
+    h.run_steps(2);
+    settle(&mut h);
+    assert_eq!(h.state().session.stats.boxes_eye, Some(eye));
 }
 
 #[test]

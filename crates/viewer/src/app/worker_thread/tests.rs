@@ -22,9 +22,9 @@ fn later_jobs_supersede_earlier_ones() {
         Job::Contacts,
         plan(1.0),
         Job::Load(SceneSource::File("a.obj".into(), UpAxis::Y)),
-        Job::Boxes(BoxFilter::default()),
+        Job::Boxes(BoxFilter::default(), None),
         plan(2.0),
-        Job::Boxes(BoxFilter::default()),
+        Job::Boxes(BoxFilter::default(), None),
         plan(3.0),
     ] {
         tx.send(j).unwrap();
@@ -32,7 +32,7 @@ fn later_jobs_supersede_earlier_ones() {
     let first = next(&rx, &mut queue, &mut received, &quiet).unwrap();
     assert!(matches!(first, Job::Load(SceneSource::File(..))));
     let second = next(&rx, &mut queue, &mut received, &quiet).unwrap();
-    assert!(matches!(second, Job::Boxes(_)));
+    assert!(matches!(second, Job::Boxes(..)));
     let third = next(&rx, &mut queue, &mut received, &quiet).unwrap();
     assert!(matches!(third, Job::Plan { goal, .. } if goal.x == 3.0));
     assert_eq!(received, 8);
