@@ -279,8 +279,17 @@ pub fn save(
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let mut file =
-        tempfile::NamedTempFile::new_in(folder).map_err(|e| io("cannot create a file", e))?;
+    let mut builder = tempfile::Builder::new();
+    // A temporary file is private (0600); the saved one gets the mode any
+    // new file gets (0666 less the umask), as `std::fs::write` gives.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let mut file = builder
+        .tempfile_in(folder)
+        .map_err(|e| io("cannot create a file", e))?;
     file.write_all(&bytes)
         .and_then(|()| file.as_file().sync_all())
         .map_err(|e| io("cannot write", e))?;
@@ -527,6 +536,31 @@ mod tests {
             .unwrap();
         b.add_triangle(o, [base, base + 1, base + 2]);
         b.build().unwrap()
+    }
+
+    /// A saved octree gets the mode of any new file in its folder, not a
+    /// temporary file's private one.
+    #[cfg(unix)]
+    #[test]
+    fn a_saved_octree_has_the_mode_of_a_new_file() {
+        use std::os::unix::fs::PermissionsExt;
+        let scene = scene();
+        let tree = LinearOctree::build_occupancy(&scene, &OccupancyParams::cell(0.5)).unwrap();
+        let header = StoreHeader::new(
+            &scene,
+            UpAxis::Y,
+            BuildKey::Occupancy {
+                cell_size: true,
+                value: 0.5,
+                samples: false,
+            },
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let (saved, plain) = (dir.path().join("t.oct"), dir.path().join("plain"));
+        save(&saved, &header, &tree, None).unwrap();
+        std::fs::write(&plain, b"x").unwrap();
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&saved), mode(&plain));
     }
 
     /// Both layouts of the gray leaves: 4x4x4 blocks (an occupancy
