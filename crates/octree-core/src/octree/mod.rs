@@ -156,10 +156,10 @@ impl Default for BuildLimits {
 }
 
 impl BuildLimits {
-    /// [`OctreeError::Cancelled`] once the cancel flag is set.
+    /// Whether the build may go on.
     ///
     /// # Errors
-    /// As said.
+    /// [`OctreeError::Cancelled`] once the cancel flag is set.
     pub fn check_cancel(&self) -> Result<(), OctreeError> {
         match &self.cancel {
             Some(flag) if flag.load(std::sync::atomic::Ordering::Relaxed) => {
@@ -169,10 +169,11 @@ impl BuildLimits {
         }
     }
 
-    /// [`OctreeError::OverBudget`] when `estimate` bytes exceed the budget.
+    /// Whether a build estimated at `estimate` bytes fits the budget.
     ///
     /// # Errors
-    /// As said.
+    /// [`OctreeError::OverBudget`], naming `what`, the estimate and the
+    /// budget, when `estimate` exceeds it.
     pub fn check_memory(&self, what: &str, estimate: u64) -> Result<(), OctreeError> {
         if estimate > self.memory_budget {
             return Err(OctreeError::OverBudget {
