@@ -9,7 +9,7 @@
 //! of a block are contiguous along the curve, and a popcount gives a gray
 //! leaf's index. A block holding one gray leaf costs 20 bytes where a key
 //! costs 8; a block of a configuration-space octree's thick walls holds
-//! about 34 (munich with the eagle), 1.7 bytes a gray leaf.
+//! about 34 (munich with the eagle), 0.6 bytes a gray leaf.
 //!
 //! A walk from cell to neighbouring cell stays in one block for several
 //! steps and reads them off the mask; moving to another block searches the
