@@ -287,8 +287,8 @@ fn looks(tree: &LinearOctree, key: MortonKey, eye: Vec3) -> f32 {
 }
 
 /// The cells of `tree` that hold its gray leaves, at most `cap` of them
-/// (one at least), merged by how large they look from `eye`
-/// ([`looks`]): from the root down, the cell that looks largest is split
+/// (one at least), merged by how large they look from `eye` (a cell's
+/// side over its distance from the eye plus its side): from the root down, the cell that looks largest is split
 /// into its children that hold gray while they fit the cap; a gray leaf
 /// is never split. Near cells come out fine and far ones coarse, and
 /// every gray leaf lies in one cell. In curve order.

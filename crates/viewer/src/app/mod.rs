@@ -2,10 +2,11 @@
 //! scene and session [`state`], the UI's transient buffers
 //! ([`ui_state`]), and the [`handles`] on the worker thread, the GPU and
 //! the file dialog. The panels ([`panels`], [`forbidden_panel`],
-//! [`right_panel`], [`central`]) read the state, edit only UI buffers and
+//! [`right_panel`], `central`) read the state, edit only UI buffers and
 //! emit [`Command`]s; [`ViewerApp::apply`] carries out every command and
-//! every worker report ([`apply`], [`reports`]). The [`worker`] thread
-//! ([`worker_thread`]) loads, builds, plans and does the file I/O.
+//! every worker report (the private `apply` and `reports` modules). The
+//! [`worker`] thread (the private `worker_thread`) loads, builds, plans
+//! and does the file I/O.
 
 mod apply;
 pub mod browser;

@@ -1,6 +1,6 @@
 //! The UI's side of the named worker thread that loads scenes, builds a
 //! character's structures, plans and reads or writes forbidden-list files,
-//! off the UI thread ([`super::worker_thread`] runs it). The UI sends
+//! off the UI thread (the private `worker_thread` module runs it). The UI sends
 //! [`Job`]s and reads [`Report`]s; a job superseded by a later one of the
 //! same kind (or by a later scene) is dropped unrun ([`supersede`]). Builds
 //! stop early when the shared cancel flag is raised (octree-core's
