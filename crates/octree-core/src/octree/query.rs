@@ -133,25 +133,10 @@ impl LinearOctree {
         out: &mut Vec<Leaf>,
         hint: &mut usize,
     ) {
-        let Some(next) = key.neighbor(delta) else {
-            return;
-        };
-        // The same-size neighbour touches `key`: no test at this level.
-        if free_only && self.gray.all_gray(next, hint) {
-            return;
-        }
-        let leaf = self.leaf_and_gap_near(next.curve_start(), hint).0;
-        if leaf.key.contains(next) {
-            if !free_only || leaf.is_empty() {
-                out.push(leaf);
-            }
-            return;
-        }
-        let keep = |c| touches(cell, deep_range(c), delta);
-        for octant in 0..8 {
-            if let Some(child) = next.child(octant) {
-                self.descend(child, &keep, free_only, out, hint);
-            }
+        // The same-size neighbour touches `key`, so the descent starts there.
+        if let Some(next) = key.neighbor(delta) {
+            let keep = |c| touches(cell, deep_range(c), delta);
+            self.descend(next, &keep, free_only, out, hint);
         }
     }
 
