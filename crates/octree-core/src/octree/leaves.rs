@@ -157,7 +157,8 @@ impl LinearOctree {
     }
 
     /// The leaf holding `p` (local frame); points outside the root cube are
-    /// clamped onto it, so check [`RootCube::contains`](super::RootCube::contains) first when that
+    /// clamped onto it, so check
+    /// [`RootCube::contains`](super::RootCube::contains) first when that
     /// matters.
     #[must_use]
     pub fn locate(&self, p: Vec3) -> Leaf {
