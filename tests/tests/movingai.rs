@@ -78,7 +78,7 @@ fn octree_mode_paths_are_shorter_and_never_enter_blocked_voxels() {
         let count = if release() { count } else { count / 10 };
         let sample = spread(&problems, Some(count));
         for adjacency in [Adjacency::Face, Adjacency::All] {
-            let report = run_octree(&voxels, &sample, 0.0, adjacency).unwrap();
+            let report = run_octree(&voxels, &sample, 0.0, adjacency, 1.0).unwrap();
             assert_eq!(report.solved, count, "{map} {adjacency:?}: {report:?}");
             // Unsolved or entering a blocked voxel would count here.
             assert_eq!(report.mismatches, 0, "{map} {adjacency:?}: {report:?}");
@@ -133,7 +133,7 @@ fn octree_paths_that_clipped_corners_no_longer_do() {
         ),
     ] {
         let sample: Vec<_> = ends.iter().map(|&(s, g)| pick(s, g)).collect();
-        let report = run_octree(&voxels, &sample, 0.0, adjacency).unwrap();
+        let report = run_octree(&voxels, &sample, 0.0, adjacency, 1.0).unwrap();
         assert_eq!(report.solved, sample.len(), "{adjacency:?}: {report:?}");
         assert_eq!(report.mismatches, 0, "{adjacency:?}: {report:?}");
     }

@@ -314,3 +314,90 @@ fn a_sealed_pocket_is_answered_without_a_search() {
     let path = model.plan(outside, centre, &wide).unwrap();
     assert_eq!(path.reason, Some(Reason::Sealed));
 }
+
+/// A 20 m room with seeded random boxes: leaves of many sizes.
+fn cluttered_scene(seed: u64) -> Scene {
+    let mut b = SceneBuilder::new("clutter", UpAxis::Y);
+    add_box(
+        &mut b,
+        "floor",
+        DVec3::new(-10.0, -0.2, -10.0),
+        DVec3::new(10.0, 0.0, 10.0),
+    );
+    let mut state = seed;
+    let mut unit = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        (state % 10_000) as f64 / 10_000.0
+    };
+    for i in 0..25 {
+        let centre = DVec3::new(unit() * 18.0 - 9.0, unit() * 6.0, unit() * 18.0 - 9.0);
+        let half = DVec3::new(0.2 + unit() * 2.0, 0.2 + unit() * 2.0, 0.2 + unit() * 2.0);
+        add_box(&mut b, &format!("box{i}"), centre - half, centre + half);
+    }
+    b.build().unwrap()
+}
+
+#[test]
+fn the_free_leaf_graph_gives_the_answers_of_look_ups() {
+    let scene = cluttered_scene(0x5eed);
+    let bird = eagle(0.7);
+    let model = FlightModel::build(&scene, &bird, DEFAULT_REFINE).unwrap();
+    assert!(model.graph().is_some(), "a small octree gets its graph");
+    let plain = FlightModel::from_parts(
+        model.tree().clone(),
+        model.components().clone(),
+        bird.half_extents(),
+        bird.largest_edge(),
+    );
+    assert!(plain.graph().is_none());
+    let mut state = 0x9e37_79b9_u64;
+    let mut point = move || {
+        let mut c = [0.0; 3];
+        for v in &mut c {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            *v = (state % 10_000) as f64 / 10_000.0;
+        }
+        DVec3::new(c[0] * 19.0 - 9.5, c[1] * 7.0 + 0.2, c[2] * 19.0 - 9.5)
+    };
+    let mut found = 0;
+    for _ in 0..60 {
+        let (a, b) = (point(), point());
+        let (start, goal) = (local(&scene, a.to_array()), local(&scene, b.to_array()));
+        for (any_angle, heuristic_weight) in [(true, 1.0), (true, 1.1), (false, 1.0)] {
+            let options = FlightOptions {
+                any_angle,
+                heuristic_weight,
+                ..FlightOptions::default()
+            };
+            let with = model.plan(start, goal, &options).unwrap();
+            let without = plain.plan(start, goal, &options).unwrap();
+            let what = format!("{a} -> {b}, any angle {any_angle}, weight {heuristic_weight}");
+            assert_eq!(with.status, without.status, "{what}");
+            assert_eq!(with.waypoints, without.waypoints, "{what}");
+            assert_eq!(with.length, without.length, "{what}");
+            assert_eq!(with.expanded, without.expanded, "{what}");
+            assert_eq!(with.tests, without.tests, "{what}");
+            found += usize::from(with.status == Status::Found && with.expanded > 0);
+        }
+    }
+    // Most of them search (not only straight segments or blocked ends).
+    assert!(found > 60, "{found} searched paths");
+}
+
+#[test]
+fn a_bad_heuristic_weight_is_refused() {
+    let scene = wall_scene();
+    let model = FlightModel::build(&scene, &eagle(1.0), DEFAULT_REFINE).unwrap();
+    for w in [0.5, f64::NAN, f64::INFINITY, -1.0] {
+        let options = FlightOptions {
+            heuristic_weight: w,
+            ..FlightOptions::default()
+        };
+        let e = model.plan(Vec3::ZERO, Vec3::ONE, &options).unwrap_err();
+        assert!(e.to_string().contains("heuristic weight"), "{e}");
+    }
+}

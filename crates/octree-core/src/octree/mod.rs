@@ -11,6 +11,7 @@
 
 mod blocks;
 mod components;
+mod graph;
 mod gray;
 mod leaves;
 mod occupancy;
@@ -20,6 +21,7 @@ mod triangles;
 mod voxelize;
 
 pub use components::{BUCKET_LEVELS, ComponentLookup, FreeComponents, RawComponents};
+pub use graph::FreeGraph;
 pub use gray::GrayKeys;
 pub use occupancy::{Marking, OccupancyParams, Resolution, sample_triangle};
 pub use query::{Adjacency, Crossing, Hit};
@@ -54,8 +56,13 @@ impl RootCube {
     /// Bounds of the cell `key`.
     #[must_use]
     pub fn cell_bounds(&self, key: MortonKey) -> Aabb {
-        let h = self.cell_size(key.level());
-        let min = self.min.as_dvec3() + key.cell().as_dvec3() * h;
+        self.bounds_at(key.level(), key.cell())
+    }
+
+    /// Bounds of the cell at `level` with integer coordinates `cell`.
+    pub(crate) fn bounds_at(&self, level: u8, cell: UVec3) -> Aabb {
+        let h = self.cell_size(level);
+        let min = self.min.as_dvec3() + cell.as_dvec3() * h;
         Aabb {
             min: min.as_vec3(),
             max: (min + DVec3::splat(h)).as_vec3(),

@@ -4,6 +4,9 @@
 
 use glam::{DVec3, U64Vec3, Vec3};
 
+use std::ops::Range;
+
+use super::graph::{FreeGraph, GraphCursor};
 use super::leaves::coarsest_in_gap;
 use super::{Leaf, LinearOctree, PayloadKind};
 use crate::geometry::Aabb;
@@ -78,6 +81,52 @@ fn slab(a: DVec3, d: DVec3, min: DVec3, max: DVec3) -> (f64, f64) {
         }
     }
     (enter, exit)
+}
+
+/// How a segment walk finds the leaf holding each deepest-level cell it
+/// steps into.
+struct Locator<'a> {
+    /// The free-leaf graph's cursor, tried first when there is a graph.
+    graph: Option<GraphCursor<'a>>,
+    /// The empty gap of the curve the last empty leaf came from: a walk
+    /// through open space often stays in one, and needs no search there.
+    gap: Range<u64>,
+    /// Where the last look-up landed: the next cell is a neighbour,
+    /// usually in the same block or a few keys away.
+    hint: usize,
+}
+
+impl Default for Locator<'_> {
+    fn default() -> Self {
+        Self {
+            graph: None,
+            gap: 0..0,
+            hint: usize::MAX,
+        }
+    }
+}
+
+impl Locator<'_> {
+    fn leaf_at(&mut self, tree: &LinearOctree, cell: U64Vec3) -> Leaf {
+        if let Some(leaf) = self.graph.as_mut().and_then(|g| g.step(cell)) {
+            return leaf;
+        }
+        let position = encode(cell.as_uvec3());
+        let leaf = if self.gap.contains(&position) {
+            Leaf {
+                key: coarsest_in_gap(position, &self.gap),
+                gray: None,
+            }
+        } else {
+            let (leaf, gap) = tree.leaf_and_gap_near(position, &mut self.hint);
+            self.gap = gap;
+            leaf
+        };
+        if let Some(g) = &mut self.graph {
+            g.moved_to(leaf);
+        }
+        leaf
+    }
 }
 
 impl LinearOctree {
@@ -159,6 +208,17 @@ impl LinearOctree {
     /// through are skipped without visiting their leaves.
     pub fn free_neighbors_into(&self, key: MortonKey, adjacency: Adjacency, out: &mut Vec<Leaf>) {
         self.neighbors_by(key, adjacency, true, out);
+    }
+
+    /// The empty leaves across `key`'s three faces on the positive side
+    /// (`+x`, `+y`, `+z`), appended to `out`: each face-adjacent pair of
+    /// leaves is found once, from the leaf on the negative side.
+    pub(crate) fn free_neighbors_ahead(&self, key: MortonKey, out: &mut Vec<Leaf>) {
+        let cell = deep_range(key);
+        let mut hint = usize::MAX;
+        for d in [[1, 0, 0], [0, 1, 0], [0, 0, 1]] {
+            self.neighbors_into(key, cell, d, true, out, &mut hint);
+        }
     }
 
     fn neighbors_by(
@@ -249,7 +309,37 @@ impl LinearOctree {
     /// Visits the leaves of [`LinearOctree::segment_leaves`] in order
     /// without collecting them, until `visit` returns `false`. Returns
     /// whether the walk reached the end of the segment.
-    pub fn walk_segment(&self, a: Vec3, b: Vec3, mut visit: impl FnMut(Crossing) -> bool) -> bool {
+    pub fn walk_segment(&self, a: Vec3, b: Vec3, visit: impl FnMut(Crossing) -> bool) -> bool {
+        self.walk(a, b, Locator::default(), visit)
+    }
+
+    /// [`LinearOctree::walk_segment`] stepping through the free leaves of
+    /// `graph` (built from this octree) from leaf to face neighbour instead
+    /// of looking each up; `from` is the free leaf the walk starts in, if
+    /// known. The same leaves, in the same order.
+    pub fn walk_segment_in(
+        &self,
+        graph: &FreeGraph,
+        from: Option<u32>,
+        a: Vec3,
+        b: Vec3,
+        visit: impl FnMut(Crossing) -> bool,
+    ) -> bool {
+        debug_assert!(graph.fits(self), "a graph of another octree");
+        let locator = Locator {
+            graph: Some(GraphCursor { graph, at: from }),
+            ..Locator::default()
+        };
+        self.walk(a, b, locator, visit)
+    }
+
+    fn walk(
+        &self,
+        a: Vec3,
+        b: Vec3,
+        mut locator: Locator<'_>,
+        mut visit: impl FnMut(Crossing) -> bool,
+    ) -> bool {
         let (a, b) = (a.as_dvec3(), b.as_dvec3());
         let d = b - a;
         let rmin = self.root.min.as_dvec3();
@@ -261,27 +351,11 @@ impl LinearOctree {
         }
         let scale = f64::from(self.root.size) / (1u64 << MAX_LEVEL) as f64;
         let mut cell = self.directed_cell(a + d * t, d);
-        // The empty gap of the curve the last empty leaf came from: a walk
-        // through open space often stays in one, and needs no search there.
-        let mut gap = 0..0;
-        // Where the last look-up landed: the next cell is a neighbour,
-        // usually in the same block or a few keys away.
-        let mut hint = usize::MAX;
         // A segment crosses at most 3 * 2^depth cells of the finest level,
         // and fewer of coarser leaves: a bound that never stops a real walk.
         let limit = 3 * (1usize << self.depth) + 8;
         for _ in 0..limit {
-            let position = encode(cell.as_uvec3());
-            let leaf = if gap.contains(&position) {
-                Leaf {
-                    key: coarsest_in_gap(position, &gap),
-                    gray: None,
-                }
-            } else {
-                let (leaf, found_gap) = self.leaf_and_gap_near(position, &mut hint);
-                gap = found_gap;
-                leaf
-            };
+            let leaf = locator.leaf_at(self, cell);
             // The leaf holds `cell`: its corners are `cell` rounded down
             // to the leaf's size, and one size on.
             let shift = u32::from(MAX_LEVEL - leaf.key.level());

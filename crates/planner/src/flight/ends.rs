@@ -3,7 +3,7 @@
 //! pocket into the other end's component.
 
 use glam::Vec3;
-use octree_core::octree::Adjacency;
+use octree_core::octree::{Adjacency, ComponentLookup};
 use octree_core::{Aabb, Leaf, MortonKey};
 
 use super::FlightModel;
@@ -58,6 +58,15 @@ impl FlightModel {
             .ok_or(Reason::InsideGeometry)
     }
 
+    /// The component of the free leaf `key`: read from the graph's labels
+    /// when the model has them, else looked up (labelling its bucket).
+    fn component(&self, lookup: &mut ComponentLookup<'_>, key: MortonKey) -> Option<u32> {
+        match self.graph.as_ref().and_then(|g| g.index_of(key)) {
+            Some(i) => self.leaf_components.get(i as usize).copied(),
+            None => lookup.of(key),
+        }
+    }
+
     /// The free point nearest `p` within `snap` metres, with its leaf,
     /// among the free leaves `want` accepts.
     pub(super) fn snap(&self, p: Vec3, snap: f32, want: Want) -> Option<(Vec3, Leaf, f32)> {
@@ -66,9 +75,9 @@ impl FlightModel {
             leaf.is_empty()
                 && match want {
                     Want::Any => true,
-                    Want::Component(c) => lookup.of(leaf.key) == Some(c),
-                    Want::Open => lookup
-                        .of(leaf.key)
+                    Want::Component(c) => self.component(&mut lookup, leaf.key) == Some(c),
+                    Want::Open => self
+                        .component(&mut lookup, leaf.key)
                         .is_some_and(|c| self.components.is_open(c)),
                 }
         };
@@ -139,7 +148,10 @@ impl FlightModel {
         g: &mut (Vec3, Leaf, f32),
     ) -> Ends {
         let mut lookup = self.components.lookup(&self.tree);
-        let (Some(cs), Some(cg)) = (lookup.of(s.1.key), lookup.of(g.1.key)) else {
+        let (Some(cs), Some(cg)) = (
+            self.component(&mut lookup, s.1.key),
+            self.component(&mut lookup, g.1.key),
+        ) else {
             return Ends::Joined;
         };
         if cs == cg {

@@ -2,6 +2,7 @@
 //! walks back and shortens its path.
 
 use glam::{DVec3, Vec3};
+use octree_core::octree::{Adjacency, FreeGraph};
 use octree_core::{Leaf, MortonKey};
 
 use super::{FlightModel, FlightOptions};
@@ -36,11 +37,24 @@ impl FlightModel {
                 return;
             }
         }
+        // The graph joins leaves across faces only.
+        let graph = self
+            .graph
+            .as_ref()
+            .filter(|_| options.adjacency == Adjacency::Face);
+        let (Some(start_node), Some(goal_node)) =
+            (node_of(graph, start_leaf), node_of(graph, goal_leaf))
+        else {
+            // Free leaves of the model's own octree are in its graph.
+            path.status = Status::Unreachable;
+            return;
+        };
         let mut leaves = Leaves {
             model: self,
+            graph,
             options,
             goal: goal_d,
-            goal_key: goal_leaf.key.raw(),
+            goal_node,
             los_tests: 0,
             near: Vec::new(),
         };
@@ -54,7 +68,7 @@ impl FlightModel {
             &mut leaves,
             &mut table,
             &mut open,
-            (start_leaf.key.raw(), start.as_dvec3()),
+            (start_node, start.as_dvec3()),
             &limits,
         );
         path.expanded = outcome.expanded;
@@ -70,17 +84,30 @@ impl FlightModel {
         } else {
             table.get(end).label
         };
-        // Walk back; the last leg goes from the end leaf's entry point to
-        // the end point (inside one free leaf), or straight from its
-        // parent when that is in sight.
+        self.finish(&chain, end_point, graph, options, path);
+    }
+
+    /// The path through the leaves of `chain` (nodes and the points they
+    /// were entered at) to `end_point`, shortened, into `path`: the last
+    /// leg goes from the end leaf's entry point to the end point (inside
+    /// one free leaf), or straight from its parent when that is in sight.
+    fn finish(
+        &self,
+        chain: &[(u64, DVec3)],
+        end_point: DVec3,
+        graph: Option<&FreeGraph>,
+        options: &FlightOptions,
+        path: &mut Answer,
+    ) {
         // (A walk back holds at least its end.)
         let Some((&(_, entry), before)) = chain.split_last() else {
             return;
         };
         let from_parent = options.any_angle
-            && before.last().is_some_and(|&(_, p)| {
+            && before.last().is_some_and(|&(node, p)| {
                 path.tests += 1;
-                self.line_of_sight(p.as_vec3(), end_point.as_vec3())
+                let leaf = graph.map(|_| node as u32);
+                self.sight_from(leaf, p.as_vec3(), end_point.as_vec3())
             });
         let mut points = vec![end_point];
         if !from_parent && entry != end_point {
@@ -100,23 +127,52 @@ impl FlightModel {
     }
 }
 
+/// A free leaf as a search node: its index in the model's graph when it
+/// has one (index order is raw key order, so ties break alike), else its
+/// raw Morton key.
+fn node_of(graph: Option<&FreeGraph>, leaf: Leaf) -> Option<u64> {
+    match graph {
+        Some(g) => g.index_of(leaf.key).map(u64::from),
+        None => Some(leaf.key.raw()),
+    }
+}
+
 /// The free leaves of a flight model as a search space: a node is a leaf
-/// (its raw Morton key), its label the point where the path enters it.
+/// (see [`node_of`]), its label the point where the path enters it.
 /// Each step goes from that point to a point of the shared face (edge,
 /// corner), [`Leaves::crossing`], so it stays inside one free leaf. The any-angle
 /// mode is Lazy Theta*: straight moves are tested once, when their leaf
 /// is expanded.
 pub(super) struct Leaves<'a> {
     model: &'a FlightModel,
+    graph: Option<&'a FreeGraph>,
     options: &'a FlightOptions,
     goal: DVec3,
-    goal_key: u64,
+    goal_node: u64,
     los_tests: usize,
-    /// Scratch for a leaf's neighbours.
+    /// Scratch for a leaf's neighbours (without a graph).
     near: Vec<Leaf>,
 }
 
 impl Leaves<'_> {
+    /// The graph index of `node`, when the model has a graph.
+    fn index(&self, node: u64) -> Option<u32> {
+        self.graph.map(|_| node as u32)
+    }
+
+    /// The bounds of the leaf `node`.
+    fn bounds(&self, node: u64) -> Option<(DVec3, DVec3)> {
+        let b = match self.graph {
+            Some(g) => g.bounds(node as u32, &self.model.tree.root()),
+            None => self
+                .model
+                .tree
+                .root()
+                .cell_bounds(MortonKey::from_raw(node)?),
+        };
+        Some((b.min.as_dvec3(), b.max.as_dvec3()))
+    }
+
     /// Where a step from `point` crosses the shared face (edge, corner)
     /// `lo..hi` of two leaves, chosen to keep `|point - x| + |x - goal|`
     /// small: on a face, where the straight line to the goal meets its
@@ -168,40 +224,50 @@ impl Space for Leaves<'_> {
     type Cost = f64;
 
     fn heuristic(&self, _: u64, point: &DVec3) -> f64 {
-        point.distance(self.goal)
+        point.distance(self.goal) * self.options.heuristic_weight
     }
 
-    fn is_goal(&self, key: u64) -> bool {
-        key == self.goal_key
+    fn is_goal(&self, node: u64) -> bool {
+        node == self.goal_node
     }
 
     fn successors(
         &mut self,
-        key: u64,
+        node: u64,
         point: &DVec3,
         mut skip: impl FnMut(u64) -> bool,
         out: &mut Vec<Step<u64, DVec3, f64>>,
     ) {
         out.clear();
-        let Some(here) = MortonKey::from_raw(key) else {
+        let Some((lo_a, hi_a)) = self.bounds(node) else {
             return;
         };
-        let (lo_a, hi_a) = self.model.bounds(here);
         let mut near = std::mem::take(&mut self.near);
-        self.model
-            .tree
-            .free_neighbors_into(here, self.options.adjacency, &mut near);
-        for &next in &near {
-            if !next.is_empty() || skip(next.key.raw()) {
-                continue;
-            }
-            let (lo_b, hi_b) = self.model.bounds(next.key);
+        let mut step = |to: u64, (lo_b, hi_b): (DVec3, DVec3)| {
             let cross = self.crossing(*point, lo_a.max(lo_b), hi_a.min(hi_b));
             out.push(Step {
-                to: next.key.raw(),
+                to,
                 label: cross,
                 cost: point.distance(cross),
             });
+        };
+        if let Some(graph) = self.graph {
+            let root = self.model.tree.root();
+            for &next in graph.neighbors(node as u32) {
+                if !skip(u64::from(next)) {
+                    let b = graph.bounds(next, &root);
+                    step(u64::from(next), (b.min.as_dvec3(), b.max.as_dvec3()));
+                }
+            }
+        } else if let Some(here) = MortonKey::from_raw(node) {
+            self.model
+                .tree
+                .free_neighbors_into(here, self.options.adjacency, &mut near);
+            for &next in &near {
+                if next.is_empty() && !skip(next.key.raw()) {
+                    step(next.key.raw(), self.model.bounds(next.key));
+                }
+            }
         }
         self.near = near;
     }
@@ -220,19 +286,19 @@ impl Space for Leaves<'_> {
 
     fn sight(&mut self, (leaf, from): (u64, &DVec3), (_, to): (u64, &DVec3)) -> bool {
         // A plain move stays in its (closed, convex, free) leaf.
-        if let Some(key) = MortonKey::from_raw(leaf) {
-            let (lo, hi) = self.model.bounds(key);
-            if to.cmpge(lo).all() && to.cmple(hi).all() {
-                return true;
-            }
+        if let Some((lo, hi)) = self.bounds(leaf)
+            && to.cmpge(lo).all()
+            && to.cmple(hi).all()
+        {
+            return true;
         }
         self.los_tests += 1;
-        self.model.line_of_sight(from.as_vec3(), to.as_vec3())
+        self.model
+            .sight_from(self.index(leaf), from.as_vec3(), to.as_vec3())
     }
 
     fn step_into(&mut self, (from, point): (u64, &DVec3), to: u64) -> Option<(DVec3, f64)> {
-        let (a, b) = (MortonKey::from_raw(from)?, MortonKey::from_raw(to)?);
-        let ((lo_a, hi_a), (lo_b, hi_b)) = (self.model.bounds(a), self.model.bounds(b));
+        let ((lo_a, hi_a), (lo_b, hi_b)) = (self.bounds(from)?, self.bounds(to)?);
         let cross = self.crossing(*point, lo_a.max(lo_b), hi_a.min(hi_b));
         Some((cross, point.distance(cross)))
     }

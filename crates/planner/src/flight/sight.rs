@@ -11,6 +11,12 @@ impl FlightModel {
     /// its interior.
     #[must_use]
     pub fn line_of_sight(&self, a: Vec3, b: Vec3) -> bool {
+        self.sight_from(None, a, b)
+    }
+
+    /// [`FlightModel::line_of_sight`], the walk starting from free leaf
+    /// `from` of the graph (its index) when that is known.
+    pub(super) fn sight_from(&self, from: Option<u32>, a: Vec3, b: Vec3) -> bool {
         let (ad, bd) = (a.as_dvec3(), b.as_dvec3());
         let root = self.tree.root();
         let finest = root.cell_size(self.tree.depth());
@@ -18,7 +24,7 @@ impl FlightModel {
         // segment's 1e-9 of its length can clip a corner) only touch.
         let tol = finest * 1e-9;
         let length = ad.distance(bd);
-        self.tree.walk_segment(a, b, |c| {
+        self.walk(from, a, b, |c| {
             if c.leaf.is_empty() || (c.t_exit - c.t_enter) * length <= tol {
                 return true;
             }
@@ -45,9 +51,25 @@ impl FlightModel {
             let (p, q) = ((p + nudge).as_vec3(), (q + nudge).as_vec3());
             root.contains(p)
                 && root.contains(q)
-                && self.tree.walk_segment(p, q, |d| {
+                && self.walk(None, p, q, |d| {
                     d.leaf.is_empty() || (d.t_exit - d.t_enter) * stretch <= tol
                 })
         })
+    }
+
+    /// The leaves the segment `a..b` passes through, in order, until
+    /// `visit` says stop: through the free-leaf graph when there is one
+    /// (from leaf `from`, if known), else by look-ups.
+    fn walk(
+        &self,
+        from: Option<u32>,
+        a: Vec3,
+        b: Vec3,
+        visit: impl FnMut(octree_core::octree::Crossing) -> bool,
+    ) -> bool {
+        match &self.graph {
+            Some(graph) => self.tree.walk_segment_in(graph, from, a, b, visit),
+            None => self.tree.walk_segment(a, b, visit),
+        }
     }
 }

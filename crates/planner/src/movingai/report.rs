@@ -8,8 +8,9 @@ use crate::flight::{FlightModel, FlightOptions};
 use crate::outcome::Status;
 
 /// Runs the octree flight planner (any-angle, point character, leaves
-/// joined by `adjacency`) on `problems`, paths between voxel centres; a
-/// path that enters a blocked voxel counts as a mismatch.
+/// joined by `adjacency`, the heuristic weighted by `weight`) on
+/// `problems`, paths between voxel centres; a path that enters a blocked
+/// voxel, or a problem the planner refuses, counts as a mismatch.
 ///
 /// # Errors
 /// A map too large for the octree ([`voxel_octree`]).
@@ -18,6 +19,7 @@ pub fn run_octree(
     problems: &[Problem],
     load_ms: f64,
     adjacency: Adjacency,
+    weight: f64,
 ) -> Result<Report, MovingAiError> {
     let clock = std::time::Instant::now();
     let model = FlightModel::from_tree(voxel_octree(map)?, Vec3::ZERO, 1.0);
@@ -26,6 +28,7 @@ pub fn run_octree(
         snap: Some(0.0),
         partial: false,
         adjacency,
+        heuristic_weight: weight,
         ..FlightOptions::default()
     };
     let centre = |v: [u32; 3]| UVec3::from(v).as_vec3() + 0.5;

@@ -77,6 +77,9 @@ pub struct PlanOptions {
 pub struct Search {
     /// Flyers: any-angle paths (Lazy Theta*) instead of leaf-to-leaf A*.
     pub any_angle: bool,
+    /// Flyers: the factor on the search's heuristic
+    /// ([`FlightOptions::heuristic_weight`]).
+    pub heuristic_weight: f64,
     /// Nodes a search expands at most.
     pub node_budget: usize,
     /// Distance within which a blocked start or goal moves to free space
@@ -94,6 +97,7 @@ impl From<Search> for PlanOptions {
         Self {
             flight: FlightOptions {
                 any_angle: s.any_angle,
+                heuristic_weight: s.heuristic_weight,
                 node_budget: s.node_budget,
                 snap: s.snap,
                 partial: s.partial,

@@ -177,6 +177,7 @@ impl SearchSettings {
     pub fn options(&self) -> PlanOptions {
         PlanOptions::from(Search {
             any_angle: self.any_angle,
+            heuristic_weight: planner::flight::DEFAULT_HEURISTIC_WEIGHT,
             node_budget: self.budget_k.max(1) as usize * 1000,
             snap: self.snap_m,
             partial: self.partial,

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use octree_core::UpAxis;
 use octree_core::octree::Adjacency;
-use planner::flight::DEFAULT_REFINE;
+use planner::flight::{DEFAULT_HEURISTIC_WEIGHT, DEFAULT_REFINE};
 
 #[derive(Parser)]
 #[command(
@@ -110,6 +110,11 @@ pub(crate) struct PlanArgs {
     /// Leaf-to-leaf A* instead of any-angle paths.
     #[arg(long)]
     pub(crate) grid_paths: bool,
+    /// Flyers: the factor on the search's distance-to-goal heuristic, at
+    /// least 1 (1: the plain search, slower, paths a fraction of a percent
+    /// shorter).
+    #[arg(long, default_value_t = DEFAULT_HEURISTIC_WEIGHT)]
+    pub(crate) weight: f64,
     /// Levels below the 2/3 rule near geometry (flyers).
     #[arg(long, default_value_t = DEFAULT_REFINE)]
     pub(crate) refine: u8,
@@ -210,6 +215,9 @@ pub(crate) enum Command {
         /// Which octree leaves are joined (octree mode).
         #[arg(long, value_enum, default_value = "face")]
         adjacency: AdjacencyArg,
+        /// The factor on the octree search's heuristic, at least 1.
+        #[arg(long, default_value_t = DEFAULT_HEURISTIC_WEIGHT)]
+        weight: f64,
         /// Print one JSON object on stdout instead of text.
         #[arg(long)]
         json: bool,

@@ -49,6 +49,7 @@ pub(crate) fn movingai(
     mode: SearchMode,
     limit: Option<usize>,
     adjacency: octree_core::octree::Adjacency,
+    weight: f64,
     json: bool,
 ) -> Result<(), CliError> {
     let start = Instant::now();
@@ -58,7 +59,7 @@ pub(crate) fn movingai(
     let problems = movingai::spread(&problems, limit);
     let report = match mode {
         SearchMode::Grid => movingai::run_grid(&voxels, &problems, load_ms),
-        SearchMode::Octree => movingai::run_octree(&voxels, &problems, load_ms, adjacency)?,
+        SearchMode::Octree => movingai::run_octree(&voxels, &problems, load_ms, adjacency, weight)?,
     };
     print(json, &report, text::movingai_report)
 }
@@ -213,6 +214,7 @@ pub(crate) fn batch(args: &PlanArgs, queries: &Path) -> Result<(), CliError> {
 fn plan_options(args: &PlanArgs) -> PlanOptions {
     PlanOptions::from(Search {
         any_angle: !args.grid_paths,
+        heuristic_weight: args.weight,
         node_budget: args.budget,
         snap: args.snap,
         partial: !args.no_partial,

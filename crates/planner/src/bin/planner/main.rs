@@ -26,8 +26,9 @@ fn run(cli: Cli) -> Result<(), CliError> {
             mode,
             limit,
             adjacency,
+            weight,
             json,
-        } => commands::movingai(&map, &scen, mode, limit, adjacency.into(), json),
+        } => commands::movingai(&map, &scen, mode, limit, adjacency.into(), weight, json),
         Command::Build(args) => commands::build(&args),
         Command::Plan {
             args,
