@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use crate::character::{Character, Role};
 use crate::store::BuildKey;
-use octree_core::octree::FreeComponents;
+use octree_core::octree::{FreeComponents, FreeGraph};
 
 /// Which octree to build.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -150,6 +150,13 @@ pub struct BuildReport {
     /// Heap bytes of the components' labels (a flyer's build), apart from
     /// `bytes`.
     pub components_bytes: Option<usize>,
+    /// Heap bytes of the free-leaf graph a flight model searches (a
+    /// flyer's build, when it fits
+    /// [`GRAPH_MAX_BYTES`](crate::flight::GRAPH_MAX_BYTES); `None` above:
+    /// such an octree is searched through look-ups), apart from `bytes`.
+    pub graph_bytes: Option<usize>,
+    /// Time of the graph's build in milliseconds.
+    pub graph_ms: Option<f64>,
     /// Worker threads used.
     pub threads: usize,
     /// Where `--out` wrote the structure, its size and the write time.
@@ -241,6 +248,22 @@ pub fn run(
         }),
         BuildRequest::Occupancy(_) | BuildRequest::Flight { .. } => (None, None),
     };
+    let graph = match request {
+        BuildRequest::Flight { .. }
+            if FreeGraph::estimate_bytes(tree.empty_count())
+                <= crate::flight::GRAPH_MAX_BYTES.min(limits.memory_budget) =>
+        {
+            pool.install(|| {
+                let start = Instant::now();
+                let graph = FreeGraph::build(&tree, limits)?;
+                Ok::<_, OctreeError>(Some((
+                    graph.heap_bytes(),
+                    start.elapsed().as_secs_f64() * 1e3,
+                )))
+            })?
+        }
+        _ => None,
+    };
     let (empty, max_depth) = tree.leaf_stats();
     let leaves = tree.gray_count() + empty;
     let bytes = tree.heap_bytes();
@@ -266,6 +289,8 @@ pub fn run(
             .map(|c| (0..c.count() as u32).filter(|&i| !c.is_open(i)).count()),
         components_ms,
         components_bytes: components.as_ref().map(FreeComponents::heap_bytes),
+        graph_bytes: graph.map(|g| g.0),
+        graph_ms: graph.map(|g| g.1),
         threads: pool.current_num_threads(),
         saved: None,
     };

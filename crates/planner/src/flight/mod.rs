@@ -130,11 +130,12 @@ pub enum FlightError {
     },
 }
 
-/// The default [`FlightOptions::heuristic_weight`]. On the Moving AI maps
-/// (1,000 problems each) it expands 3-9 times fewer leaves than the plain
-/// search, and the mean length over the grid optimum grows by at most
-/// 0.0015.
-pub const DEFAULT_HEURISTIC_WEIGHT: f64 = 1.0;
+/// The default [`FlightOptions::heuristic_weight`]. On the six Moving AI
+/// maps (1,000 problems each) it expands 1.2 (the small Simple map) to 9
+/// times fewer leaves than the plain search, and the mean length over the
+/// grid optimum grows by 0.0003 to 0.0021. In a maze (long indoor flights)
+/// it saves little: the search still fills the dead ends.
+pub const DEFAULT_HEURISTIC_WEIGHT: f64 = 1.1;
 
 /// Levels below the 2/3 rule that the configuration-space octree refines to
 /// near geometry by default.
@@ -184,7 +185,7 @@ impl FlightModel {
     }
 
     /// A model over `tree` with its components labelled, without a graph.
-    fn labelled(tree: LinearOctree, half_extents: Vec3, largest_edge: f32) -> Self {
+    pub(crate) fn labelled(tree: LinearOctree, half_extents: Vec3, largest_edge: f32) -> Self {
         let clock = Instant::now();
         let components = tree.free_components();
         let components_ms = clock.elapsed().as_secs_f64() * 1e3;

@@ -27,12 +27,15 @@ impl FlightModel {
     /// (obstacles in configuration space are unions of axis-aligned cubes,
     /// so a taut path bends round axis-aligned edges, and `b` must be able
     /// to slide along them), with steps halving down to a fraction of the
-    /// finest leaf, keeping a move only when both legs stay in sight and
+    /// finest leaf (24 tries at most), keeping a move only when both legs stay in sight and
     /// the path gets shorter.
     pub(super) fn tighten(&self, points: &mut [DVec3], los_tests: &mut usize) {
         const PASSES: usize = 3;
         const HALVINGS: usize = 10;
-        const STEPS: usize = 48;
+        const STEPS: usize = 24;
+        // Moves below a hundredth of the finest leaf shorten a path by
+        // less than a millionth (measured on the Moving AI maps).
+        const FLOOR: f64 = 1e-2;
         let finest = self.tree.root().cell_size(self.tree.depth());
         let legs = |a: DVec3, b: DVec3, c: DVec3| a.distance(b) + b.distance(c);
         for _ in 0..PASSES {
@@ -58,7 +61,7 @@ impl FlightModel {
                 let (a, c) = (points[i - 1], points[i + 1]);
                 let mut step = 0.25 * a.distance(points[i]).min(points[i].distance(c));
                 let mut tries = 0;
-                while step > finest * 1e-3 && tries < STEPS {
+                while step > finest * FLOOR && tries < STEPS {
                     let b = points[i];
                     let better = [
                         DVec3::X,

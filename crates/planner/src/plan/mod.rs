@@ -179,10 +179,11 @@ impl<'s> Planner<'s> {
             let bvh = TriangleBvh::new(scene);
             setup.bvh_ms = clock.elapsed().as_secs_f64() * 1e3;
             let (half, edge) = (character.half_extents(), character.largest_edge());
-            let model = match components {
+            let mut model = match components {
                 Some(c) => FlightModel::from_parts(tree, c, half, edge),
-                None => pool.install(|| FlightModel::from_tree(tree, half, edge)),
+                None => pool.install(|| FlightModel::labelled(tree, half, edge)),
             };
+            pool.install(|| model.attach_graph(limits))?;
             setup.note_components(&model);
             setup.warnings.extend(ignored_forbidden_list(character));
             save(&mut setup, model.tree(), Some(model.components()))?;

@@ -43,6 +43,13 @@ pub struct Setup {
     pub components: Option<usize>,
     /// Flyers: how many components are sealed pockets.
     pub sealed_components: Option<usize>,
+    /// Flyers: building the free-leaf graph the search reads,
+    /// milliseconds; `None` without one (an octree over
+    /// [`GRAPH_MAX_BYTES`](crate::flight::GRAPH_MAX_BYTES), searched
+    /// through look-ups).
+    pub graph_ms: Option<f64>,
+    /// Flyers: the graph's heap bytes.
+    pub graph_bytes: Option<usize>,
     /// How the structure was obtained.
     pub cache: CacheUse,
     /// Worker threads of the build.
@@ -63,6 +70,8 @@ impl Setup {
             store_write_ms: None,
             bvh_ms: 0.0,
             components_ms: None,
+            graph_ms: None,
+            graph_bytes: None,
             components: None,
             sealed_components: None,
             cache: CacheUse::Built,
@@ -78,6 +87,10 @@ impl Setup {
         self.components_ms = Some(model.components_ms());
         self.components = Some(c.count());
         self.sealed_components = Some((0..c.count() as u32).filter(|&i| !c.is_open(i)).count());
+        if let Some(g) = model.graph() {
+            self.graph_ms = Some(model.graph_ms());
+            self.graph_bytes = Some(g.heap_bytes());
+        }
     }
 }
 

@@ -73,6 +73,9 @@ pub(crate) fn build_report(r: &BuildReport) -> String {
             format!("\ncomponents {n} ({sealed} sealed), {bytes} bytes ({ms:.1} ms)")
         }
         _ => String::new(),
+    } + &match (r.graph_bytes, r.graph_ms) {
+        (Some(bytes), Some(ms)) => format!("\ngraph      {bytes} bytes ({ms:.1} ms)"),
+        _ => String::new(),
     } + &r.saved.as_ref().map_or_else(String::new, |s| {
         format!(
             "\nsaved      {} ({} bytes, {:.1} ms)",
@@ -167,6 +170,13 @@ fn setup(s: &Setup) -> String {
         let _ = write!(out, ", write {ms:.1} ms");
     }
     let _ = write!(out, ", check BVH {:.1} ms", s.bvh_ms);
+    if let (Some(ms), Some(bytes)) = (s.graph_ms, s.graph_bytes) {
+        let _ = write!(
+            out,
+            ", free-leaf graph {:.1} MB {ms:.1} ms",
+            bytes as f64 / 1e6
+        );
+    }
     if let Some(g) = &s.surface {
         let _ = write!(
             out,
