@@ -337,15 +337,17 @@ pub fn flight_api(data: &[u8]) {
         memory_budget: 64 << 20,
         cancel: None,
     };
-    let Ok(model) = FlightModel::build_limited(&scene, &character, refine, &limits) else {
+    let Ok(mut model) = FlightModel::build_limited(&scene, &character, refine, &limits) else {
         return;
     };
+    model.attach_landmarks(usize::from(data.get(43).copied().unwrap_or(0) % 4));
     let start = Vec3::new(f32_at(data, 3), f32_at(data, 4), f32_at(data, 5));
     let goal = Vec3::new(f32_at(data, 6), f32_at(data, 7), f32_at(data, 8));
     let options = FlightOptions {
         snap: Some(f32_at(data, 9)),
         node_budget: usize::from(data.get(41).copied().unwrap_or(0)) * 100,
         any_angle: data.get(42).is_none_or(|b| b & 1 == 0),
+        heuristic_weight: 1.0 + f64::from(data.get(44).copied().unwrap_or(0) % 64) / 32.0,
         ..FlightOptions::default()
     };
     if let Ok(path) = model.plan(start, goal, &options) {

@@ -401,3 +401,69 @@ fn a_bad_heuristic_weight_is_refused() {
         assert!(e.to_string().contains("heuristic weight"), "{e}");
     }
 }
+
+/// A 20 m room cut by four walls, each open at alternate ends: a
+/// serpentine corridor.
+fn serpentine_scene() -> Scene {
+    let mut b = SceneBuilder::new("serpentine", UpAxis::Y);
+    add_box(
+        &mut b,
+        "floor",
+        DVec3::new(-10.0, -0.2, -10.0),
+        DVec3::new(10.0, 0.0, 10.0),
+    );
+    add_box(
+        &mut b,
+        "ceiling",
+        DVec3::new(-10.0, 3.0, -10.0),
+        DVec3::new(10.0, 3.2, 10.0),
+    );
+    for (i, x) in [-6.0, -2.0, 2.0, 6.0].into_iter().enumerate() {
+        let (z0, z1) = if i % 2 == 0 {
+            (-10.0, 7.5)
+        } else {
+            (-7.5, 10.0)
+        };
+        add_box(
+            &mut b,
+            &format!("wall{i}"),
+            DVec3::new(x - 0.2, 0.0, z0),
+            DVec3::new(x + 0.2, 3.0, z1),
+        );
+    }
+    b.build().unwrap()
+}
+
+#[test]
+fn landmarks_guide_a_long_flight_round_the_walls() {
+    let scene = serpentine_scene();
+    let bird = eagle(0.6);
+    let plain = FlightModel::build(&scene, &bird, DEFAULT_REFINE).unwrap();
+    let mut guided = plain.clone();
+    assert!(guided.attach_landmarks(4));
+    let (start, goal) = (
+        local(&scene, [-8.0, 1.5, -8.0]),
+        local(&scene, [8.0, 1.5, -8.0]),
+    );
+    let options = FlightOptions::default();
+    let a = plain.plan(start, goal, &options).unwrap();
+    let b = guided.plan(start, goal, &options).unwrap();
+    for path in [&a, &b] {
+        assert_eq!(path.status, Status::Found);
+        assert_eq!(path.waypoints.last(), Some(&goal));
+        assert_eq!(
+            first_collision(&scene, &path.waypoints, bird.half_extents()),
+            None
+        );
+    }
+    // Round all four walls: far longer than the 16 m between the ends.
+    let (la, lb) = (a.length.unwrap(), b.length.unwrap());
+    assert!(la > 50.0, "{la}");
+    assert!(lb < la * 1.05, "{lb} against {la}");
+    assert!(
+        b.expanded * 2 < a.expanded,
+        "{} against {}",
+        b.expanded,
+        a.expanded
+    );
+}

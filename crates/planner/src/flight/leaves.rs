@@ -5,7 +5,7 @@ use glam::{DVec3, Vec3};
 use octree_core::octree::{Adjacency, FreeGraph};
 use octree_core::{Leaf, MortonKey};
 
-use super::{FlightModel, FlightOptions};
+use super::{FlightModel, FlightOptions, Landmarks};
 use crate::outcome::{Answer, Status};
 use crate::search::{self, AnyAngle, BinaryOpen, HashTable, Limits, Settled, Space, Step, Table};
 
@@ -49,12 +49,17 @@ impl FlightModel {
             path.status = Status::Unreachable;
             return;
         };
+        let landmarks = graph.and(self.landmarks.as_ref()).map(|l| {
+            let (lo, hi) = self.bounds(goal_leaf.key);
+            (l, 0.5 * lo.distance(hi))
+        });
         let mut leaves = Leaves {
             model: self,
             graph,
             options,
             goal: goal_d,
             goal_node,
+            landmarks,
             los_tests: 0,
             near: Vec::new(),
         };
@@ -149,6 +154,8 @@ pub(super) struct Leaves<'a> {
     options: &'a FlightOptions,
     goal: DVec3,
     goal_node: u64,
+    /// The landmarks and the goal leaf's half diagonal, with a graph.
+    landmarks: Option<(&'a Landmarks, f64)>,
     los_tests: usize,
     /// Scratch for a leaf's neighbours (without a graph).
     near: Vec<Leaf>,
@@ -223,8 +230,16 @@ impl Space for Leaves<'_> {
     type Label = DVec3;
     type Cost = f64;
 
-    fn heuristic(&self, _: u64, point: &DVec3) -> f64 {
-        point.distance(self.goal) * self.options.heuristic_weight
+    fn heuristic(&self, node: u64, point: &DVec3) -> f64 {
+        let mut h = point.distance(self.goal);
+        if let Some((landmarks, goal_half)) = self.landmarks
+            && let Some((lo, hi)) = self.bounds(node)
+        {
+            // Centre to centre, less both leaves' half diagonals.
+            let estimate = landmarks.estimate(node as u32, self.goal_node as u32);
+            h = h.max(estimate - 0.5 * lo.distance(hi) - goal_half);
+        }
+        h * self.options.heuristic_weight
     }
 
     fn is_goal(&self, node: u64) -> bool {

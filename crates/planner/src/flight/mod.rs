@@ -31,6 +31,7 @@
 //! `shorten` (straightening the found path).
 
 mod ends;
+mod landmarks;
 mod leaves;
 mod shorten;
 mod sight;
@@ -45,6 +46,7 @@ use crate::character::Character;
 use crate::outcome::{Answer, Reason, Status};
 
 use ends::Ends;
+pub use landmarks::Landmarks;
 
 /// Search options.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,6 +104,8 @@ pub struct FlightModel {
     graph: Option<FreeGraph>,
     /// The component of each of the graph's leaves (empty without one).
     leaf_components: Vec<u32>,
+    /// Landmark distances over the graph's leaves, when attached.
+    landmarks: Option<Landmarks>,
     /// Milliseconds the graph took to build.
     graph_ms: f64,
     components: FreeComponents,
@@ -136,6 +140,10 @@ pub enum FlightError {
 /// grid optimum grows by 0.0003 to 0.0021. In a maze (long indoor flights)
 /// it saves little: the search still fills the dead ends.
 pub const DEFAULT_HEURISTIC_WEIGHT: f64 = 1.1;
+
+/// Landmarks the command line and [`crate::plan::Planner`]'s users
+/// attach by default ([`FlightModel::attach_landmarks`]).
+pub const DEFAULT_LANDMARKS: usize = 4;
 
 /// Levels below the 2/3 rule that the configuration-space octree refines to
 /// near geometry by default.
@@ -208,6 +216,7 @@ impl FlightModel {
             tree,
             graph: None,
             leaf_components: Vec::new(),
+            landmarks: None,
             graph_ms: 0.0,
             components,
             components_ms: 0.0,
@@ -244,6 +253,24 @@ impl FlightModel {
             Err(OctreeError::OverBudget { .. }) => Ok(false),
             Err(e) => Err(e.into()),
         }
+    }
+
+    /// Computes up to `count` landmarks' distances over the free-leaf
+    /// graph ([`Landmarks`]), which the search then adds to its
+    /// straight-line heuristic. Returns whether the model has them (not
+    /// without a graph).
+    pub fn attach_landmarks(&mut self, count: usize) -> bool {
+        if let Some(graph) = &self.graph {
+            let root = self.tree.root();
+            self.landmarks = Some(Landmarks::build(graph, &root, &self.leaf_components, count));
+        }
+        self.landmarks.is_some()
+    }
+
+    /// The landmarks, when attached.
+    #[must_use]
+    pub fn landmarks(&self) -> Option<&Landmarks> {
+        self.landmarks.as_ref()
     }
 
     /// The free-leaf graph, when the model has one.

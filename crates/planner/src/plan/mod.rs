@@ -20,7 +20,7 @@ use octree_core::{BuildLimits, LinearOctree, OctreeError, Scene, UpAxis};
 
 use crate::character::{Character, Role};
 use crate::collide::TriangleBvh;
-use crate::flight::{FlightError, FlightModel, FlightOptions};
+use crate::flight::{FlightError, FlightModel, FlightOptions, Landmarks};
 use crate::forbidden::ForbiddenSet;
 use crate::octree_build::{BuildError, BuildRequest, build_tree};
 use crate::outcome::Answer;
@@ -215,6 +215,20 @@ impl<'s> Planner<'s> {
             model,
             setup,
         })
+    }
+
+    /// Flyers: computes up to `count` landmarks' distances
+    /// ([`FlightModel::attach_landmarks`]) and notes their time and bytes
+    /// in [`Planner::setup`]; nothing for walkers and crawlers or without
+    /// a free-leaf graph.
+    pub fn attach_landmarks(&mut self, count: usize) {
+        if let Model::Flight(model, _) = &mut self.model {
+            let clock = Instant::now();
+            if model.attach_landmarks(count) {
+                self.setup.landmarks_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
+                self.setup.landmarks_bytes = model.landmarks().map(Landmarks::heap_bytes);
+            }
+        }
     }
 
     /// The character.

@@ -50,6 +50,11 @@ pub struct Setup {
     pub graph_ms: Option<f64>,
     /// Flyers: the graph's heap bytes.
     pub graph_bytes: Option<usize>,
+    /// Flyers: computing the landmarks' distances, milliseconds (`None`
+    /// without landmarks).
+    pub landmarks_ms: Option<f64>,
+    /// Flyers: the landmarks' heap bytes.
+    pub landmarks_bytes: Option<usize>,
     /// How the structure was obtained.
     pub cache: CacheUse,
     /// Worker threads of the build.
@@ -72,6 +77,8 @@ impl Setup {
             components_ms: None,
             graph_ms: None,
             graph_bytes: None,
+            landmarks_ms: None,
+            landmarks_bytes: None,
             components: None,
             sealed_components: None,
             cache: CacheUse::Built,

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use octree_core::UpAxis;
 use octree_core::octree::Adjacency;
-use planner::flight::{DEFAULT_HEURISTIC_WEIGHT, DEFAULT_REFINE};
+use planner::flight::{DEFAULT_HEURISTIC_WEIGHT, DEFAULT_LANDMARKS, DEFAULT_REFINE};
 
 #[derive(Parser)]
 #[command(
@@ -115,6 +115,11 @@ pub(crate) struct PlanArgs {
     /// shorter).
     #[arg(long, default_value_t = DEFAULT_HEURISTIC_WEIGHT)]
     pub(crate) weight: f64,
+    /// Flyers: landmarks whose distances guide the search round walls
+    /// (long indoor flights expand far fewer leaves, for 0.1 s a million
+    /// free leaves each at setup; 0: none).
+    #[arg(long, default_value_t = DEFAULT_LANDMARKS)]
+    pub(crate) landmarks: usize,
     /// Levels below the 2/3 rule near geometry (flyers).
     #[arg(long, default_value_t = DEFAULT_REFINE)]
     pub(crate) refine: u8,

@@ -287,7 +287,7 @@ impl Session {
 
     fn planner(&self, args: &PlanArgs) -> Result<Planner<'_>, CliError> {
         let show = !args.json || args.progress;
-        let planner = with_progress(show, "building the octree", || {
+        let mut planner = with_progress(show, "building the octree", || {
             Planner::new(
                 &self.scene,
                 args.up.into(),
@@ -298,6 +298,9 @@ impl Session {
                 &self.limits,
             )
         })?;
+        if args.landmarks > 0 {
+            planner.attach_landmarks(args.landmarks);
+        }
         for w in &planner.setup.warnings {
             eprintln!("warning: {w}");
         }
