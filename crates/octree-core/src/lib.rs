@@ -9,6 +9,8 @@ pub mod octree;
 pub mod parallel;
 pub mod predicates;
 mod scene;
+#[cfg(test)]
+mod test_rng;
 pub mod union_find;
 
 pub use contacts::{Contact, object_contacts};

@@ -315,6 +315,14 @@ fn a_sealed_pocket_is_answered_without_a_search() {
     assert_eq!(path.reason, Some(Reason::Sealed));
 }
 
+/// Uniform in `[0, 1)` to four digits, from a xorshift state.
+fn unit(state: &mut u64) -> f64 {
+    *state ^= *state << 13;
+    *state ^= *state >> 7;
+    *state ^= *state << 17;
+    (*state % 10_000) as f64 / 10_000.0
+}
+
 /// A 20 m room with seeded random boxes: leaves of many sizes.
 fn cluttered_scene(seed: u64) -> Scene {
     let mut b = SceneBuilder::new("clutter", UpAxis::Y);
@@ -325,12 +333,7 @@ fn cluttered_scene(seed: u64) -> Scene {
         DVec3::new(10.0, 0.0, 10.0),
     );
     let mut state = seed;
-    let mut unit = move || {
-        state ^= state << 13;
-        state ^= state >> 7;
-        state ^= state << 17;
-        (state % 10_000) as f64 / 10_000.0
-    };
+    let mut unit = move || unit(&mut state);
     for i in 0..25 {
         let centre = DVec3::new(unit() * 18.0 - 9.0, unit() * 6.0, unit() * 18.0 - 9.0);
         let half = DVec3::new(0.2 + unit() * 2.0, 0.2 + unit() * 2.0, 0.2 + unit() * 2.0);
@@ -354,13 +357,7 @@ fn the_free_leaf_graph_gives_the_answers_of_look_ups() {
     assert!(plain.graph().is_none());
     let mut state = 0x9e37_79b9_u64;
     let mut point = move || {
-        let mut c = [0.0; 3];
-        for v in &mut c {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            *v = (state % 10_000) as f64 / 10_000.0;
-        }
+        let c = [(); 3].map(|()| unit(&mut state));
         DVec3::new(c[0] * 19.0 - 9.5, c[1] * 7.0 + 0.2, c[2] * 19.0 - 9.5)
     };
     let mut found = 0;

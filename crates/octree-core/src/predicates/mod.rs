@@ -115,13 +115,11 @@ mod tests {
         true
     }
 
-    struct Rng(u64);
+    use crate::test_rng::Rng;
+
     impl Rng {
         fn f(&mut self) -> f64 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 11) as f64 / (1u64 << 53) as f64
+            self.unit()
         }
         fn v(&mut self, s: f64) -> DVec3 {
             DVec3::new(self.f() - 0.5, self.f() - 0.5, self.f() - 0.5) * s

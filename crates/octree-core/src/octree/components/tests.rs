@@ -78,15 +78,7 @@ fn check(tree: &LinearOctree) {
     assert_eq!(FreeComponents::from_raw(raw, tree).unwrap(), fc);
 }
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-}
+use crate::test_rng::Rng;
 
 #[test]
 fn labels_match_a_flood_fill_on_random_trees() {

@@ -6,18 +6,7 @@ use glam::{UVec3, Vec3};
 use super::*;
 use crate::octree::{Adjacency, RootCube};
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
-    }
-    fn unit(&mut self) -> f32 {
-        (self.next() % 1_000_001) as f32 / 1_000_000.0
-    }
-}
+use crate::test_rng::Rng;
 
 /// Gray cells at `depth` with `density` percent, plus (for `mixed`) a few
 /// coarser ones, so that the keys layout is used.
@@ -103,7 +92,8 @@ fn walks_through_the_graph_visit_the_same_leaves() {
         let root = tree.root();
         let point = |rng: &mut Rng| {
             // Some points on the grid planes, some beyond the root.
-            let mut p = root.min + Vec3::new(rng.unit(), rng.unit(), rng.unit()) * root.size;
+            let unit = glam::DVec3::new(rng.unit(), rng.unit(), rng.unit()).as_vec3();
+            let mut p = root.min + unit * root.size;
             if rng.next().is_multiple_of(4) {
                 p.x = root.min.x + (rng.next() % 33) as f32 * root.size / 32.0;
             }
