@@ -12,7 +12,7 @@ use serde::Serialize;
 
 use crate::character::{Character, Role};
 use crate::store::BuildKey;
-use octree_core::octree::{FreeComponents, FreeGraph};
+use octree_core::octree::FreeComponents;
 
 /// Which octree to build.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -249,20 +249,13 @@ pub fn run(
         BuildRequest::Occupancy(_) | BuildRequest::Flight { .. } => (None, None),
     };
     let graph = match request {
-        BuildRequest::Flight { .. }
-            if FreeGraph::estimate_bytes(tree.empty_count())
-                <= crate::flight::GRAPH_MAX_BYTES.min(limits.memory_budget) =>
-        {
-            pool.install(|| {
-                let start = Instant::now();
-                let graph = FreeGraph::build(&tree, limits)?;
-                Ok::<_, OctreeError>(Some((
-                    graph.heap_bytes(),
-                    start.elapsed().as_secs_f64() * 1e3,
-                )))
-            })?
-        }
-        _ => None,
+        BuildRequest::Flight { .. } => pool.install(|| {
+            let start = Instant::now();
+            let graph = crate::flight::flight_graph(&tree, limits)?;
+            let ms = start.elapsed().as_secs_f64() * 1e3;
+            Ok::<_, OctreeError>(graph.map(|g| (g.heap_bytes(), ms)))
+        })?,
+        BuildRequest::Occupancy(_) | BuildRequest::Triangles(_) => None,
     };
     let (empty, max_depth) = tree.leaf_stats();
     let leaves = tree.gray_count() + empty;

@@ -16,21 +16,28 @@ fn add_box(b: &mut SceneBuilder, name: &str, min: DVec3, max: DVec3) {
     b.add_box(name, min, max).unwrap();
 }
 
-/// A 20 m room: floor, and a wall across x = 0 with a 2 m window.
-fn wall_scene() -> Scene {
-    let mut b = SceneBuilder::new("wall", UpAxis::Y);
+/// A 20 m square floor and, at `height` when given, a ceiling.
+fn add_room(b: &mut SceneBuilder, height: Option<f64>) {
     add_box(
-        &mut b,
+        b,
         "floor",
         DVec3::new(-10.0, -0.2, -10.0),
         DVec3::new(10.0, 0.0, 10.0),
     );
-    add_box(
-        &mut b,
-        "ceiling",
-        DVec3::new(-10.0, 8.0, -10.0),
-        DVec3::new(10.0, 8.2, 10.0),
-    );
+    if let Some(h) = height {
+        add_box(
+            b,
+            "ceiling",
+            DVec3::new(-10.0, h, -10.0),
+            DVec3::new(10.0, h + 0.2, 10.0),
+        );
+    }
+}
+
+/// A 20 m room: floor, and a wall across x = 0 with a 2 m window.
+fn wall_scene() -> Scene {
+    let mut b = SceneBuilder::new("wall", UpAxis::Y);
+    add_room(&mut b, Some(8.0));
     // The wall: everything but 3 < y < 5, -1 < z < 1.
     add_box(
         &mut b,
@@ -326,12 +333,7 @@ fn unit(state: &mut u64) -> f64 {
 /// A 20 m room with seeded random boxes: leaves of many sizes.
 fn cluttered_scene(seed: u64) -> Scene {
     let mut b = SceneBuilder::new("clutter", UpAxis::Y);
-    add_box(
-        &mut b,
-        "floor",
-        DVec3::new(-10.0, -0.2, -10.0),
-        DVec3::new(10.0, 0.0, 10.0),
-    );
+    add_room(&mut b, None);
     let mut state = seed;
     let mut unit = move || unit(&mut state);
     for i in 0..25 {
@@ -403,18 +405,7 @@ fn a_bad_heuristic_weight_is_refused() {
 /// serpentine corridor.
 fn serpentine_scene() -> Scene {
     let mut b = SceneBuilder::new("serpentine", UpAxis::Y);
-    add_box(
-        &mut b,
-        "floor",
-        DVec3::new(-10.0, -0.2, -10.0),
-        DVec3::new(10.0, 0.0, 10.0),
-    );
-    add_box(
-        &mut b,
-        "ceiling",
-        DVec3::new(-10.0, 3.0, -10.0),
-        DVec3::new(10.0, 3.2, 10.0),
-    );
+    add_room(&mut b, Some(3.0));
     for (i, x) in [-6.0, -2.0, 2.0, 6.0].into_iter().enumerate() {
         let (z0, z1) = if i % 2 == 0 {
             (-10.0, 7.5)

@@ -29,6 +29,16 @@ pub struct Landmarks {
     n: usize,
 }
 
+/// Every leaf's bounds, in `f64`.
+fn leaf_boxes(graph: &FreeGraph, root: &RootCube) -> Vec<(DVec3, DVec3)> {
+    (0..graph.len() as u32)
+        .map(|i| {
+            let b = graph.bounds(i, root);
+            (b.min.as_dvec3(), b.max.as_dvec3())
+        })
+        .collect()
+}
+
 /// Dijkstra over the leaves from `from`'s centre: path lengths through
 /// leaf and face centres (`boxes` holds each leaf's bounds).
 fn centre_paths(graph: &FreeGraph, boxes: &[(DVec3, DVec3)], from: u32) -> Vec<f32> {
@@ -87,12 +97,7 @@ impl Landmarks {
         let Some(start) = start else {
             return Self { leaves, dist, n };
         };
-        let boxes: Vec<(DVec3, DVec3)> = (0..n as u32)
-            .map(|i| {
-                let b = graph.bounds(i, root);
-                (b.min.as_dvec3(), b.max.as_dvec3())
-            })
-            .collect();
+        let boxes = leaf_boxes(graph, root);
         let mut nearest = centre_paths(graph, &boxes, start);
         for _ in 0..count {
             let far = (0..n as u32)
@@ -192,20 +197,21 @@ mod tests {
         LinearOctree::from_cells(root, 5, keys).unwrap()
     }
 
-    #[test]
-    fn estimates_obey_the_triangle_inequality_of_centre_paths() {
+    /// The maze, its graph and each leaf's component.
+    fn maze_graph() -> (LinearOctree, FreeGraph, Vec<u32>) {
         let tree = maze();
         let graph = FreeGraph::build(&tree, &BuildLimits::default()).unwrap();
         let components = graph.component_labels(&tree, &tree.free_components());
+        (tree, graph, components)
+    }
+
+    #[test]
+    fn estimates_obey_the_triangle_inequality_of_centre_paths() {
+        let (tree, graph, components) = maze_graph();
         let root = tree.root();
         let marks = Landmarks::build(&graph, &root, &components, 4);
         assert_eq!(marks.len(), 4);
-        let boxes: Vec<(DVec3, DVec3)> = (0..graph.len() as u32)
-            .map(|i| {
-                let b = graph.bounds(i, &root);
-                (b.min.as_dvec3(), b.max.as_dvec3())
-            })
-            .collect();
+        let boxes = leaf_boxes(&graph, &root);
         // Landmarks lie in the largest component, apart.
         let mut sizes = std::collections::HashMap::<u32, usize>::new();
         for &c in &components {
@@ -219,6 +225,7 @@ mod tests {
                 .all(|&l| components[l as usize] == largest)
         );
         let mut distinct = marks.leaves.clone();
+        distinct.sort_unstable();
         distinct.dedup();
         assert_eq!(distinct.len(), 4);
         let step = (graph.len() / 40).max(1);
@@ -241,9 +248,7 @@ mod tests {
 
     #[test]
     fn centre_paths_run_round_the_walls() {
-        let tree = maze();
-        let graph = FreeGraph::build(&tree, &BuildLimits::default()).unwrap();
-        let components = graph.component_labels(&tree, &tree.free_components());
+        let (tree, graph, components) = maze_graph();
         let root = tree.root();
         let marks = Landmarks::build(&graph, &root, &components, 2);
         // Two leaves on either side of the first wall, near its closed

@@ -93,6 +93,27 @@ impl Default for FlightOptions {
 /// in its gray leaves instead.
 pub const GRAPH_MAX_BYTES: u64 = 512 << 20;
 
+/// The free-leaf graph a flight model over `tree` has: built (on the
+/// current rayon pool) unless it would take more than [`GRAPH_MAX_BYTES`]
+/// or the budget of `limits`, which gives `None`.
+///
+/// # Errors
+/// [`OctreeError::Cancelled`] when the cancel flag of `limits` is set.
+pub fn flight_graph(
+    tree: &LinearOctree,
+    limits: &BuildLimits,
+) -> Result<Option<FreeGraph>, OctreeError> {
+    let capped = BuildLimits {
+        memory_budget: GRAPH_MAX_BYTES.min(limits.memory_budget),
+        cancel: limits.cancel.clone(),
+    };
+    match FreeGraph::build(tree, &capped) {
+        Ok(graph) => Ok(Some(graph)),
+        Err(OctreeError::OverBudget { .. }) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
 /// A character's flight model: its configuration-space octree, the free
 /// leaves' graph when it fits [`GRAPH_MAX_BYTES`], and their components.
 #[derive(Clone, Debug)]
@@ -238,21 +259,14 @@ impl FlightModel {
         if self.graph.is_some() {
             return Ok(true);
         }
-        let estimate = FreeGraph::estimate_bytes(self.tree.empty_count());
-        if estimate > GRAPH_MAX_BYTES.min(limits.memory_budget) {
-            return Ok(false);
-        }
         let clock = Instant::now();
-        match FreeGraph::build(&self.tree, limits) {
-            Ok(graph) => {
-                self.leaf_components = graph.component_labels(&self.tree, &self.components);
-                self.graph = Some(graph);
-                self.graph_ms = clock.elapsed().as_secs_f64() * 1e3;
-                Ok(true)
-            }
-            Err(OctreeError::OverBudget { .. }) => Ok(false),
-            Err(e) => Err(e.into()),
-        }
+        let Some(graph) = flight_graph(&self.tree, limits)? else {
+            return Ok(false);
+        };
+        self.leaf_components = graph.component_labels(&self.tree, &self.components);
+        self.graph = Some(graph);
+        self.graph_ms = clock.elapsed().as_secs_f64() * 1e3;
+        Ok(true)
     }
 
     /// Computes up to `count` landmarks' distances over the free-leaf
