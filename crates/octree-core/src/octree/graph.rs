@@ -5,10 +5,10 @@
 //! leaves, and a segment walk steps from leaf to leaf through them.
 //!
 //! The empty leaves are implicit in [`LinearOctree`] (the gaps between gray
-//! leaves); the graph makes them explicit at about 40 bytes a leaf, so it
+//! leaves); the graph makes them explicit at about 50 bytes a leaf, so it
 //! suits octrees of a few million free leaves (a Moving AI map, a building
-//! for a 1 m flyer), not a city at a bird's resolution: callers decide
-//! from [`FreeGraph::estimate_bytes`].
+//! for a 1 m flyer), not a city at a bird's resolution: the build refuses
+//! a graph whose [`FreeGraph::estimate_bytes`] exceeds its budget.
 
 use glam::{U64Vec3, UVec3};
 use rayon::prelude::*;
@@ -71,8 +71,9 @@ pub struct FreeGraph {
 }
 
 impl FreeGraph {
-    /// An estimate of the bytes the graph of `tree` takes, from its empty
-    /// leaf count.
+    /// An estimate of the bytes the graph of an octree with `empty_leaves`
+    /// free leaves takes (what [`FreeGraph::build`] checks against the
+    /// budget).
     #[must_use]
     pub fn estimate_bytes(empty_leaves: usize) -> u64 {
         empty_leaves as u64 * BYTES_PER_LEAF
