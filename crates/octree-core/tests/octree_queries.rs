@@ -190,6 +190,62 @@ fn segment_traversal_matches_slab_tests() {
     }
 }
 
+/// Segments between cells of a fine random voxel tree that cross cell
+/// edges and corners (two or three coordinates on cell planes at nearly
+/// the same parameter, as between voxel centres): each walk reaches the
+/// segment's end, every leaf entered where the last was left. The walk's
+/// rounded step used to go back across such an edge, between two leaves
+/// at one parameter, until its step limit stopped it short of the end
+/// (and a line of sight through a blocked voxel passed).
+#[test]
+fn segment_walks_through_edges_and_corners_reach_the_end() {
+    let mut rng = Rng(11);
+    let depth = 4;
+    let side = 1u32 << depth;
+    let cells: Vec<MortonKey> = (0..side * side * side)
+        .map(|i| glam::UVec3::new(i % side, i / side % side, i / (side * side)))
+        .filter(|_| rng.f() < 0.3)
+        .filter_map(|c| MortonKey::from_cell(depth, c))
+        .collect();
+    let root = octree_core::RootCube {
+        min: Vec3::ZERO,
+        size: side as f32,
+    };
+    let tree = LinearOctree::from_cells(root, depth, cells).unwrap();
+    let graph =
+        octree_core::octree::FreeGraph::build(&tree, &octree_core::BuildLimits::default()).unwrap();
+    let n = f64::from(side);
+    for i in 0..4000 {
+        let (u, v, w) = (rng.v(), rng.v(), rng.f());
+        let a = (u * n).floor() + 0.5;
+        let sign = (v * 2.0).floor() * 2.0 - 1.0;
+        let mut d = sign * (1.0 + w * (n - 2.0));
+        if i % 2 == 0 {
+            d.z = (u.z - 0.5) * n;
+        }
+        let b = (a + d).clamp(DVec3::splat(0.01), DVec3::splat(n - 0.01));
+        let (a, b) = (a.as_vec3(), b.as_vec3());
+        for through_graph in [false, true] {
+            let mut last = 0.0;
+            let mut contiguous = true;
+            let visit = |c: octree_core::octree::Crossing| {
+                contiguous &= c.t_enter == last;
+                last = c.t_exit;
+                true
+            };
+            let done = if through_graph {
+                tree.walk_segment_in(&graph, None, a, b, visit)
+            } else {
+                tree.walk_segment(a, b, visit)
+            };
+            assert!(
+                done && contiguous && last == 1.0,
+                "{a} -> {b}: ended at {last}"
+            );
+        }
+    }
+}
+
 #[test]
 fn box_queries_match_a_scan() {
     let mut rng = Rng(6);

@@ -352,7 +352,7 @@ impl LinearOctree {
         let scale = f64::from(self.root.size) / (1u64 << MAX_LEVEL) as f64;
         let mut cell = self.directed_cell(a + d * t, d);
         // A segment crosses at most 3 * 2^depth cells of the finest level,
-        // and fewer of coarser leaves: a bound that never stops a real walk.
+        // and fewer of coarser leaves: a bound that never stops a walk.
         let limit = 3 * (1usize << self.depth) + 8;
         for _ in 0..limit {
             let leaf = locator.leaf_at(self, cell);
@@ -391,8 +391,23 @@ impl LinearOctree {
                 return true;
             }
             // Step across the exit face: the exit axis moves to the next
-            // cell exactly; the others follow the exit point.
-            let mut next = self.directed_cell(a + d * t_exit, d);
+            // cell exactly; the others follow the exit point, which lies
+            // on the leaf's closed face, so they stay in the leaf's range,
+            // and never step back against the direction. Rounded, the
+            // point of an edge or corner crossing can lie just past the
+            // face's edge, and the walk then went back and forth between
+            // two leaves at the same parameter, never reaching the end.
+            let exit_cell = self.directed_cell(a + d * t_exit, d);
+            let mut next = cell;
+            for i in (0..3).filter(|&i| i != axis) {
+                next[i] = if d[i] > 0.0 {
+                    exit_cell[i].clamp(cell[i], hi[i] - 1)
+                } else if d[i] < 0.0 {
+                    exit_cell[i].clamp(lo[i], cell[i])
+                } else {
+                    cell[i]
+                };
+            }
             if d[axis] > 0.0 {
                 if hi[axis] >= 1u64 << MAX_LEVEL {
                     return true;
@@ -407,7 +422,10 @@ impl LinearOctree {
             cell = next;
             t = t_exit;
         }
-        true
+        // Each step moves one axis into the next cell of the finest level
+        // and none back, so a walk ends within the limit.
+        debug_assert!(false, "a segment walk from {a} to {b} ran past its limit");
+        false
     }
 
     /// The first triangle the ray `origin + t dir`, `0 <= t <= max_t`,
