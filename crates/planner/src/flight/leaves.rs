@@ -129,6 +129,8 @@ impl FlightModel {
         let length = points.windows(2).map(|w| w[0].distance(w[1])).sum();
         path.length = Some(length);
         path.waypoints = points.into_iter().map(DVec3::as_vec3).collect();
+        // Points a hair apart (entry points at one corner) round to one.
+        path.waypoints.dedup();
     }
 }
 
