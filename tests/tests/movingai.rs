@@ -5,7 +5,7 @@
 //! smaller spreads of the same files.
 
 use octree_core::octree::Adjacency;
-use planner::movingai::{VoxelMap, grid_astar, load_scenarios, run_octree, spread};
+use planner::movingai::{OctreeRun, VoxelMap, grid_astar, load_scenarios, run_octree, spread};
 
 fn check(map: &str, count: Option<usize>) {
     let Some(assets) = tests::shared_assets() else {
@@ -65,6 +65,15 @@ fn warframe_maps_spread_problems() {
     }
 }
 
+/// The flight planner's own paths: weight 1, no grid bound.
+fn plain(adjacency: Adjacency) -> OctreeRun {
+    OctreeRun {
+        adjacency,
+        heuristic_weight: 1.0,
+        grid_bound: false,
+    }
+}
+
 #[test]
 fn octree_mode_paths_are_shorter_and_never_enter_blocked_voxels() {
     let Some(assets) = tests::shared_assets() else {
@@ -78,7 +87,7 @@ fn octree_mode_paths_are_shorter_and_never_enter_blocked_voxels() {
         let count = if release() { count } else { count / 10 };
         let sample = spread(&problems, Some(count));
         for adjacency in [Adjacency::Face, Adjacency::All] {
-            let report = run_octree(&voxels, &sample, 0.0, adjacency, 1.0).unwrap();
+            let report = run_octree(&voxels, &sample, 0.0, &plain(adjacency)).unwrap();
             assert_eq!(report.solved, count, "{map} {adjacency:?}: {report:?}");
             // Unsolved or entering a blocked voxel would count here.
             assert_eq!(report.mismatches, 0, "{map} {adjacency:?}: {report:?}");
@@ -133,8 +142,50 @@ fn octree_paths_that_clipped_corners_no_longer_do() {
         ),
     ] {
         let sample: Vec<_> = ends.iter().map(|&(s, g)| pick(s, g)).collect();
-        let report = run_octree(&voxels, &sample, 0.0, adjacency, 1.0).unwrap();
+        let report = run_octree(&voxels, &sample, 0.0, &plain(adjacency)).unwrap();
         assert_eq!(report.solved, sample.len(), "{adjacency:?}: {report:?}");
         assert_eq!(report.mismatches, 0, "{adjacency:?}: {report:?}");
     }
+}
+
+/// With the grid bound (the command line's default), every path of a
+/// spread of Simple's problems is at most the file's optimum, and the
+/// worst of all 10,000 without it (45 69 47 to 56 71 59: round a hollow
+/// column on the longer side, 1.032) comes out below it.
+#[test]
+fn grid_bound_holds_paths_to_the_optimum() {
+    let Some(assets) = tests::shared_assets() else {
+        return;
+    };
+    let dir = assets.join("movingai");
+    let voxels =
+        VoxelMap::load(dir.join("maps").join("Simple.3dmap")).unwrap_or_else(|e| panic!("{e}"));
+    let problems = load_scenarios(dir.join("scenarios").join("Simple.3dmap.3dscen"))
+        .unwrap_or_else(|e| panic!("{e}"));
+    let worst: Vec<_> = problems
+        .iter()
+        .filter(|p| p.start == [45, 69, 47] && p.goal == [56, 71, 59])
+        .copied()
+        .collect();
+    assert_eq!(worst.len(), 1);
+    let unbounded = OctreeRun {
+        grid_bound: false,
+        ..OctreeRun::default()
+    };
+    let before = run_octree(&voxels, &worst, 0.0, &unbounded).unwrap();
+    assert!(before.max_ratio > 1.01, "{before:?}");
+    let after = run_octree(&voxels, &worst, 0.0, &OctreeRun::default()).unwrap();
+    assert_eq!(
+        (after.grid_checks, after.grid_replaced),
+        (1, 1),
+        "{after:?}"
+    );
+    assert!(after.max_ratio <= 1.0 + 1e-6, "{after:?}");
+    assert_eq!(after.mismatches, 0, "{after:?}");
+    let count = if release() { 1000 } else { 100 };
+    let sample = spread(&problems, Some(count));
+    let report = run_octree(&voxels, &sample, 0.0, &OctreeRun::default()).unwrap();
+    assert_eq!((report.solved, report.mismatches), (count, 0), "{report:?}");
+    assert!(report.max_ratio <= 1.0 + 1e-6, "{report:?}");
+    assert!(report.grid_checks > 0, "{report:?}");
 }

@@ -2,12 +2,37 @@
 //! slides and moves along the axes while the path gets shorter and every
 //! leg stays in sight.
 
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 
 use super::FlightModel;
 use crate::smooth;
 
 impl FlightModel {
+    /// Shortens a path found some other way (a grid path, say) as the
+    /// search's own are: shortcuts in order, the waypoints tightened, then
+    /// the farthest shortcuts. Every leg of `points` must be in sight
+    /// ([`FlightModel::line_of_sight`]); so is every leg of the answer,
+    /// which is never longer and keeps both ends.
+    #[must_use]
+    pub fn shorten(&self, points: &[Vec3]) -> Vec<Vec3> {
+        if points.len() < 3 {
+            return points.to_vec();
+        }
+        let mut tests = 0;
+        let kept = smooth::shortcut_in_order(points.len(), |i, j| {
+            self.line_of_sight(points[i], points[j])
+        });
+        let mut out: Vec<DVec3> = kept.into_iter().map(|i| points[i].as_dvec3()).collect();
+        self.tighten(&mut out, &mut tests);
+        let mut out: Vec<Vec3> = self
+            .shortcut(&out, &mut tests)
+            .into_iter()
+            .map(DVec3::as_vec3)
+            .collect();
+        out.dedup();
+        out
+    }
+
     /// Greedy shortcuts: from each kept point, jump to the farthest later
     /// point in sight.
     pub(super) fn shortcut(&self, points: &[DVec3], los_tests: &mut usize) -> Vec<DVec3> {

@@ -2,7 +2,7 @@
 //! costs 1, sqrt 2 and sqrt 3, no corner cutting.
 
 use super::{VoxelMap, octile};
-use crate::search::{self, Limits, PagedTable, RadixOpen, Settled, Space, Step, Table};
+use crate::search::{self, Limits, Open, PagedTable, RadixOpen, Settled, Space, Step, Table};
 
 /// A move: offset, cost, and the bits (in the 3 x 3 x 3 neighbourhood mask
 /// of [`neighbourhood_bit`]) of the target and of every other voxel of its
@@ -134,15 +134,40 @@ impl Space for Grid<'_> {
 /// voxels the search touches (pages of 4,096), never the map's size.
 #[must_use]
 pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult {
-    let unreachable = GridResult {
-        length: None,
-        expanded: 0,
-    };
+    let (path, expanded) = grid_path_below(map, start, goal, f64::INFINITY);
+    GridResult {
+        length: path.map(|p| p.length),
+        expanded,
+    }
+}
+
+/// An optimal grid path: its length and its voxels, start to goal.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridPath {
+    /// Length (moves cost 1, sqrt 2 and sqrt 3).
+    pub length: f64,
+    /// The voxels from the start to the goal, each a move from the last.
+    pub voxels: Vec<[u32; 3]>,
+}
+
+/// [`grid_astar`] with the path, and through the voxels whose cost from
+/// the start plus octile distance to the goal is below `bound` only: the
+/// optimal grid path when one is shorter than `bound`, else `None` (also
+/// for an unreachable goal or a blocked end); with the nodes expanded. A
+/// bound just above the octile distance keeps the search near the
+/// straight line.
+#[must_use]
+pub fn grid_path_below(
+    map: &VoxelMap,
+    start: [u32; 3],
+    goal: [u32; 3],
+    bound: f64,
+) -> (Option<GridPath>, usize) {
     let (Some(s), Some(g)) = (map.index(start), map.index(goal)) else {
-        return unreachable;
+        return (None, 0);
     };
     if map.is_blocked(start.map(i64::from)) || map.is_blocked(goal.map(i64::from)) {
-        return unreachable;
+        return (None, 0);
     }
     let moves = moves();
     let size = map.size.map(i64::from);
@@ -160,7 +185,10 @@ pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult
     };
     let voxels = map.size.iter().map(|&v| v as usize).product();
     let mut table = PagedTable::new(voxels);
-    let mut open = RadixOpen::default();
+    let mut open = Below {
+        open: RadixOpen::default(),
+        bound,
+    };
     let outcome = search::run::<_, _, _, Settled<u32>>(
         &mut grid,
         &mut table,
@@ -168,16 +196,41 @@ pub fn grid_astar(map: &VoxelMap, start: [u32; 3], goal: [u32; 3]) -> GridResult
         (s, ()),
         &Limits::EXACT,
     );
-    GridResult {
-        length: outcome.end.map(|end| table.get(end).g),
-        expanded: outcome.expanded,
+    let path = outcome.end.map(|end| GridPath {
+        length: table.get(end).g,
+        voxels: search::walk_back(&mut table, end)
+            .into_iter()
+            .map(|(v, ())| map.coords(v))
+            .collect(),
+    });
+    (path, outcome.expanded)
+}
+
+/// An open list that drops every item queued at `f >= bound`: with a
+/// consistent heuristic, A* then finds exactly the paths shorter than the
+/// bound.
+struct Below<O> {
+    open: O,
+    bound: f64,
+}
+
+impl<I, O: Open<f64, I>> Open<f64, I> for Below<O> {
+    fn push(&mut self, f: f64, item: I) {
+        if f < self.bound {
+            self.open.push(f, item);
+        }
+    }
+    fn pop(&mut self) -> Option<I> {
+        self.open.pop()
     }
 }
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use std::fmt::Write as _;
     use std::path::Path;
+
+    use super::*;
 
     fn map(text: &str) -> VoxelMap {
         VoxelMap::parse(text, Path::new("t.3dmap")).unwrap()
@@ -212,5 +265,55 @@ mod tests {
         assert_eq!(grid_astar(&wall, [0, 0, 0], [2, 0, 0]).length, None);
         assert_eq!(grid_astar(&wall, [1, 0, 0], [2, 0, 0]).length, None);
         assert_eq!(grid_astar(&wall, [0, 0, 0], [9, 0, 0]).length, None);
+    }
+
+    /// A bounded search finds the optimum exactly when it is below the
+    /// bound, and its path is a chain of free moves whose costs sum to
+    /// the length.
+    #[test]
+    fn bounded_paths_are_the_optimum_below_the_bound() {
+        // A wall across x = 2 with one gap at the far corner.
+        let mut text = String::from("voxel 5 4 2\n");
+        for y in 0..4 {
+            for z in 0..2 {
+                if (y, z) != (3, 1) {
+                    let _ = writeln!(text, "2 {y} {z}");
+                }
+            }
+        }
+        let m = map(&text);
+        let (start, goal) = ([0, 0, 0], [4, 0, 0]);
+        let best = grid_astar(&m, start, goal).length.unwrap();
+        assert!(best > octile(start, goal) + 1.0);
+        let (path, _) = grid_path_below(&m, start, goal, best + 1e-9);
+        let path = path.unwrap();
+        assert_eq!(path.length, best);
+        assert_eq!(
+            (path.voxels[0], *path.voxels.last().unwrap()),
+            (start, goal)
+        );
+        let table = moves();
+        let mut sum = 0.0;
+        for w in path.voxels.windows(2) {
+            let delta = [0, 1, 2].map(|i| i64::from(w[1][i]) - i64::from(w[0][i]));
+            let mv = table.iter().find(|mv| mv.delta == delta).unwrap();
+            // Every voxel of the move's box is free.
+            for (bit, d) in (0..27).map(|b| (1 << b, [b % 3 - 1, b / 3 % 3 - 1, b / 9 - 1])) {
+                if mv.need & bit != 0 {
+                    let v = [0, 1, 2].map(|i| i64::from(w[0][i]) + d[i]);
+                    assert!(!m.is_blocked(v), "{w:?} cuts {v:?}");
+                }
+            }
+            sum += mv.cost;
+        }
+        assert!((sum - best).abs() < 1e-12);
+        // At or below the optimum: nothing, and fewer voxels expanded.
+        let (none, fewer) = grid_path_below(&m, start, goal, best);
+        assert_eq!(none, None);
+        assert!(fewer < grid_astar(&m, start, goal).expanded);
+        assert_eq!(
+            grid_path_below(&m, start, goal, octile(start, goal)),
+            (None, 0)
+        );
     }
 }

@@ -9,18 +9,21 @@
 //!
 //! The module's parts: the files (here), `grid` (the benchmark's move
 //! model as a space of the search core), `octree` (the map as an occupancy
-//! octree, and the exact voxel walk that checks octree paths) and `report`
-//! (running a map's problems and summing them up).
+//! octree, and the exact voxel walk that checks octree paths), `bounded`
+//! (octree flights held to the grid optimum) and `report` (running a
+//! map's problems and summing them up).
 
+mod bounded;
 mod grid;
 mod octree;
 mod report;
 
 use std::path::{Path, PathBuf};
 
-pub use grid::{GridResult, grid_astar};
+pub use bounded::{GridCheck, plan_within_grid, voxel_centre};
+pub use grid::{GridPath, GridResult, grid_astar, grid_path_below};
 pub use octree::{segment_enters_blocked, voxel_octree};
-pub use report::{Report, Worst, run_grid, run_octree};
+pub use report::{OctreeRun, Report, Worst, run_grid, run_octree};
 
 /// A bad map or scenario file.
 #[derive(Debug, thiserror::Error)]

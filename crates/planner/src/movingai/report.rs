@@ -1,16 +1,40 @@
 //! Running a map's problems, grid or octree, and summing them up.
 
-use glam::{UVec3, Vec3};
+use glam::Vec3;
 use octree_core::octree::Adjacency;
 
+use super::bounded::{GridCheck, plan_within_grid, voxel_centre};
 use super::{MovingAiError, Problem, VoxelMap, grid_astar, segment_enters_blocked, voxel_octree};
-use crate::flight::{FlightModel, FlightOptions};
+use crate::flight::{DEFAULT_HEURISTIC_WEIGHT, FlightModel, FlightOptions};
 use crate::outcome::Status;
 
-/// Runs the octree flight planner (any-angle, point character, leaves
-/// joined by `adjacency`, the heuristic weighted by `weight`) on
-/// `problems`, paths between voxel centres; a path that enters a blocked
-/// voxel, or a problem the planner refuses, counts as a mismatch.
+/// How [`run_octree`] plans.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OctreeRun {
+    /// Which leaves are joined (faces only by default).
+    pub adjacency: Adjacency,
+    /// The factor on the search's heuristic
+    /// ([`FlightOptions::heuristic_weight`]).
+    pub heuristic_weight: f64,
+    /// Hold every path to the grid optimum ([`plan_within_grid`]); off,
+    /// the flight planner's paths as they are.
+    pub grid_bound: bool,
+}
+
+impl Default for OctreeRun {
+    fn default() -> Self {
+        Self {
+            adjacency: Adjacency::Face,
+            heuristic_weight: DEFAULT_HEURISTIC_WEIGHT,
+            grid_bound: true,
+        }
+    }
+}
+
+/// Runs the octree flight planner (any-angle, point character, paths
+/// between voxel centres, as `run` says) on `problems`; a path that
+/// enters a blocked voxel, or a problem the planner refuses, counts as a
+/// mismatch.
 ///
 /// # Errors
 /// A map too large for the octree ([`voxel_octree`]).
@@ -18,8 +42,7 @@ pub fn run_octree(
     map: &VoxelMap,
     problems: &[Problem],
     load_ms: f64,
-    adjacency: Adjacency,
-    weight: f64,
+    run: &OctreeRun,
 ) -> Result<Report, MovingAiError> {
     let clock = std::time::Instant::now();
     let model = FlightModel::from_tree(voxel_octree(map)?, Vec3::ZERO, 1.0);
@@ -27,17 +50,28 @@ pub fn run_octree(
     let options = FlightOptions {
         snap: Some(0.0),
         partial: false,
-        adjacency,
-        heuristic_weight: weight,
+        adjacency: run.adjacency,
+        heuristic_weight: run.heuristic_weight,
         ..FlightOptions::default()
     };
-    let centre = |v: [u32; 3]| UVec3::from(v).as_vec3() + 0.5;
     let mut tally = Tally::default();
     for p in problems {
-        let Ok(path) = model.plan(centre(p.start), centre(p.goal), &options) else {
+        let planned = if run.grid_bound {
+            plan_within_grid(&model, map, p.start, p.goal, &options)
+        } else {
+            model
+                .plan(voxel_centre(p.start), voxel_centre(p.goal), &options)
+                .map(|path| (path, GridCheck::NotNeeded))
+        };
+        let Ok((path, check)) = planned else {
             tally.mismatches += 1;
             continue;
         };
+        if let GridCheck::Held { voxels } | GridCheck::Replaced { voxels } = check {
+            tally.grid_checks += 1;
+            tally.grid_voxels += voxels;
+            tally.grid_replaced += usize::from(matches!(check, GridCheck::Replaced { .. }));
+        }
         let length = match (path.status, path.length) {
             (Status::Found, Some(len)) => Some(len),
             _ => None,
@@ -62,6 +96,9 @@ pub(super) struct Tally {
     ratio_sum: f64,
     max_ratio: f64,
     worst: Option<Worst>,
+    grid_checks: usize,
+    grid_replaced: usize,
+    grid_voxels: usize,
 }
 
 impl Tally {
@@ -106,6 +143,13 @@ impl Tally {
             p95_ms: percentile(&self.times, 0.95),
             max_ms: self.times.last().copied().unwrap_or(0.0),
             mean_expanded: self.expanded as f64 / problems.max(1) as f64,
+            grid_checks: self.grid_checks,
+            grid_replaced: self.grid_replaced,
+            mean_grid_voxels: if self.grid_checks > 0 {
+                self.grid_voxels as f64 / self.grid_checks as f64
+            } else {
+                0.0
+            },
             load_ms,
         }
     }
@@ -137,8 +181,15 @@ pub struct Report {
     pub p95_ms: f64,
     /// Slowest problem, ms.
     pub max_ms: f64,
-    /// Mean nodes expanded.
+    /// Mean nodes expanded (octree mode: leaves).
     pub mean_expanded: f64,
+    /// Octree mode with the grid bound: flights longer than the octile
+    /// distance, which a bounded grid search checked.
+    pub grid_checks: usize,
+    /// Of those, the flights a shorter grid path (shortened) replaced.
+    pub grid_replaced: usize,
+    /// Voxels a grid bound's search expanded, on average over the checks.
+    pub mean_grid_voxels: f64,
     /// Loading the map and scenarios (and, in octree mode, building the
     /// octree), ms: not in the times above.
     pub load_ms: f64,

@@ -223,6 +223,10 @@ pub(crate) enum Command {
         /// The factor on the octree search's heuristic, at least 1.
         #[arg(long, default_value_t = DEFAULT_HEURISTIC_WEIGHT)]
         weight: f64,
+        /// Octree mode: the flight planner's paths as they are, without
+        /// the bounded grid search that holds each to the grid optimum.
+        #[arg(long)]
+        no_grid_bound: bool,
         /// Print one JSON object on stdout instead of text.
         #[arg(long)]
         json: bool,

@@ -48,8 +48,7 @@ pub(crate) fn movingai(
     scen: &Path,
     mode: SearchMode,
     limit: Option<usize>,
-    adjacency: octree_core::octree::Adjacency,
-    weight: f64,
+    run: &movingai::OctreeRun,
     json: bool,
 ) -> Result<(), CliError> {
     let start = Instant::now();
@@ -59,7 +58,7 @@ pub(crate) fn movingai(
     let problems = movingai::spread(&problems, limit);
     let report = match mode {
         SearchMode::Grid => movingai::run_grid(&voxels, &problems, load_ms),
-        SearchMode::Octree => movingai::run_octree(&voxels, &problems, load_ms, adjacency, weight)?,
+        SearchMode::Octree => movingai::run_octree(&voxels, &problems, load_ms, run)?,
     };
     print(json, &report, text::movingai_report)
 }

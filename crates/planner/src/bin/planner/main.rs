@@ -16,6 +16,7 @@ use clap::Parser;
 
 use args::{Cli, Command};
 use error::CliError;
+use planner::movingai;
 
 /// Runs the command.
 fn run(cli: Cli) -> Result<(), CliError> {
@@ -27,8 +28,16 @@ fn run(cli: Cli) -> Result<(), CliError> {
             limit,
             adjacency,
             weight,
+            no_grid_bound,
             json,
-        } => commands::movingai(&map, &scen, mode, limit, adjacency.into(), weight, json),
+        } => {
+            let run = movingai::OctreeRun {
+                adjacency: adjacency.into(),
+                heuristic_weight: weight,
+                grid_bound: !no_grid_bound,
+            };
+            commands::movingai(&map, &scen, mode, limit, &run, json)
+        }
         Command::Build(args) => commands::build(&args),
         Command::Plan {
             args,

@@ -91,8 +91,16 @@ pub(crate) fn movingai_report(r: &Report) -> String {
         let [d, e, f] = w.goal;
         format!(" ({a} {b} {c} to {d} {e} {f})")
     });
+    let bound = if r.grid_checks > 0 {
+        format!(
+            "; grid bound checked {} paths ({:.0} voxels expanded on average), replaced {}",
+            r.grid_checks, r.mean_grid_voxels, r.grid_replaced
+        )
+    } else {
+        String::new()
+    };
     format!(
-        "{} mode: {} of {} solved, {} mismatches; ratio mean {:.6} max {:.6}{worst}; per problem p50 {:.2} ms, p95 {:.2} ms, max {:.2} ms; {:.0} nodes expanded on average; loaded in {:.0} ms",
+        "{} mode: {} of {} solved, {} mismatches; ratio mean {:.6} max {:.6}{worst}; per problem p50 {:.2} ms, p95 {:.2} ms, max {:.2} ms; {:.0} nodes expanded on average{bound}; loaded in {:.0} ms",
         r.mode,
         r.solved,
         r.problems,
