@@ -95,7 +95,9 @@ impl CharacterModel<'_> {
 
 /// Builds what `character` needs over `scene` on `pool` under `limits`;
 /// `refine` is the flyers' levels below the 2/3 rule near geometry
-/// ([`planner::flight::DEFAULT_REFINE`] as `planner plan`).
+/// ([`planner::flight::DEFAULT_REFINE`] as `planner plan`). Flyers get
+/// the command line's default landmarks too; their time is in the build
+/// time.
 ///
 /// # Errors
 /// A failed or cancelled build, or a character the planner refuses.
@@ -107,11 +109,13 @@ pub fn build_character<'s>(
     pool: &rayon::ThreadPool,
     limits: &BuildLimits,
 ) -> Result<CharacterModel<'s>, String> {
-    let planner = Planner::new(scene, up, character, refine, None, pool, limits)
+    let mut planner = Planner::new(scene, up, character, refine, None, pool, limits)
         .map_err(|e| e.to_string())?;
+    // Flyers' long indoor flights, as `planner plan` guides them.
+    planner.attach_landmarks(planner::flight::DEFAULT_LANDMARKS);
     let note = (!planner.setup.warnings.is_empty()).then(|| planner.setup.warnings.join("; "));
     Ok(CharacterModel {
-        build_ms: planner.setup.build_ms,
+        build_ms: planner.setup.build_ms + planner.setup.landmarks_ms.unwrap_or(0.0),
         note,
         planner,
     })
