@@ -19,6 +19,7 @@ pub mod export;
 pub mod flight;
 pub mod forbidden;
 pub mod movingai;
+pub mod navmesh;
 pub mod octree_build;
 pub mod outcome;
 pub mod plan;

@@ -1,0 +1,76 @@
+//! The walker's navigation mesh (Recast's pipeline through `rerecast`):
+//! its build on dungeon.obj and munich.glb for Recast's agent, and queries
+//! on dungeon between the 50 point pairs of Detour's query file that the
+//! surface benchmark uses (every 200th row).
+#![allow(
+    missing_docs,
+    reason = "criterion's macros generate undocumented items"
+)]
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use glam::{DVec3, Vec3};
+use octree_core::{LoadOptions, Scene};
+use planner::character::Profiles;
+use planner::forbidden::ForbiddenSet;
+use planner::navmesh::WalkMesh;
+
+fn scene(file: &str) -> Option<Scene> {
+    let path = benches::shared_assets().join(file);
+    if !path.exists() {
+        eprintln!("skipping {file}: {} not found", path.display());
+        return None;
+    }
+    Some(octree_core::load(&path, &LoadOptions::default()).expect("asset loads"))
+}
+
+fn navmesh(c: &mut Criterion) {
+    let profiles = Profiles::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../assets/characters.toml"
+    ))
+    .expect("profiles load");
+    let agent = profiles.get("recast-agent").expect("profile");
+    let mut group = c.benchmark_group("navmesh");
+    group.sample_size(10);
+    for file in ["recast/dungeon.obj", "cities/munich.glb"] {
+        let Some(scene) = scene(file) else { continue };
+        let none = ForbiddenSet::resolve(&scene, &[]);
+        group.bench_function(format!("build/{file}/{}", agent.name), |b| {
+            b.iter(|| WalkMesh::build(&scene, agent, &none).expect("builds"));
+        });
+    }
+    if let Some(scene) = scene("recast/dungeon.obj") {
+        let mesh =
+            WalkMesh::build(&scene, agent, &ForbiddenSet::resolve(&scene, &[])).expect("builds");
+        let csv = benches::shared_assets().join("recast/detour_dungeon.csv");
+        let text = std::fs::read_to_string(csv).expect("Detour's query file");
+        let pairs: Vec<(Vec3, Vec3)> = text
+            .lines()
+            .filter(|l| !l.starts_with('#'))
+            .step_by(200)
+            .map(|l| {
+                let f: Vec<f64> = l
+                    .split(',')
+                    .take(6)
+                    .map(|x| x.parse().expect("number"))
+                    .collect();
+                (
+                    scene.to_local(DVec3::new(f[0], f[1], f[2])),
+                    scene.to_local(DVec3::new(f[3], f[4], f[5])),
+                )
+            })
+            .collect();
+        group.bench_function(format!("queries/dungeon/{}-pairs", pairs.len()), |b| {
+            b.iter(|| {
+                pairs
+                    .iter()
+                    .map(|&(s, g)| mesh.find_path(s, g, 1.0, 4096).waypoints.len())
+                    .sum::<usize>()
+            });
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, navmesh);
+criterion_main!(benches);

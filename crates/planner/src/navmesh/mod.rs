@@ -1,0 +1,427 @@
+//! A walker's navigation mesh: Recast's pipeline (the `rerecast` port) over
+//! the scene's triangles, and queries over its polygons without collision
+//! tests.
+//!
+//! The build voxelises the scene into a heightfield (cells of the radius
+//! over 2 across, over 3 up, as Recast's demo does for its agent), keeps
+//! the spans a walker can stand on (faces within `max_slope`, never a
+//! forbidden object's; clearance of the character's height; ledges and
+//! steps over `max_step` filtered out as Recast does), erodes them by the
+//! radius, and merges them into convex polygons joined across shared
+//! edges, with a detail mesh for the ground's heights. A query locates
+//! its ends on the polygons, runs A* over them (each polygon entered at
+//! the point of the shared edge nearest the line to the goal, so costs
+//! follow the final path), then pulls the string through the shared edges
+//! (the funnel). So far the planner's walkers still search the surface
+//! graph; this mesh is what they will use.
+//!
+//! The module's parts: the build (here) and `query` (locating, the
+//! search, the funnel).
+
+mod query;
+
+use std::time::Instant;
+
+use glam::{UVec3, Vec2, Vec3, Vec3A};
+use octree_core::Scene;
+use rerecast::{
+    AreaType, BuildContoursFlags, DetailNavmesh, HeightfieldBuilder, PolygonNavmesh, TriMesh,
+};
+
+use crate::character::Character;
+use crate::forbidden::ForbiddenSet;
+
+/// "No polygon" in a link slot.
+const NONE: u32 = u32::MAX;
+
+/// Why a navigation mesh could not be built.
+#[derive(Debug, thiserror::Error)]
+pub enum NavmeshError {
+    /// The scene has no triangles.
+    #[error("the scene has no triangles to build a navigation mesh on")]
+    EmptyScene,
+    /// A character size the build cannot use.
+    #[error("character {name:?}: {message}")]
+    BadCharacter {
+        /// The character.
+        name: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A stage of Recast's pipeline failed (for example a scene wider
+    /// than 65,535 cells).
+    #[error("navigation mesh {stage}: {message}")]
+    Stage {
+        /// The stage: `heightfield`, `rasterize`, `compact`, `regions`,
+        /// `polygons` or `detail`.
+        stage: &'static str,
+        /// Recast's reason.
+        message: String,
+    },
+}
+
+/// The voxel sizes and agent figures of a build, in metres (Recast's
+/// `rcConfig` in world units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NavmeshParams {
+    /// Cell size across (x and z).
+    pub cell_size: f32,
+    /// Cell size up (y).
+    pub cell_height: f32,
+    /// The walker's radius.
+    pub radius: f32,
+    /// The walker's height.
+    pub height: f32,
+    /// The highest step it climbs.
+    pub climb: f32,
+    /// The steepest walkable slope, radians.
+    pub max_slope: f32,
+}
+
+impl NavmeshParams {
+    /// Recast demo's ratios for `character`: cells of the radius / 2
+    /// across and / 3 up (0.3 m and 0.2 m for a 0.6 m radius, Recast's
+    /// own agent). The radius is the character's, or half its larger
+    /// horizontal edge.
+    ///
+    /// # Errors
+    /// [`NavmeshError::BadCharacter`] for a size or radius that is not
+    /// finite and positive.
+    pub fn for_character(character: &Character) -> Result<Self, NavmeshError> {
+        let size = character.size;
+        let radius = character.radius.unwrap_or(0.5 * size.x.max(size.z));
+        let bad = |message: String| NavmeshError::BadCharacter {
+            name: character.name.clone(),
+            message,
+        };
+        if !(size.is_finite() && size.min_element() > 0.0) {
+            return Err(bad(format!("size {size} is not finite and positive")));
+        }
+        if !(radius.is_finite() && radius > 0.0) {
+            return Err(bad(format!("radius {radius} is not finite and positive")));
+        }
+        Ok(Self {
+            cell_size: radius / 2.0,
+            cell_height: radius / 3.0,
+            radius,
+            height: size.y,
+            climb: character.max_step.max(0.0),
+            max_slope: character.max_slope_rad,
+        })
+    }
+}
+
+/// What a build made and what it took.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NavmeshStats {
+    /// Milliseconds of the whole build.
+    pub build_ms: f64,
+    /// Polygons.
+    pub polygons: usize,
+    /// Polygon vertices.
+    pub vertices: usize,
+    /// Triangles of the detail mesh.
+    pub detail_triangles: usize,
+    /// Heap bytes of the mesh as stored here.
+    pub bytes: usize,
+}
+
+/// A walker's navigation mesh (local frame): convex polygons in the xz
+/// plane, joined across shared edges, with the ground's heights.
+#[derive(Clone, Debug)]
+pub struct WalkMesh {
+    /// Polygon corners.
+    vertices: Vec<Vec3>,
+    /// Polygon `p`'s corners are `corners[start[p]..start[p + 1]]`, in
+    /// the order that makes the polygon's signed xz area positive.
+    start: Vec<u32>,
+    corners: Vec<u32>,
+    /// For each corner slot `k` of a polygon, the polygon across the
+    /// edge from corner `k` to the next one, or [`NONE`].
+    links: Vec<u32>,
+    /// Polygon `p`'s detail triangles are
+    /// `detail[detail_start[p]..detail_start[p + 1]]`.
+    detail_start: Vec<u32>,
+    detail: Vec<[Vec3; 3]>,
+    /// xz bounds of each polygon.
+    bounds: Vec<[Vec2; 2]>,
+    /// Buckets of polygons by the grid cells their bounds overlap.
+    grid: query::Buckets,
+    params: NavmeshParams,
+    stats: NavmeshStats,
+}
+
+/// The xz coordinates of a point.
+fn xz(p: Vec3) -> Vec2 {
+    Vec2::new(p.x, p.z)
+}
+
+impl WalkMesh {
+    /// Builds the navigation mesh of `scene` for the walker `character`,
+    /// with `forbidden` objects' faces never walkable (they still block).
+    ///
+    /// # Errors
+    /// An empty scene, a bad character size, or a stage of the pipeline
+    /// that fails (a scene wider than 65,535 cells, say).
+    pub fn build(
+        scene: &Scene,
+        character: &Character,
+        forbidden: &ForbiddenSet,
+    ) -> Result<Self, NavmeshError> {
+        let clock = Instant::now();
+        let params = NavmeshParams::for_character(character)?;
+        let mut trimesh = TriMesh {
+            vertices: scene.positions().iter().map(|&p| Vec3A::from(p)).collect(),
+            indices: scene
+                .triangles()
+                .iter()
+                .map(|&t| UVec3::from_array(t))
+                .collect(),
+            area_types: vec![AreaType::NOT_WALKABLE; scene.triangles().len()],
+        };
+        trimesh.mark_walkable_triangles(params.max_slope);
+        for (area, object) in trimesh.area_types.iter_mut().zip(scene.triangle_objects()) {
+            if forbidden.contains(object.0 as usize) {
+                *area = AreaType::NOT_WALKABLE;
+            }
+        }
+        let aabb = trimesh.compute_aabb().ok_or(NavmeshError::EmptyScene)?;
+        let stage = |stage: &'static str| {
+            move |e: &dyn std::fmt::Display| NavmeshError::Stage {
+                stage,
+                message: e.to_string(),
+            }
+        };
+        let cells = |metres: f32, cell: f32, round: fn(f32) -> f32| {
+            u16::try_from(round(metres / cell) as i64).map_err(|_| NavmeshError::Stage {
+                stage: "heightfield",
+                message: format!("{metres} m is over 65,535 cells of {cell} m"),
+            })
+        };
+        let walkable_height = cells(params.height, params.cell_height, f32::ceil)?;
+        let walkable_climb = cells(params.climb, params.cell_height, f32::floor)?;
+        let walkable_radius = cells(params.radius, params.cell_size, f32::ceil)?;
+        let mut heightfield = HeightfieldBuilder {
+            aabb,
+            cell_size: params.cell_size,
+            cell_height: params.cell_height,
+        }
+        .build()
+        .map_err(|e| stage("heightfield")(&e))?;
+        heightfield
+            .rasterize_triangles(&trimesh, walkable_climb)
+            .map_err(|e| stage("rasterize")(&e))?;
+        heightfield.filter_low_hanging_walkable_obstacles(walkable_climb);
+        heightfield.filter_ledge_spans(walkable_height, walkable_climb);
+        heightfield.filter_walkable_low_height_spans(walkable_height);
+        let mut compact = heightfield
+            .into_compact(walkable_height, walkable_climb)
+            .map_err(|e| stage("compact")(&e))?;
+        compact.erode_walkable_area(walkable_radius);
+        compact.build_distance_field();
+        // Recast demo's region sizes (8 and 20 cells a side), no border (one
+        // tile).
+        compact
+            .build_regions(0, 8 * 8, 20 * 20)
+            .map_err(|e| stage("regions")(&e))?;
+        let max_edge = cells(12.0 * params.radius / 0.6, params.cell_size, f32::floor)?;
+        let contours = compact.build_contours(1.3, max_edge, BuildContoursFlags::default());
+        let polygons = contours
+            .into_polygon_mesh(6)
+            .map_err(|e| stage("polygons")(&e))?;
+        let detail = DetailNavmesh::new(
+            &polygons,
+            &compact,
+            params.cell_size * 6.0,
+            params.cell_height,
+        )
+        .map_err(|e| stage("detail")(&e))?;
+        let mut mesh = Self::from_recast(&polygons, &detail, params);
+        mesh.stats.build_ms = clock.elapsed().as_secs_f64() * 1e3;
+        Ok(mesh)
+    }
+
+    /// The mesh in this crate's layout: world-space corners, links as
+    /// polygon indices, corners in positive xz order.
+    fn from_recast(poly: &PolygonNavmesh, detail: &DetailNavmesh, params: NavmeshParams) -> Self {
+        let origin = poly.aabb.min;
+        let vertices: Vec<Vec3> = poly
+            .vertices
+            .iter()
+            .map(|v| {
+                origin
+                    + Vec3::new(
+                        f32::from(v.x) * poly.cell_size,
+                        f32::from(v.y) * poly.cell_height,
+                        f32::from(v.z) * poly.cell_size,
+                    )
+            })
+            .collect();
+        let count = poly.polygon_count();
+        let (start, corners, links) = rings(poly, &vertices);
+        let mut detail_start = vec![0u32];
+        let mut triangles = Vec::new();
+        for sub in detail.meshes.iter().take(count) {
+            let verts =
+                &detail.vertices[sub.base_vertex_index as usize..][..sub.vertex_count as usize];
+            let tris = &detail.triangles[sub.base_triangle_index as usize..]
+                [..sub.triangle_count as usize];
+            triangles.extend(tris.iter().map(|t| t.map(|i| verts[usize::from(i)])));
+            detail_start.push(triangles.len() as u32);
+        }
+        detail_start.resize(count + 1, triangles.len() as u32);
+        let bounds: Vec<[Vec2; 2]> = (0..count)
+            .map(|p| {
+                corners[start[p] as usize..start[p + 1] as usize]
+                    .iter()
+                    .fold(
+                        [Vec2::splat(f32::INFINITY), Vec2::splat(f32::NEG_INFINITY)],
+                        |[lo, hi], &v| {
+                            let q = xz(vertices[v as usize]);
+                            [lo.min(q), hi.max(q)]
+                        },
+                    )
+            })
+            .collect();
+        let grid = query::Buckets::new(&bounds, 4.0 * params.radius);
+        let mut mesh = Self {
+            vertices,
+            start,
+            corners,
+            links,
+            detail_start,
+            detail: triangles,
+            bounds,
+            grid,
+            params,
+            stats: NavmeshStats {
+                build_ms: 0.0,
+                polygons: count,
+                vertices: 0,
+                detail_triangles: 0,
+                bytes: 0,
+            },
+        };
+        mesh.stats.vertices = mesh.vertices.len();
+        mesh.stats.detail_triangles = mesh.detail.len();
+        mesh.stats.bytes = mesh.heap_bytes();
+        mesh
+    }
+
+    /// Heap bytes held.
+    #[must_use]
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of;
+        self.vertices.len() * size_of::<Vec3>()
+            + (self.start.len() + self.corners.len() + self.links.len() + self.detail_start.len())
+                * size_of::<u32>()
+            + self.detail.len() * size_of::<[Vec3; 3]>()
+            + self.bounds.len() * size_of::<[Vec2; 2]>()
+            + self.grid.heap_bytes()
+    }
+
+    /// What the build made and took.
+    #[must_use]
+    pub fn stats(&self) -> NavmeshStats {
+        self.stats
+    }
+
+    /// The build's voxel sizes and agent figures.
+    #[must_use]
+    pub fn params(&self) -> NavmeshParams {
+        self.params
+    }
+
+    /// Number of polygons.
+    #[must_use]
+    pub fn polygon_count(&self) -> usize {
+        self.start.len() - 1
+    }
+
+    /// Polygon `p`'s corners, in positive xz order.
+    ///
+    /// # Panics
+    /// When `p` is not a polygon of the mesh.
+    #[must_use]
+    pub fn polygon(&self, p: usize) -> impl ExactSizeIterator<Item = Vec3> + '_ {
+        self.ring(p).iter().map(|&v| self.vertices[v as usize])
+    }
+
+    /// Polygon `p`'s neighbours, one slot per edge (the edge from corner
+    /// `k` to the next), `None` for a border edge.
+    ///
+    /// # Panics
+    /// When `p` is not a polygon of the mesh.
+    #[must_use]
+    pub fn neighbours(&self, p: usize) -> impl ExactSizeIterator<Item = Option<u32>> + '_ {
+        self.links[self.start[p] as usize..self.start[p + 1] as usize]
+            .iter()
+            .map(|&q| (q != NONE).then_some(q))
+    }
+
+    /// Polygon `p`'s detail triangles (the ground's heights).
+    ///
+    /// # Panics
+    /// When `p` is not a polygon of the mesh.
+    #[must_use]
+    pub fn detail_triangles(&self, p: usize) -> &[[Vec3; 3]] {
+        &self.detail[self.detail_start[p] as usize..self.detail_start[p + 1] as usize]
+    }
+
+    fn ring(&self, p: usize) -> &[u32] {
+        &self.corners[self.start[p] as usize..self.start[p + 1] as usize]
+    }
+}
+
+/// Recast's polygons as rows: each polygon's corner indices (reversed
+/// where its signed xz area over `vertices` is negative) and, per corner
+/// slot, the polygon across the edge to the next corner or [`NONE`];
+/// returns the row starts, the corners and the links.
+fn rings(poly: &PolygonNavmesh, vertices: &[Vec3]) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
+    let nvp = usize::from(poly.max_vertices_per_polygon);
+    let count = poly.polygon_count();
+    let mut start = vec![0u32];
+    let mut corners = Vec::new();
+    let mut links = Vec::new();
+    for p in 0..count {
+        let slots = &poly.polygons[p * nvp..(p + 1) * nvp];
+        let n = slots
+            .iter()
+            .position(|&i| i == PolygonNavmesh::NO_INDEX)
+            .unwrap_or(nvp);
+        let mut ring: Vec<u32> = slots[..n].iter().map(|&i| u32::from(i)).collect();
+        // Recast marks a border edge with the high bit set; only an index
+        // below the polygon count is a neighbour.
+        let mut across: Vec<u32> = poly.polygon_neighbors[p * nvp..p * nvp + n]
+            .iter()
+            .map(|&q| {
+                if usize::from(q) < count {
+                    u32::from(q)
+                } else {
+                    NONE
+                }
+            })
+            .collect();
+        let area: f32 = (0..n)
+            .map(|k| {
+                xz(vertices[ring[k] as usize]).perp_dot(xz(vertices[ring[(k + 1) % n] as usize]))
+            })
+            .sum();
+        if area < 0.0 {
+            // Reversed, edge k (corner k to k + 1) is the original edge
+            // n - 2 - k.
+            ring.reverse();
+            let old = across.clone();
+            for (k, slot) in across.iter_mut().enumerate() {
+                *slot = old[(2 * n - 2 - k) % n];
+            }
+        }
+        corners.extend(ring);
+        links.extend(across);
+        start.push(corners.len() as u32);
+    }
+    (start, corners, links)
+}
+
+#[cfg(test)]
+mod tests;

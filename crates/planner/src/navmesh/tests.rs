@@ -1,0 +1,229 @@
+//! The navigation mesh on generated rooms against analytic answers: paths
+//! round a block and through a bent corridor, clearance from walls, the
+//! mesh's own invariants, and ends off the mesh.
+
+use glam::{DVec3, Vec2, Vec3};
+use octree_core::{Scene, SceneBuilder, UpAxis};
+
+use super::*;
+use crate::character::Role;
+use crate::outcome::{Reason, Status};
+
+/// A walker 0.6 m across and 1.8 m tall that steps 0.3 m.
+fn walker() -> Character {
+    let mut c = Character::new("w", Role::Walk, Vec3::new(0.6, 1.8, 0.6));
+    c.radius = Some(0.3);
+    c.max_step = 0.3;
+    c.max_slope_rad = 45f32.to_radians();
+    c
+}
+
+/// A 20 m square floor, 0.2 m thick with its top at y = 0, and `boxes`.
+fn room(boxes: &[(DVec3, DVec3)]) -> Scene {
+    let mut b = SceneBuilder::new("room", UpAxis::Y);
+    b.add_box(
+        "floor",
+        DVec3::new(-10.0, -0.2, -10.0),
+        DVec3::new(10.0, 0.0, 10.0),
+    )
+    .unwrap();
+    for (i, &(lo, hi)) in boxes.iter().enumerate() {
+        b.add_box(&format!("box{i}"), lo, hi).unwrap();
+    }
+    b.build().unwrap()
+}
+
+/// Where the scene frame's origin lies in the local frame (the frame of
+/// the mesh and its queries).
+fn origin(scene: &Scene) -> Vec3 {
+    scene.to_local(DVec3::ZERO)
+}
+
+fn mesh(scene: &Scene) -> WalkMesh {
+    WalkMesh::build(scene, &walker(), &ForbiddenSet::resolve(scene, &[])).unwrap()
+}
+
+/// Whether a mesh height `h` above the ground's is the ground's: Recast's
+/// heights lie up to two cells (0.1 m each here) above it.
+fn on_ground(h: f32) -> bool {
+    (-1e-4..=0.2 + 1e-4).contains(&h)
+}
+
+/// The least clearance from a wall a path keeps: the radius (0.3 m) less
+/// Recast's contour simplification (1.3 cells of 0.15 m), which cuts the
+/// eroded corners.
+const CLEAR: f32 = 0.3 - 1.3 * 0.15;
+
+/// The xz distance from `q` to the box `lo..hi` (0 inside).
+fn distance_to_box(q: Vec2, lo: Vec2, hi: Vec2) -> f32 {
+    (lo - q).max(q - hi).max(Vec2::ZERO).length()
+}
+
+/// The least xz distance from the polyline to the box, sampled every
+/// centimetre.
+fn clearance(points: &[Vec3], lo: Vec2, hi: Vec2) -> f32 {
+    let mut least = f32::INFINITY;
+    for w in points.windows(2) {
+        let steps = (w[0].distance(w[1]) / 0.01).ceil().max(1.0) as usize;
+        for i in 0..=steps {
+            let q = w[0].lerp(w[1], i as f32 / steps as f32);
+            least = least.min(distance_to_box(xz(q), lo, hi));
+        }
+    }
+    least
+}
+
+#[test]
+fn polygons_are_convex_and_links_are_symmetric() {
+    let scene = room(&[(DVec3::new(-2.0, 0.0, -2.0), DVec3::new(2.0, 3.0, 2.0))]);
+    let m = mesh(&scene);
+    assert!(m.polygon_count() > 1, "{:?}", m.stats());
+    assert_eq!(m.stats().polygons, m.polygon_count());
+    for p in 0..m.polygon_count() {
+        let ring: Vec<Vec2> = m.polygon(p).map(xz).collect();
+        let n = ring.len();
+        assert!((3..=6).contains(&n));
+        for k in 0..n {
+            let (a, b, c) = (ring[k], ring[(k + 1) % n], ring[(k + 2) % n]);
+            assert!(
+                (b - a).perp_dot(c - b) >= -1e-4,
+                "polygon {p} is not convex"
+            );
+        }
+        let corners: Vec<Vec3> = m.polygon(p).collect();
+        for (k, q) in m.neighbours(p).enumerate() {
+            let Some(q) = q else { continue };
+            // The neighbour lists this polygon across the same edge,
+            // walked the other way.
+            let back = m.slot_to(q as usize, p as u32).unwrap();
+            let (a, b) = m.edge(q as usize, back);
+            assert_eq!((a, b), (corners[(k + 1) % n], corners[k]), "{p} - {q}");
+        }
+        // The ground is the floor's top or the block's.
+        let o = origin(&scene);
+        for t in m.detail_triangles(p) {
+            for v in t {
+                let h = v.y - o.y;
+                assert!(on_ground(h) || on_ground(h - 3.0), "{v}");
+            }
+        }
+    }
+}
+
+#[test]
+fn a_path_goes_round_a_block_with_the_radius_clear() {
+    let (lo, hi) = (DVec3::new(-2.0, 0.0, -2.0), DVec3::new(2.0, 3.0, 2.0));
+    let scene = room(&[(lo, hi)]);
+    let m = mesh(&scene);
+    let o = origin(&scene);
+    let (start, goal) = (o + Vec3::new(-8.0, 0.0, 0.0), o + Vec3::new(8.0, 0.0, 0.0));
+    let path = m.find_path(start, goal, 0.5, 10_000);
+    assert_eq!(path.status, Status::Found, "{path:?}");
+    let len = path.length.unwrap();
+    // Round the block grown by the radius (0.3), corner to corner:
+    // 2 sqrt(5.7^2 + 2.3^2) + 4.6. Recast's voxels keep a little more
+    // clearance than the radius.
+    let taut = 2.0 * (5.7f64.hypot(2.3)) + 4.6;
+    assert!(
+        len >= taut - 0.05 && len <= taut * 1.04,
+        "{len} against {taut}"
+    );
+    let (blo, bhi) = (xz(o) + Vec2::new(-2.0, -2.0), xz(o) + Vec2::new(2.0, 2.0));
+    assert!(clearance(&path.waypoints, blo, bhi) >= CLEAR, "{path:?}");
+    for p in &path.waypoints {
+        assert!(on_ground(p.y - o.y), "{p} off the floor");
+    }
+    assert_eq!(path.waypoints.first().map(|p| xz(*p)), Some(xz(start)));
+    assert_eq!(path.waypoints.last().map(|p| xz(*p)), Some(xz(goal)));
+    let sum: f64 = path
+        .waypoints
+        .windows(2)
+        .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
+        .sum();
+    assert!((sum - len).abs() < 1e-9);
+    // In the open, a straight line: two waypoints.
+    let (a, b) = (
+        o + Vec3::new(-8.0, 0.0, -6.0),
+        o + Vec3::new(8.0, 0.0, -6.0),
+    );
+    let straight = m.find_path(a, b, 0.5, 10_000);
+    assert_eq!(straight.status, Status::Found);
+    assert_eq!(straight.waypoints.len(), 2, "{straight:?}");
+    assert!((straight.length.unwrap() - 16.0).abs() < 1e-3);
+}
+
+#[test]
+fn a_bent_corridor_bends_at_its_inner_corner() {
+    // Walls leave an L: along z at x in [-9, -6], then along x at z in
+    // [6, 9]; the inner corner's wall block is [-6, 6] x [-10, 6].
+    let wall =
+        |x0: f64, z0: f64, x1: f64, z1: f64| (DVec3::new(x0, 0.0, z0), DVec3::new(x1, 2.5, z1));
+    let scene = room(&[wall(-6.0, -10.0, 10.0, 6.0)]);
+    let m = mesh(&scene);
+    let o = origin(&scene);
+    let (start, goal) = (o + Vec3::new(-7.5, 0.0, -8.0), o + Vec3::new(8.0, 0.0, 7.5));
+    let path = m.find_path(start, goal, 0.5, 10_000);
+    assert_eq!(path.status, Status::Found, "{path:?}");
+    // It bends at the corner (-6, 6) grown by the radius, (-6.3, 6.3):
+    // once, or twice where the contour's simplification cut it off.
+    let n = path.waypoints.len();
+    assert!((3..=4).contains(&n), "{path:?}");
+    for p in &path.waypoints[1..n - 1] {
+        let bend = xz(*p - o);
+        assert!(bend.distance(Vec2::new(-6.3, 6.3)) < 1.0, "{bend}");
+    }
+    let corner = Vec2::new(-6.3, 6.3);
+    let taut = f64::from(Vec2::new(-7.5, -8.0).distance(corner))
+        + f64::from(corner.distance(Vec2::new(8.0, 7.5)));
+    let len = path.length.unwrap();
+    assert!(
+        len >= taut - 0.05 && len <= taut * 1.02,
+        "{len} against {taut}"
+    );
+    let (blo, bhi) = (xz(o) + Vec2::new(-6.0, -10.0), xz(o) + Vec2::new(10.0, 6.0));
+    assert!(clearance(&path.waypoints, blo, bhi) >= CLEAR, "{path:?}");
+}
+
+#[test]
+fn ends_off_the_mesh_are_blocked_and_near_ones_snap() {
+    let scene = room(&[(DVec3::new(-2.0, 0.0, -2.0), DVec3::new(2.0, 3.0, 2.0))]);
+    let m = mesh(&scene);
+    let o = origin(&scene);
+    // Above the floor by 0.5 m: on it, moved down to the mesh.
+    let at = m.locate(o + Vec3::new(5.0, 0.5, 5.0), 1.0).unwrap();
+    assert!(on_ground(at.point.y - o.y), "{at:?}");
+    assert!(
+        (at.distance - (0.5 - (at.point.y - o.y))).abs() < 1e-4,
+        "{at:?}"
+    );
+    // Outside the room, or far below it.
+    assert_eq!(m.locate(o + Vec3::new(30.0, 0.0, 0.0), 1.0), None);
+    assert_eq!(m.locate(o + Vec3::new(5.0, -20.0, 5.0), 1.0), None);
+    let blocked = m.find_path(o + Vec3::new(30.0, 0.0, 0.0), o, 1.0, 100);
+    assert_eq!(
+        (blocked.status, blocked.reason),
+        (Status::StartBlocked, Some(Reason::OffSurface))
+    );
+    let nan = Vec3::new(5.0, f32::NAN, 5.0);
+    let blocked = m.find_path(o + Vec3::new(5.0, 0.0, 5.0), nan, 1.0, 100);
+    assert_eq!(blocked.status, Status::GoalBlocked);
+    // The block's top (4 m across) is a separate island: no path to it.
+    let top = o + Vec3::new(0.0, 3.0, 0.0);
+    let on_top = m.locate(top, 0.5).unwrap();
+    assert!(on_ground(on_top.point.y - top.y), "{on_top:?}");
+    let apart = m.find_path(o + Vec3::new(5.0, 0.0, 5.0), top, 0.5, 10_000);
+    assert_eq!(apart.status, Status::Unreachable);
+}
+
+#[test]
+fn forbidden_ground_gives_no_polygons() {
+    let scene = room(&[]);
+    let mut forbidden = ForbiddenSet::resolve(&scene, &["floor".to_owned()]);
+    assert!(forbidden.warnings.is_empty());
+    let m = WalkMesh::build(&scene, &walker(), &forbidden).unwrap();
+    assert_eq!(m.polygon_count(), 0);
+    assert_eq!(m.locate(origin(&scene), 1.0), None);
+    forbidden.objects.fill(false);
+    let m = WalkMesh::build(&scene, &walker(), &forbidden).unwrap();
+    assert!(m.polygon_count() > 0);
+}
