@@ -8,7 +8,6 @@
 )]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use glam::{DVec3, Vec3};
 use octree_core::{LoadOptions, Scene};
 use planner::character::Profiles;
 use planner::forbidden::ForbiddenSet;
@@ -42,24 +41,7 @@ fn navmesh(c: &mut Criterion) {
     if let Some(scene) = scene("recast/dungeon.obj") {
         let mesh =
             WalkMesh::build(&scene, agent, &ForbiddenSet::resolve(&scene, &[])).expect("builds");
-        let csv = benches::shared_assets().join("recast/detour_dungeon.csv");
-        let text = std::fs::read_to_string(csv).expect("Detour's query file");
-        let pairs: Vec<(Vec3, Vec3)> = text
-            .lines()
-            .filter(|l| !l.starts_with('#'))
-            .step_by(200)
-            .map(|l| {
-                let f: Vec<f64> = l
-                    .split(',')
-                    .take(6)
-                    .map(|x| x.parse().expect("number"))
-                    .collect();
-                (
-                    scene.to_local(DVec3::new(f[0], f[1], f[2])),
-                    scene.to_local(DVec3::new(f[3], f[4], f[5])),
-                )
-            })
-            .collect();
+        let pairs = benches::detour_pairs(&scene, 200);
         group.bench_function(format!("queries/dungeon/{}-pairs", pairs.len()), |b| {
             b.iter(|| {
                 pairs

@@ -73,24 +73,7 @@ fn queries(c: &mut Criterion) {
     let Some(scene) = scene("recast/dungeon.obj") else {
         return;
     };
-    let csv = benches::shared_assets().join("recast/detour_dungeon.csv");
-    let text = std::fs::read_to_string(csv).expect("Detour's query file");
-    let pairs: Vec<(Vec3, Vec3)> = text
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .step_by(200)
-        .map(|l| {
-            let f: Vec<f64> = l
-                .split(',')
-                .take(6)
-                .map(|x| x.parse().expect("number"))
-                .collect();
-            (
-                scene.to_local(glam::DVec3::new(f[0], f[1], f[2])),
-                scene.to_local(glam::DVec3::new(f[3], f[4], f[5])),
-            )
-        })
-        .collect();
+    let pairs = benches::detour_pairs(&scene, 200);
     let tree = LinearOctree::build_triangles(&scene, &TriangleParams::default())
         .expect("triangle octree builds");
     let all = profiles();

@@ -92,3 +92,156 @@ fn dungeon_mesh_and_paths_match_recast_and_detour() {
         at(1.0)
     );
 }
+
+/// Through the planner (`Planner::attach_navmesh`): on a spread of
+/// Detour's rows every answer passes the independent check, the mesh
+/// answers nearly every row Detour completes, nothing the surface graph
+/// finds is lost (the graph answers where the mesh cannot), and the
+/// lengths stay near Detour's (the mesh is eroded by the footprint's half
+/// diagonal, 0.85 m, where Detour's is by 0.6 m, and the path follows the
+/// ground: README, "The walker's navigation mesh").
+#[test]
+fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
+    let Some(assets) = tests::shared_assets() else {
+        return;
+    };
+    let recast = assets.join("recast");
+    let scene =
+        load(recast.join("dungeon.obj"), &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let profiles = Profiles::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../assets/characters.toml"
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    let agent = profiles.get("recast-agent").unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let graph = tests::planner(&scene, agent, &pool);
+    let mut meshed = tests::planner(&scene, agent, &pool);
+    assert!(meshed.attach_navmesh().unwrap());
+    assert!(
+        meshed.setup.navmesh_polygons.unwrap() > 50,
+        "{:?}",
+        meshed.setup
+    );
+    let options = planner::plan::PlanOptions {
+        surface: planner::surface::SurfaceOptions {
+            snap: Some(1.0),
+            ..planner::surface::SurfaceOptions::default()
+        },
+        ..planner::plan::PlanOptions::default()
+    };
+    let rows = std::fs::read_to_string(recast.join("detour_dungeon.csv")).unwrap();
+    let (mut complete, mut on_mesh, mut ratios) = (0, 0, Vec::new());
+    for line in rows
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .step_by(20)
+    {
+        let f: Vec<&str> = line.split(',').collect();
+        let n: Vec<f64> = f[..6].iter().map(|x| x.parse().unwrap()).collect();
+        let (start, goal) = (DVec3::new(n[0], n[1], n[2]), DVec3::new(n[3], n[4], n[5]));
+        let plain = graph
+            .plan(start, goal, &options)
+            .unwrap_or_else(|e| panic!("{line}: {e}"));
+        let fast = meshed
+            .plan(start, goal, &options)
+            .unwrap_or_else(|e| panic!("{line}: {e}"));
+        assert_eq!(plain.navmesh, None);
+        if fast.status == Status::Found {
+            assert_eq!(
+                fast.validated,
+                Some(planner::plan::CHECK_SURFACE_BODY),
+                "{line}"
+            );
+        }
+        if plain.status == Status::Found {
+            assert_eq!(fast.status, Status::Found, "{line}: lost");
+        }
+        if f[6] == "complete" {
+            complete += 1;
+            if fast.navmesh == Some(true) {
+                on_mesh += 1;
+                ratios.push(fast.length.unwrap() / f[7].parse::<f64>().unwrap());
+            }
+        } else {
+            // Detour's partial rows: never the mesh's (another island).
+            assert_eq!(fast.navmesh, Some(false), "{line}");
+        }
+    }
+    assert!(
+        on_mesh * 100 >= complete * 90,
+        "{on_mesh} of {complete} on the mesh"
+    );
+    ratios.sort_by(f64::total_cmp);
+    let at = |q: f64| ratios[((ratios.len() - 1) as f64 * q) as usize];
+    assert!(at(0.5) > 1.0 && at(0.5) < 1.03, "median {}", at(0.5));
+    assert!(at(0.95) < 1.1, "p95 {}", at(0.95));
+}
+
+/// A walker steps onto a platform 0.25 m high: the mesh's path, laid on
+/// the faces, crosses the floor's and the platform's triangles and climbs
+/// by one step link (within the 0.3 m step, as the check requires); with
+/// a 0.2 m step the platform is out of reach for both the mesh and the
+/// graph.
+#[test]
+fn a_laid_mesh_path_steps_onto_a_platform() {
+    use octree_core::SceneBuilder;
+    use planner::character::{Character, Role};
+    let mut b = SceneBuilder::new("step", UpAxis::Y);
+    b.add_box(
+        "floor",
+        DVec3::new(-8.0, -0.2, -4.0),
+        DVec3::new(8.0, 0.0, 4.0),
+    )
+    .unwrap();
+    b.add_box(
+        "platform",
+        DVec3::new(2.0, 0.0, -4.0),
+        DVec3::new(8.0, 0.25, 4.0),
+    )
+    .unwrap();
+    let scene = b.build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let (start, goal) = (DVec3::new(-6.0, 0.0, 0.5), DVec3::new(6.0, 0.25, -0.5));
+    for (step, reachable) in [(0.3, true), (0.2, false)] {
+        let mut walker = Character::new("w", Role::Walk, glam::Vec3::new(0.6, 1.8, 0.6));
+        walker.radius = Some(0.3);
+        walker.max_step = step;
+        walker.max_slope_rad = 45f32.to_radians();
+        let mut planner = tests::planner(&scene, &walker, &pool);
+        assert!(planner.attach_navmesh().unwrap());
+        let out = planner
+            .plan(start, goal, &planner::plan::PlanOptions::default())
+            .unwrap_or_else(|e| panic!("{e}"));
+        if !reachable {
+            assert_ne!(out.status, Status::Found, "{out:?}");
+            continue;
+        }
+        assert_eq!(
+            (out.status, out.navmesh),
+            (Status::Found, Some(true)),
+            "{out:?}"
+        );
+        assert_eq!(out.validated, Some(planner::plan::CHECK_SURFACE_BODY));
+        // It starts on the floor and ends on the platform's top, near the
+        // points asked, and is not much longer than straight.
+        let p = |w: [f64; 3]| DVec3::from_array(w);
+        let (first, last) = (
+            p(out.waypoints[0]),
+            p(out.waypoints[out.waypoints.len() - 1]),
+        );
+        assert!(
+            first.distance(start) < 0.05 && last.distance(goal) < 0.05,
+            "{out:?}"
+        );
+        let len = out.length.unwrap();
+        assert!(len >= first.distance(last) - 1e-6, "{len}");
+        assert!(len < start.distance(goal) * 1.01, "{len}");
+    }
+}

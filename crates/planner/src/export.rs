@@ -366,6 +366,7 @@ mod tests {
             waypoint_leaves: vec![String::new(); 3],
             waypoints,
             validated: Some(crate::plan::CHECK_SWEPT_BOX),
+            navmesh: None,
         };
         let character = Character::new("c", crate::character::Role::Fly, Vec3::splat(0.1));
         let text = gltf(&plan, &character, false).expect("two distinct points");

@@ -22,10 +22,13 @@ use crate::character::{Character, Role};
 use crate::collide::TriangleBvh;
 use crate::flight::{FlightError, FlightModel, FlightOptions, Landmarks};
 use crate::forbidden::ForbiddenSet;
+use crate::navmesh::{NavmeshError, WalkMesh};
 use crate::octree_build::{BuildError, BuildRequest, build_tree};
-use crate::outcome::Answer;
+use crate::outcome::{Answer, Status};
 use crate::store::{self, StoreError, StoreHeader};
-use crate::surface::{DEFAULT_MAX_NODES, PathFault, SurfaceModel, SurfaceOptions};
+use crate::surface::{
+    DEFAULT_MAX_NODES, DEFAULT_WALK_SNAP, PathFault, SurfaceModel, SurfaceOptions,
+};
 
 pub use endpoint::{Endpoint, EndpointError};
 pub use output::{CHECK_SURFACE_BODY, CHECK_SWEPT_BOX, CacheUse, PlanOutput, Setup};
@@ -60,6 +63,9 @@ pub enum PlanError {
     /// A walker's or crawler's path failed its independent check (a bug).
     #[error("internal error: the planned path fails its check: {0} (please report this)")]
     SurfaceCheck(PathFault),
+    /// A walker's navigation mesh could not be built.
+    #[error(transparent)]
+    Navmesh(#[from] NavmeshError),
 }
 
 /// Search settings for one plan.
@@ -126,6 +132,8 @@ pub struct Planner<'s> {
     scene: &'s Scene,
     character: Character,
     model: Model<'s>,
+    /// Walkers: the navigation mesh tried before the surface graph.
+    navmesh: Option<WalkMesh>,
     /// How it was set up.
     pub setup: Setup,
 }
@@ -213,8 +221,45 @@ impl<'s> Planner<'s> {
             scene,
             character: character.clone(),
             model,
+            navmesh: None,
             setup,
         })
+    }
+
+    /// Walkers: builds a navigation mesh ([`WalkMesh`]) that queries try
+    /// before the surface graph, and notes its time, polygons and bytes
+    /// in [`Planner::setup`]. Its path, laid on the faces
+    /// ([`SurfaceModel::drape`]), is the answer when it passes the
+    /// independent check; otherwise, and where the mesh has no path, the
+    /// surface graph answers. The mesh is eroded by the half diagonal of
+    /// the walker's footprint, so that its upright box clears the walls
+    /// whichever way the path runs. Returns whether the planner has a mesh
+    /// (walkers only).
+    ///
+    /// # Errors
+    /// [`PlanError::Navmesh`] when the mesh cannot be built.
+    pub fn attach_navmesh(&mut self) -> Result<bool, PlanError> {
+        if self.character.role != Role::Walk {
+            return Ok(false);
+        }
+        let clock = Instant::now();
+        let mut body = self.character.clone();
+        let s = body.size;
+        let foot = body.radius.unwrap_or(0.5 * s.x.max(s.z));
+        body.radius = Some(foot * std::f32::consts::SQRT_2);
+        let forbidden = ForbiddenSet::resolve(self.scene, &self.character.forbidden);
+        let mesh = WalkMesh::build(self.scene, &body, &forbidden)?;
+        self.setup.navmesh_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
+        self.setup.navmesh_polygons = Some(mesh.polygon_count());
+        self.setup.navmesh_bytes = Some(mesh.heap_bytes());
+        self.navmesh = Some(mesh);
+        Ok(true)
+    }
+
+    /// The navigation mesh, when attached.
+    #[must_use]
+    pub fn navmesh(&self) -> Option<&WalkMesh> {
+        self.navmesh.as_ref()
     }
 
     /// Flyers: computes up to `count` landmarks' distances
@@ -319,16 +364,52 @@ impl<'s> Planner<'s> {
         options: &SurfaceOptions,
     ) -> Result<PlanOutput, PlanError> {
         let scene = self.scene;
-        let path = model.plan(scene.to_local(start), scene.to_local(goal), options);
+        let (s, g) = (scene.to_local(start), scene.to_local(goal));
         let clock = Instant::now();
-        let mut validated = None;
-        if path.status.has_path() {
-            model.check_path(&path).map_err(PlanError::SurfaceCheck)?;
-            validated = Some(CHECK_SURFACE_BODY);
+        // The mesh's path on the faces, when it passes the check (its time
+        // apart, as validate_ms).
+        let mut from_mesh = None;
+        let mut validate_ms = 0.0;
+        if let Some(mesh) = &self.navmesh {
+            let snap = options.snap.unwrap_or(DEFAULT_WALK_SNAP);
+            let found = mesh.find_path(s, g, snap, options.node_budget);
+            if found.status == Status::Found
+                && let Some(mut laid) = model.drape(&found.waypoints)
+            {
+                let check = Instant::now();
+                let passed = model.check_path(&laid).is_ok();
+                validate_ms = check.elapsed().as_secs_f64() * 1e3;
+                if passed {
+                    laid.start_snap = laid.waypoints[0].distance(s);
+                    laid.goal_snap = laid.waypoints[laid.waypoints.len() - 1].distance(g);
+                    laid.expanded = found.expanded;
+                    laid.plan_ms = clock.elapsed().as_secs_f64() * 1e3 - validate_ms;
+                    from_mesh = Some(laid);
+                }
+            }
         }
-        let check = Check {
-            validated,
-            validate_ms: clock.elapsed().as_secs_f64() * 1e3,
+        let navmesh = self.navmesh.as_ref().map(|_| from_mesh.is_some());
+        let (path, check) = if let Some(path) = from_mesh {
+            let check = Check {
+                validated: Some(CHECK_SURFACE_BODY),
+                validate_ms,
+            };
+            (path, check)
+        } else {
+            let mut path = model.plan(s, g, options);
+            // A mesh tried first counts in the time.
+            path.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+            let clock = Instant::now();
+            let mut validated = None;
+            if path.status.has_path() {
+                model.check_path(&path).map_err(PlanError::SurfaceCheck)?;
+                validated = Some(CHECK_SURFACE_BODY);
+            }
+            let check = Check {
+                validated,
+                validate_ms: clock.elapsed().as_secs_f64() * 1e3,
+            };
+            (path, check)
         };
         let objects = scene.triangle_objects();
         let names = path
@@ -336,7 +417,9 @@ impl<'s> Planner<'s> {
             .iter()
             .map(|&f| Some(scene.objects()[objects[f as usize].index()].name.clone()))
             .collect();
-        Ok(self.output(model.tree(), &path, check, (start, goal), names))
+        let mut out = self.output(model.tree(), &path, check, (start, goal), names);
+        out.navmesh = navmesh;
+        Ok(out)
     }
 
     /// The `plan --json` object of either search's answer to `(start,
@@ -377,6 +460,7 @@ impl<'s> Planner<'s> {
                 .map(|&p| tree.locate(p).key.octal_code())
                 .collect(),
             validated: check.validated,
+            navmesh: None,
         }
     }
 }

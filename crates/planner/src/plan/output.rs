@@ -55,6 +55,16 @@ pub struct Setup {
     pub landmarks_ms: Option<f64>,
     /// Flyers: the landmarks' heap bytes.
     pub landmarks_bytes: Option<usize>,
+    /// Walkers: building the navigation mesh, milliseconds (`None`
+    /// without one).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub navmesh_ms: Option<f64>,
+    /// Walkers: the navigation mesh's polygons.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub navmesh_polygons: Option<usize>,
+    /// Walkers: the navigation mesh's heap bytes.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub navmesh_bytes: Option<usize>,
     /// How the structure was obtained.
     pub cache: CacheUse,
     /// Worker threads of the build.
@@ -79,6 +89,9 @@ impl Setup {
             graph_bytes: None,
             landmarks_ms: None,
             landmarks_bytes: None,
+            navmesh_ms: None,
+            navmesh_polygons: None,
+            navmesh_bytes: None,
             components: None,
             sealed_components: None,
             cache: CacheUse::Built,
@@ -158,4 +171,10 @@ pub struct PlanOutput {
     /// there was no path to check. [`CHECK_SWEPT_BOX`] for flyers;
     /// [`CHECK_SURFACE_BODY`] for walkers and crawlers.
     pub validated: Option<&'static str>,
+    /// Walkers with a navigation mesh ([`Planner::attach_navmesh`](super::Planner::attach_navmesh)):
+    /// whether the answer is the mesh's path laid on the faces (`true`)
+    /// or, where the mesh had no path or its path failed the check, the
+    /// surface graph's (`false`); `None` without a mesh.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub navmesh: Option<bool>,
 }

@@ -33,6 +33,7 @@
 
 mod body;
 mod check;
+mod drape;
 mod graph;
 pub mod mesh;
 mod moves;
@@ -62,6 +63,10 @@ use moves::MOVE_UNKNOWN;
 
 /// Marks a step link in a face slot, and "none" in index slots.
 const NONE: u32 = u32::MAX;
+
+/// How far a walker's start or goal off the surface moves onto it unless
+/// the options say otherwise, metres.
+pub const DEFAULT_WALK_SNAP: f32 = 0.5;
 
 /// Default cap on graph nodes; the lattice coarsens to stay under it.
 pub const DEFAULT_MAX_NODES: usize = 4_000_000;
@@ -240,7 +245,7 @@ impl<'s> SurfaceModel<'s> {
             .unwrap_or(if self.body.crawl {
                 self.body.heights[2].max(2.0 * self.body.foot)
             } else {
-                0.5
+                DEFAULT_WALK_SNAP
             })
             .max(0.0);
         let mut out = Answer::new(Status::StartBlocked);

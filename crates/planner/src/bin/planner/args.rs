@@ -120,6 +120,10 @@ pub(crate) struct PlanArgs {
     /// free leaves each at setup; 0: none).
     #[arg(long, default_value_t = DEFAULT_LANDMARKS)]
     pub(crate) landmarks: usize,
+    /// Walkers: try a navigation mesh (Recast's pipeline) before the
+    /// surface graph; its path is the answer when it passes the check.
+    #[arg(long)]
+    pub(crate) navmesh: bool,
     /// Levels below the 2/3 rule near geometry (flyers).
     #[arg(long, default_value_t = DEFAULT_REFINE)]
     pub(crate) refine: u8,

@@ -15,6 +15,9 @@ pub struct BatchResult {
     pub length: Option<f64>,
     /// As in [`PlanOutput::plan_ms`].
     pub plan_ms: f64,
+    /// As in [`PlanOutput::navmesh`] (left out without a mesh).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub navmesh: Option<bool>,
 }
 
 /// The `summary` of a `batch` answer.
@@ -132,6 +135,7 @@ mod tests {
     #[test]
     fn batch_summary_counts_and_ranks() {
         let r = |status, ms| BatchResult {
+            navmesh: None,
             status,
             length: None,
             plan_ms: ms,

@@ -196,6 +196,7 @@ pub(crate) fn batch(args: &PlanArgs, queries: &Path) -> Result<(), CliError> {
             status: plan.status,
             length: plan.length,
             plan_ms: plan.plan_ms,
+            navmesh: plan.navmesh,
         });
     }
     let report = BatchReport {
@@ -299,6 +300,16 @@ impl Session {
         })?;
         if args.landmarks > 0 {
             planner.attach_landmarks(args.landmarks);
+        }
+        // A mesh Recast's pipeline cannot make (it gives up on some
+        // contours) leaves the walkers on the surface graph, with a warning.
+        if args.navmesh
+            && let Err(e) = planner.attach_navmesh()
+        {
+            planner
+                .setup
+                .warnings
+                .push(format!("{e} (the surface graph answers)"));
         }
         for w in &planner.setup.warnings {
             eprintln!("warning: {w}");

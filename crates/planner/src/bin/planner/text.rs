@@ -188,6 +188,9 @@ fn setup(s: &Setup) -> String {
     if let (Some(ms), Some(bytes)) = (s.landmarks_ms, s.landmarks_bytes) {
         let _ = write!(out, ", landmarks {:.1} MB {ms:.1} ms", bytes as f64 / 1e6);
     }
+    if let (Some(ms), Some(polygons)) = (s.navmesh_ms, s.navmesh_polygons) {
+        let _ = write!(out, ", navigation mesh {polygons} polygons {ms:.1} ms");
+    }
     if let Some(g) = &s.surface {
         let _ = write!(
             out,

@@ -1,0 +1,233 @@
+//! Laying a walker's polyline found elsewhere (a navigation mesh's path)
+//! onto the scene's faces, as the surface search's own answers lie: each
+//! move on one face, a step link where the ground breaks.
+
+use glam::{Vec2, Vec3};
+
+use super::SurfaceModel;
+use crate::outcome::{Answer, Status};
+
+/// The xz coordinates of a point.
+fn xz(p: Vec3) -> Vec2 {
+    Vec2::new(p.x, p.z)
+}
+
+impl SurfaceModel<'_> {
+    /// The height of face `t`'s plane at `q` (xz), `None` for a face seen
+    /// edge-on from above.
+    fn height_on(&self, t: u32, q: Vec2) -> Option<f32> {
+        let [a, b, c] = self.scene.triangle(t as usize);
+        let n = (b - a).cross(c - a);
+        (n.y.abs() > 1e-12).then(|| a.y - (n.x * (q.x - a.x) + n.z * (q.y - a.z)) / n.y)
+    }
+
+    /// Whether `q` (xz) lies in face `t` seen from above, within `tol`.
+    fn over_face(&self, t: u32, q: Vec2, tol: f32) -> bool {
+        let [a, b, c] = self.scene.triangle(t as usize).map(xz);
+        let area = (b - a).perp_dot(c - a);
+        if area.abs() < 1e-12 {
+            return false;
+        }
+        let s = area.signum();
+        [(a, b), (b, c), (c, a)].iter().all(|&(p, r)| {
+            let e = r - p;
+            s * e.perp_dot(q - p) >= -tol * e.length()
+        })
+    }
+
+    /// The allowed face under or over `q` (xz) within `window` of height
+    /// `y`, but `skip`: the one nearest `y`, or with `highest` the highest
+    /// (the ground a walker stands on where faces overlap, such as a floor
+    /// running on under a low platform: it steps up onto the top); the
+    /// face and the point on it.
+    fn face_at(
+        &self,
+        q: Vec2,
+        y: f32,
+        window: f32,
+        skip: u32,
+        highest: bool,
+    ) -> Option<(u32, Vec3)> {
+        let tol = self.eps;
+        let lo = Vec3::new(q.x - tol, y - window, q.y - tol);
+        let hi = Vec3::new(q.x + tol, y + window, q.y + tol);
+        let mut best: Option<(f32, u32, Vec3)> = None;
+        self.bvh.any_in_box(lo, hi, |t| {
+            if t == skip || !self.allowed[t as usize] || !self.over_face(t, q, tol) {
+                return false;
+            }
+            if let Some(h) = self.height_on(t, q) {
+                let d = (h - y).abs();
+                let rank = if highest { -h } else { d };
+                if d <= window && best.is_none_or(|b| (rank, t) < (b.0, b.1)) {
+                    best = Some((rank, t, Vec3::new(q.x, h, q.y)));
+                }
+            }
+            false
+        });
+        best.map(|(_, t, p)| (t, p))
+    }
+
+    /// The part of the xz segment `a..b` over face `t` (seen from
+    /// above), as fractions of the way: `None` when it only touches.
+    fn span_over(&self, t: u32, a: Vec2, b: Vec2) -> Option<(f32, f32)> {
+        let [p, q, r] = self.scene.triangle(t as usize).map(xz);
+        let s = (q - p).perp_dot(r - p).signum();
+        let d = b - a;
+        let (mut lo, mut hi) = (0.0f32, 1.0f32);
+        for (e0, e1) in [(p, q), (q, r), (r, p)] {
+            let e = e1 - e0;
+            let inward = Vec2::new(-e.y, e.x) * s;
+            let at = (a - e0).dot(inward);
+            let rate = d.dot(inward);
+            if rate.abs() < 1e-12 {
+                if at < 0.0 {
+                    return None;
+                }
+            } else {
+                let t_edge = -at / rate;
+                if rate > 0.0 {
+                    lo = lo.max(t_edge);
+                } else {
+                    hi = hi.min(t_edge);
+                }
+            }
+        }
+        (hi - lo > 1e-6).then_some((lo, hi))
+    }
+
+    /// The allowed faces under the xz segment `a..b` (heights between
+    /// `lo.y` and `hi.y`, with two steps and a metre of slack), each with
+    /// its part of the way, and the fractions where any of them begins or
+    /// ends (0 and 1 included), in order.
+    fn spans_under(
+        &self,
+        a: Vec2,
+        b: Vec2,
+        lo: Vec3,
+        hi: Vec3,
+        step: f32,
+    ) -> (Vec<(u32, f32, f32)>, Vec<f32>) {
+        let margin = Vec3::new(self.eps, 2.0 * step + 1.0, self.eps);
+        let mut spans: Vec<(u32, f32, f32)> = Vec::new();
+        self.bvh.any_in_box(lo - margin, hi + margin, |t| {
+            if self.allowed[t as usize]
+                && let Some((t0, t1)) = self.span_over(t, a, b)
+            {
+                spans.push((t, t0, t1));
+            }
+            false
+        });
+        spans.sort_unstable_by_key(|s| s.0);
+        let mut cuts: Vec<f32> = spans.iter().flat_map(|s| [s.1, s.2]).collect();
+        cuts.extend([0.0, 1.0]);
+        cuts.retain(|c| (0.0..=1.0).contains(c));
+        cuts.sort_by(f32::total_cmp);
+        cuts.dedup_by(|x, y| (*x - *y).abs() < 1e-6);
+        (spans, cuts)
+    }
+
+    /// Of `spans`, the highest face over the stretch `t0..t1` of `a..b`
+    /// whose height at the stretch's start is within `step` of `y`: that
+    /// height and the face.
+    fn highest_over(
+        &self,
+        spans: &[(u32, f32, f32)],
+        (a, b): (Vec2, Vec2),
+        (t0, t1): (f32, f32),
+        y: f32,
+        step: f32,
+    ) -> Option<(f32, u32)> {
+        let mid = 0.5 * (t0 + t1);
+        let q0 = a.lerp(b, t0);
+        let mut pick: Option<(f32, u32)> = None;
+        for &(t, s0, s1) in spans {
+            if s0 > mid || s1 < mid {
+                continue;
+            }
+            let Some(h0) = self.height_on(t, q0) else {
+                continue;
+            };
+            if (h0 - y).abs() <= step && pick.is_none_or(|(h, f)| (-h0, t) < (-h, f)) {
+                pick = Some((h0, t));
+            }
+        }
+        pick
+    }
+
+    /// Lays the walker's polyline `points` (local frame; heights may be
+    /// off the ground by up to a step, as a navigation mesh's are) onto
+    /// allowed faces: the path goes straight in xz between the points, on
+    /// the faces under it, with a waypoint wherever the face changes; where
+    /// faces overlap it stays on the highest within a step of where it is
+    /// (a floor running on under a low platform: it steps up onto the top),
+    /// and where the ground breaks by up to `max_step` it steps (a link,
+    /// landing as far on as the body's reach). `None` where the ground
+    /// under the polyline is missing or breaks by more than a step. The
+    /// answer's status is `found`; its body clearance is not tested
+    /// ([`SurfaceModel::check_path`] does).
+    #[must_use]
+    pub fn drape(&self, points: &[Vec3]) -> Option<Answer> {
+        if self.body.crawl {
+            return None;
+        }
+        let step = self.body.max_step + 4.0 * self.eps;
+        let first = *points.first()?;
+        let (mut face, mut at) =
+            self.face_at(xz(first), first.y, step.max(0.5), u32::MAX, false)?;
+        let mut path = Answer::new(Status::Found);
+        let push = |path: &mut Answer, p: Vec3, f: u32, link: bool| {
+            path.waypoints.push(p);
+            path.faces.push(f);
+            path.links.push(link);
+        };
+        push(&mut path, at, face, false);
+        for w in points.windows(2) {
+            let (a, b) = (xz(w[0]), xz(w[1]));
+            let length = a.distance(b);
+            if length <= self.eps {
+                continue;
+            }
+            let lo = w[0].min(w[1]).min(at);
+            let hi = w[0].max(w[1]).max(at);
+            let (spans, cuts) = self.spans_under(a, b, lo, hi, step);
+            for k in 0..cuts.len().saturating_sub(1) {
+                let (t0, t1) = (cuts[k], cuts[k + 1]);
+                let q0 = a.lerp(b, t0);
+                let (h0, next) = self.highest_over(&spans, (a, b), (t0, t1), at.y, step)?;
+                if next != face {
+                    let here = Vec3::new(q0.x, self.height_on(face, q0)?, q0.y);
+                    if here.distance(at) > self.eps {
+                        push(&mut path, here, face, false);
+                        at = here;
+                    }
+                    let there = Vec3::new(q0.x, h0, q0.y);
+                    if there.distance(at) > self.eps {
+                        // A step: land as far on as a link reaches.
+                        let ahead = ((self.body.reach - 2.0 * self.eps) / length).min(t1 - t0);
+                        let p = a.lerp(b, t0 + ahead.max(0.0));
+                        let landing = self
+                            .height_on(next, p)
+                            .filter(|h| (h - at.y).abs() <= step)
+                            .map_or(there, |h| Vec3::new(p.x, h, p.y));
+                        push(&mut path, landing, next, true);
+                        at = landing;
+                    }
+                    face = next;
+                }
+            }
+            let end = Vec3::new(b.x, self.height_on(face, b)?, b.y);
+            if end.distance(at) > self.eps {
+                push(&mut path, end, face, false);
+                at = end;
+            }
+        }
+        path.length = Some(
+            path.waypoints
+                .windows(2)
+                .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
+                .sum(),
+        );
+        Some(path)
+    }
+}
