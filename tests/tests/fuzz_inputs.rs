@@ -670,6 +670,33 @@ fn surface(
     api_input(62, &floats, &[(0, role), (60, b[0]), (61, b[1])])
 }
 
+/// Navigation-mesh API inputs (layout in `checks::navmesh_api`): the
+/// character's bytes (size, step, slope, snap), start and goal in metres,
+/// and extra triangles in metres.
+fn navmesh_input(body: [u8; 6], ends: [[f64; 3]; 2], triangles: &[[[f64; 3]; 3]]) -> Vec<u8> {
+    let word =
+        |v: f64, lo: f64, span: f64| (((v - lo) / span).clamp(0.0, 1.0) * 65535.0).round() as u16;
+    let point = |p: [f64; 3]| {
+        [
+            word(p[0], -1.0, 12.0),
+            word(p[1], -1.0, 6.0),
+            word(p[2], -1.0, 12.0),
+        ]
+    };
+    let mut out = vec![triangles.len() as u8];
+    out.extend_from_slice(&body[..5]);
+    for end in ends {
+        out.extend(point(end).iter().flat_map(|w| w.to_le_bytes()));
+    }
+    out.push(body[5]);
+    for t in triangles {
+        for &c in t {
+            out.extend(point(c).iter().flat_map(|w| w.to_le_bytes()));
+        }
+    }
+    out
+}
+
 // ---- seeds of each target ----
 
 fn scene_gltf_seeds() -> Vec<Input> {
@@ -918,6 +945,47 @@ fn flight_api() {
         "flight_api",
         checks::flight_api,
         &flight_api_seeds(),
+        Framing::Raw,
+    );
+}
+
+fn navmesh_api_seeds() -> Vec<Input> {
+    // 0.6 m across, 1.8 m tall, a 0.3 m step, 45 degrees, 0.5 m snap.
+    let walker = [32, 109, 32, 77, 133, 32];
+    let across = [[1.0, 0.0, 1.0], [9.0, 0.0, 9.0]];
+    let wall = [
+        [[5.0, 0.0, 0.0], [5.0, 3.0, 0.0], [5.0, 0.0, 8.0]],
+        [[5.0, 3.0, 0.0], [5.0, 3.0, 8.0], [5.0, 0.0, 8.0]],
+    ];
+    let ramp = [
+        [[6.0, 0.0, 2.0], [9.0, 1.0, 2.0], [6.0, 0.0, 5.0]],
+        [[9.0, 1.0, 2.0], [9.0, 1.0, 5.0], [6.0, 0.0, 5.0]],
+    ];
+    vec![
+        Input::new("empty", Vec::new()),
+        Input::new("walk across the floor", navmesh_input(walker, across, &[])),
+        Input::new("round a wall", navmesh_input(walker, across, &wall)),
+        Input::new(
+            "up a ramp",
+            navmesh_input(walker, [[1.0, 0.0, 3.5], [8.5, 0.8, 3.5]], &ramp),
+        ),
+        Input::new(
+            "a tiny walker, no step",
+            navmesh_input([0, 10, 0, 0, 50, 2], across, &wall),
+        ),
+        Input::new(
+            "a walker wider than the room",
+            navmesh_input([255, 255, 255, 255, 255, 255], across, &ramp),
+        ),
+    ]
+}
+
+#[test]
+fn navmesh_api() {
+    run_target(
+        "navmesh_api",
+        checks::navmesh_api,
+        &navmesh_api_seeds(),
         Framing::Raw,
     );
 }
