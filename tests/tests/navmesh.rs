@@ -96,10 +96,9 @@ fn dungeon_mesh_and_paths_match_recast_and_detour() {
 /// Through the planner (`Planner::attach_navmesh`): on a spread of
 /// Detour's rows every answer passes the independent check, the mesh
 /// answers nearly every row Detour completes, nothing the surface graph
-/// finds is lost (the graph answers where the mesh cannot), and the
-/// lengths stay near Detour's (the mesh is eroded by the footprint's half
-/// diagonal, 0.85 m, where Detour's is by 0.6 m, and the path follows the
-/// ground: README, "The walker's navigation mesh").
+/// finds is lost (the graph answers where the meshes cannot), and the
+/// lengths stay near Detour's (the corners the box needs moved out, and
+/// the path follows the ground: README, "The walker's navigation mesh").
 #[test]
 fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
     let Some(assets) = tests::shared_assets() else {
@@ -177,8 +176,8 @@ fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
     );
     ratios.sort_by(f64::total_cmp);
     let at = |q: f64| ratios[((ratios.len() - 1) as f64 * q) as usize];
-    assert!(at(0.5) > 1.0 && at(0.5) < 1.03, "median {}", at(0.5));
-    assert!(at(0.95) < 1.1, "p95 {}", at(0.95));
+    assert!(at(0.5) > 1.0 && at(0.5) < 1.01, "median {}", at(0.5));
+    assert!(at(0.95) < 1.06, "p95 {}", at(0.95));
 }
 
 /// A walker steps onto a platform 0.25 m high: the mesh's path, laid on

@@ -118,6 +118,15 @@ impl From<Search> for PlanOptions {
     }
 }
 
+/// How far, in metres, a navigation mesh path's corners move out of their
+/// bend each time the walker's box meets a wall there
+/// ([`Planner::attach_navmesh`]).
+pub const NAVMESH_PUSH: f32 = 0.05;
+
+/// How many times a navigation mesh path's corners move before the next
+/// mesh (or the surface graph) is tried.
+pub const NAVMESH_ROUNDS: usize = 10;
+
 /// A role's search structure.
 enum Model<'s> {
     /// Flyers: the configuration-space octree, and the BVH their paths are
@@ -132,8 +141,9 @@ pub struct Planner<'s> {
     scene: &'s Scene,
     character: Character,
     model: Model<'s>,
-    /// Walkers: the navigation mesh tried before the surface graph.
-    navmesh: Option<WalkMesh>,
+    /// Walkers: the navigation meshes tried, in order, before the surface
+    /// graph (empty without).
+    navmesh: Vec<WalkMesh>,
     /// How it was set up.
     pub setup: Setup,
 }
@@ -221,45 +231,51 @@ impl<'s> Planner<'s> {
             scene,
             character: character.clone(),
             model,
-            navmesh: None,
+            navmesh: Vec::new(),
             setup,
         })
     }
 
-    /// Walkers: builds a navigation mesh ([`WalkMesh`]) that queries try
-    /// before the surface graph, and notes its time, polygons and bytes
-    /// in [`Planner::setup`]. Its path, laid on the faces
-    /// ([`SurfaceModel::drape`]), is the answer when it passes the
-    /// independent check; otherwise, and where the mesh has no path, the
-    /// surface graph answers. The mesh is eroded by the half diagonal of
-    /// the walker's footprint, so that its upright box clears the walls
-    /// whichever way the path runs. Returns whether the planner has a mesh
-    /// (walkers only).
+    /// Walkers: builds the navigation meshes ([`WalkMesh`]) that queries
+    /// try before the surface graph, and notes their time, polygons and
+    /// bytes in [`Planner::setup`]. Two meshes: one eroded by the
+    /// footprint's half width, as Recast erodes by an agent's radius, and
+    /// one by its half diagonal, which the upright box clears whichever
+    /// way the path runs. A query takes the first mesh's path laid on the
+    /// faces ([`SurfaceModel::lay_checked`]: where the box meets a wall,
+    /// the corners move out of their bends, [`NAVMESH_PUSH`] at a time, up
+    /// to [`NAVMESH_ROUNDS`] times), else the second mesh's, else the
+    /// surface graph's. Returns whether the planner has meshes (walkers
+    /// only).
     ///
     /// # Errors
-    /// [`PlanError::Navmesh`] when the mesh cannot be built.
+    /// [`PlanError::Navmesh`] when a mesh cannot be built.
     pub fn attach_navmesh(&mut self) -> Result<bool, PlanError> {
         if self.character.role != Role::Walk {
             return Ok(false);
         }
         let clock = Instant::now();
-        let mut body = self.character.clone();
-        let s = body.size;
-        let foot = body.radius.unwrap_or(0.5 * s.x.max(s.z));
-        body.radius = Some(foot * std::f32::consts::SQRT_2);
+        let s = self.character.size;
+        let foot = self.character.radius.unwrap_or(0.5 * s.x.max(s.z));
         let forbidden = ForbiddenSet::resolve(self.scene, &self.character.forbidden);
-        let mesh = WalkMesh::build(self.scene, &body, &forbidden)?;
+        let mut meshes = Vec::with_capacity(2);
+        for radius in [foot, foot * std::f32::consts::SQRT_2] {
+            let mut body = self.character.clone();
+            body.radius = Some(radius);
+            meshes.push(WalkMesh::build(self.scene, &body, &forbidden)?);
+        }
         self.setup.navmesh_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
-        self.setup.navmesh_polygons = Some(mesh.polygon_count());
-        self.setup.navmesh_bytes = Some(mesh.heap_bytes());
-        self.navmesh = Some(mesh);
+        self.setup.navmesh_polygons = Some(meshes.iter().map(WalkMesh::polygon_count).sum());
+        self.setup.navmesh_bytes = Some(meshes.iter().map(WalkMesh::heap_bytes).sum());
+        self.navmesh = meshes;
         Ok(true)
     }
 
-    /// The navigation mesh, when attached.
+    /// The navigation meshes, when attached: eroded by the footprint's
+    /// half width, then by its half diagonal.
     #[must_use]
-    pub fn navmesh(&self) -> Option<&WalkMesh> {
-        self.navmesh.as_ref()
+    pub fn navmeshes(&self) -> &[WalkMesh] {
+        &self.navmesh
     }
 
     /// Flyers: computes up to `count` landmarks' distances
@@ -370,25 +386,25 @@ impl<'s> Planner<'s> {
         // apart, as validate_ms).
         let mut from_mesh = None;
         let mut validate_ms = 0.0;
-        if let Some(mesh) = &self.navmesh {
+        for mesh in &self.navmesh {
             let snap = options.snap.unwrap_or(DEFAULT_WALK_SNAP);
             let found = mesh.find_path(s, g, snap, options.node_budget);
-            if found.status == Status::Found
-                && let Some(mut laid) = model.drape(&found.waypoints)
+            if found.status != Status::Found {
+                continue;
+            }
+            if let Some((mut laid, check_ms)) =
+                model.lay_checked(&found.waypoints, NAVMESH_PUSH, NAVMESH_ROUNDS)
             {
-                let check = Instant::now();
-                let passed = model.check_path(&laid).is_ok();
-                validate_ms = check.elapsed().as_secs_f64() * 1e3;
-                if passed {
-                    laid.start_snap = laid.waypoints[0].distance(s);
-                    laid.goal_snap = laid.waypoints[laid.waypoints.len() - 1].distance(g);
-                    laid.expanded = found.expanded;
-                    laid.plan_ms = clock.elapsed().as_secs_f64() * 1e3 - validate_ms;
-                    from_mesh = Some(laid);
-                }
+                laid.start_snap = laid.waypoints[0].distance(s);
+                laid.goal_snap = laid.waypoints[laid.waypoints.len() - 1].distance(g);
+                laid.expanded = found.expanded;
+                validate_ms = check_ms;
+                laid.plan_ms = clock.elapsed().as_secs_f64() * 1e3 - validate_ms;
+                from_mesh = Some(laid);
+                break;
             }
         }
-        let navmesh = self.navmesh.as_ref().map(|_| from_mesh.is_some());
+        let navmesh = (!self.navmesh.is_empty()).then_some(from_mesh.is_some());
         let (path, check) = if let Some(path) = from_mesh {
             let check = Check {
                 validated: Some(CHECK_SURFACE_BODY),

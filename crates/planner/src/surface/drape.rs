@@ -231,3 +231,60 @@ impl SurfaceModel<'_> {
         Some(path)
     }
 }
+
+impl SurfaceModel<'_> {
+    /// [`SurfaceModel::drape`] and [`SurfaceModel::check_path`] together:
+    /// where the laid path's body meets a triangle, the polyline's corners
+    /// at the ends of the leg it met it on move `push` metres out of their
+    /// bend (away from what the path bends round), and the path is laid
+    /// again, up to `rounds` times. The first laid path that passes the
+    /// check, with the milliseconds its check took; `None` when none does
+    /// (or the ground breaks).
+    #[must_use]
+    pub fn lay_checked(&self, points: &[Vec3], push: f32, rounds: usize) -> Option<(Answer, f64)> {
+        let mut points = points.to_vec();
+        for _ in 0..=rounds {
+            let laid = self.drape(&points)?;
+            let clock = std::time::Instant::now();
+            let checked = self.check_path(&laid);
+            let check_ms = clock.elapsed().as_secs_f64() * 1e3;
+            let segment = match checked {
+                Ok(()) => return Some((laid, check_ms)),
+                Err(super::PathFault::Collision { segment, .. }) => segment,
+                Err(_) => return None,
+            };
+            let w = &laid.waypoints;
+            let m = xz(0.5 * (w[segment] + w[segment + 1]));
+            let distance = |j: usize| {
+                let (a, b) = (xz(points[j]), xz(points[j + 1]));
+                let d = b - a;
+                let t = if d.length_squared() > 0.0 {
+                    ((m - a).dot(d) / d.length_squared()).clamp(0.0, 1.0)
+                } else {
+                    0.0
+                };
+                (a + d * t).distance(m)
+            };
+            let leg = (0..points.len() - 1).min_by(|&i, &j| distance(i).total_cmp(&distance(j)))?;
+            let mut moved = false;
+            for i in [leg, leg + 1] {
+                if i == 0 || i + 1 >= points.len() {
+                    continue;
+                }
+                let (a, p, b) = (xz(points[i - 1]), xz(points[i]), xz(points[i + 1]));
+                let inward =
+                    ((a - p).normalize_or_zero() + (b - p).normalize_or_zero()).normalize_or_zero();
+                if inward != Vec2::ZERO {
+                    let q = p - inward * push;
+                    points[i].x = q.x;
+                    points[i].z = q.y;
+                    moved = true;
+                }
+            }
+            if !moved {
+                return None;
+            }
+        }
+        None
+    }
+}
