@@ -177,7 +177,7 @@ fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
     ratios.sort_by(f64::total_cmp);
     let at = |q: f64| ratios[((ratios.len() - 1) as f64 * q) as usize];
     assert!(at(0.5) > 1.0 && at(0.5) < 1.01, "median {}", at(0.5));
-    assert!(at(0.95) < 1.06, "p95 {}", at(0.95));
+    assert!(at(0.95) < 1.04, "p95 {}", at(0.95));
 }
 
 /// A walker steps onto a platform 0.25 m high: the mesh's path, laid on

@@ -155,6 +155,33 @@ impl SurfaceModel<'_> {
         pick
     }
 
+    /// Of `spans`, the highest face over the point at fraction `t` of
+    /// `a..b` whose height there is within `step` of `y`: that height and
+    /// the face.
+    fn highest_at(
+        &self,
+        spans: &[(u32, f32, f32)],
+        (a, b): (Vec2, Vec2),
+        t: f32,
+        y: f32,
+        step: f32,
+    ) -> Option<(f32, u32)> {
+        let q = a.lerp(b, t);
+        let mut pick: Option<(f32, u32)> = None;
+        for &(f, s0, s1) in spans {
+            if t < s0 || t > s1 {
+                continue;
+            }
+            if let Some(h) = self.height_on(f, q)
+                && (h - y).abs() <= step
+                && pick.is_none_or(|(best, g)| (-h, f) < (-best, g))
+            {
+                pick = Some((h, f));
+            }
+        }
+        pick
+    }
+
     /// Lays the walker's polyline `points` (local frame; heights may be
     /// off the ground by up to a step, as a navigation mesh's are) onto
     /// allowed faces: the path goes straight in xz between the points, on
@@ -191,30 +218,46 @@ impl SurfaceModel<'_> {
             let lo = w[0].min(w[1]).min(at);
             let hi = w[0].max(w[1]).max(at);
             let (spans, cuts) = self.spans_under(a, b, lo, hi, step);
+            // How far along the segment the path is (a step may land past
+            // the stretch it starts on).
+            let mut done = 0.0f32;
             for k in 0..cuts.len().saturating_sub(1) {
-                let (t0, t1) = (cuts[k], cuts[k + 1]);
+                if cuts[k + 1] <= done + 1e-6 {
+                    continue;
+                }
+                let (t0, t1) = (cuts[k].max(done), cuts[k + 1]);
                 let q0 = a.lerp(b, t0);
                 let (h0, next) = self.highest_over(&spans, (a, b), (t0, t1), at.y, step)?;
-                if next != face {
-                    let here = Vec3::new(q0.x, self.height_on(face, q0)?, q0.y);
-                    if here.distance(at) > self.eps {
-                        push(&mut path, here, face, false);
-                        at = here;
-                    }
-                    let there = Vec3::new(q0.x, h0, q0.y);
-                    if there.distance(at) > self.eps {
-                        // A step: land as far on as a link reaches.
-                        let ahead = ((self.body.reach - 2.0 * self.eps) / length).min(t1 - t0);
-                        let p = a.lerp(b, t0 + ahead.max(0.0));
-                        let landing = self
-                            .height_on(next, p)
-                            .filter(|h| (h - at.y).abs() <= step)
-                            .map_or(there, |h| Vec3::new(p.x, h, p.y));
-                        push(&mut path, landing, next, true);
-                        at = landing;
-                    }
-                    face = next;
+                if next == face {
+                    continue;
                 }
+                let here = Vec3::new(q0.x, self.height_on(face, q0)?, q0.y);
+                if here.distance(at) > self.eps {
+                    push(&mut path, here, face, false);
+                    at = here;
+                }
+                face = next;
+                if Vec3::new(q0.x, h0, q0.y).distance(at) <= self.eps {
+                    continue;
+                }
+                // A step: it lands as far on as a link reaches (the ground
+                // there within a step), so stairs are climbed along their
+                // slope; else just across the edge.
+                let reach = (self.body.reach - 2.0 * self.eps) / length;
+                let mut landing = (t0, Vec3::new(q0.x, h0, q0.y), next);
+                for ahead in [reach, 0.75 * reach, 0.5 * reach, 0.25 * reach] {
+                    let t = (t0 + ahead).min(1.0);
+                    if let Some((h, f)) = self.highest_at(&spans, (a, b), t, at.y, step) {
+                        let q = a.lerp(b, t);
+                        landing = (t, Vec3::new(q.x, h, q.y), f);
+                        break;
+                    }
+                }
+                let (t, point, f) = landing;
+                push(&mut path, point, f, true);
+                at = point;
+                face = f;
+                done = t;
             }
             let end = Vec3::new(b.x, self.height_on(face, b)?, b.y);
             if end.distance(at) > self.eps {
