@@ -25,7 +25,8 @@ use std::time::Instant;
 use glam::{UVec3, Vec2, Vec3, Vec3A};
 use octree_core::Scene;
 use rerecast::{
-    AreaType, BuildContoursFlags, DetailNavmesh, HeightfieldBuilder, PolygonNavmesh, TriMesh,
+    AreaType, BuildContoursFlags, CompactHeightfield, DetailNavmesh, HeightfieldBuilder,
+    PolygonNavmesh, RegionId, TriMesh,
 };
 
 use crate::character::Character;
@@ -229,13 +230,18 @@ impl WalkMesh {
         let polygons = contours
             .into_polygon_mesh(6)
             .map_err(|e| stage("polygons")(&e))?;
-        let detail = DetailNavmesh::new(
-            &polygons,
-            &compact,
-            params.cell_size * 6.0,
-            params.cell_height,
-        )
-        .map_err(|e| stage("detail")(&e))?;
+        // Without a detail mesh a polygon's height is its corners' mean.
+        let detail = if detail_is_safe(&polygons, &compact) {
+            DetailNavmesh::new(
+                &polygons,
+                &compact,
+                params.cell_size * 6.0,
+                params.cell_height,
+            )
+            .map_err(|e| stage("detail")(&e))?
+        } else {
+            DetailNavmesh::default()
+        };
         let mut mesh = Self::from_recast(&polygons, &detail, params);
         mesh.stats.build_ms = clock.elapsed().as_secs_f64() * 1e3;
         Ok(mesh)
@@ -371,6 +377,47 @@ impl WalkMesh {
     fn ring(&self, p: usize) -> &[u32] {
         &self.corners[self.start[p] as usize..self.start[p + 1] as usize]
     }
+}
+
+/// Whether `rerecast`'s detail mesh can be built over `poly`: every
+/// polygon has a region and a span of it under its cells. Otherwise the
+/// port seeds the polygon's heights from its centre, reading the corners
+/// from the wrong array, and panics ("found no start span", found by the
+/// `navmesh_api` fuzz target on a 0.16 m walker), or indexes out of bounds
+/// past 256 corners.
+fn detail_is_safe(poly: &PolygonNavmesh, chf: &CompactHeightfield) -> bool {
+    let nvp = usize::from(poly.max_vertices_per_polygon);
+    let bs = usize::from(poly.border_size);
+    let width = usize::from(chf.width);
+    (0..poly.polygon_count()).all(|p| {
+        let region = poly.regions[p];
+        if region == RegionId::NONE {
+            return false;
+        }
+        let corners = poly.polygons[p * nvp..(p + 1) * nvp]
+            .iter()
+            .take_while(|&&i| i != PolygonNavmesh::NO_INDEX)
+            .map(|&i| poly.vertices[usize::from(i)]);
+        let (mut lo, mut hi) = ((u16::MAX, u16::MAX), (0u16, 0u16));
+        for v in corners {
+            lo = (lo.0.min(v.x), lo.1.min(v.z));
+            hi = (hi.0.max(v.x), hi.1.max(v.z));
+        }
+        // The patch the port reads: one cell round the corners' bounds.
+        let (x0, z0) = (lo.0.saturating_sub(1), lo.1.saturating_sub(1));
+        let x1 =
+            hi.0.saturating_add(1)
+                .min(chf.width - poly.border_size.min(chf.width));
+        let z1 =
+            hi.1.saturating_add(1)
+                .min(chf.height - poly.border_size.min(chf.height));
+        (z0..z1).any(|z| {
+            (x0..x1).any(|x| {
+                let cell = &chf.cells[usize::from(x) + bs + (usize::from(z) + bs) * width];
+                cell.index_range().any(|i| chf.spans[i].region == region)
+            })
+        })
+    })
 }
 
 /// Recast's polygons as rows: each polygon's corner indices (reversed
