@@ -231,13 +231,20 @@ impl WalkMesh {
             .into_polygon_mesh(6)
             .map_err(|e| stage("polygons")(&e))?;
         // Without a detail mesh a polygon's height is its corners' mean.
+        // The port's detail stage unwraps in places where Recast's C++ logs
+        // and goes on: a panic there (past the case `detail_is_safe` rules
+        // out) costs the heights, not the build. (A fuzz run aborts on the
+        // panic before it unwinds, so it still reports such inputs.)
         let detail = if detail_is_safe(&polygons, &compact) {
-            DetailNavmesh::new(
-                &polygons,
-                &compact,
-                params.cell_size * 6.0,
-                params.cell_height,
-            )
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                DetailNavmesh::new(
+                    &polygons,
+                    &compact,
+                    params.cell_size * 6.0,
+                    params.cell_height,
+                )
+            }))
+            .unwrap_or_else(|_| Ok(DetailNavmesh::default()))
             .map_err(|e| stage("detail")(&e))?
         } else {
             DetailNavmesh::default()
