@@ -29,6 +29,8 @@ use tests::SplitMix64;
 
 #[path = "../../fuzz/src/checks.rs"]
 mod checks;
+#[path = "../../fuzz/src/navmesh_check.rs"]
+mod navmesh_check;
 
 /// Mutations a target runs in all, spread over its seeds: 300, or
 /// `MUTATION_ROUNDS` for a longer search (as in `edge_cases.rs`).
@@ -670,7 +672,7 @@ fn surface(
     api_input(62, &floats, &[(0, role), (60, b[0]), (61, b[1])])
 }
 
-/// Navigation-mesh API inputs (layout in `checks::navmesh_api`): the
+/// Navigation-mesh API inputs (layout in `navmesh_check::navmesh_api`): the
 /// character's bytes (size, step, slope, snap), start and goal in metres,
 /// and extra triangles in metres.
 fn navmesh_input(body: [u8; 6], ends: [[f64; 3]; 2], triangles: &[[[f64; 3]; 3]]) -> Vec<u8> {
@@ -984,7 +986,7 @@ fn navmesh_api_seeds() -> Vec<Input> {
 fn navmesh_api() {
     run_target(
         "navmesh_api",
-        checks::navmesh_api,
+        navmesh_check::navmesh_api,
         &navmesh_api_seeds(),
         Framing::Raw,
     );

@@ -1,0 +1,136 @@
+//! The `navmesh_api` target's check (apart from `checks.rs`, which holds
+//! the others): the walker's navigation mesh on arbitrary small triangle
+//! sets. `tests/tests/fuzz_inputs.rs` includes this file as it includes
+//! `checks.rs`.
+
+use glam::{DVec3, Vec3};
+use octree_core::{BuildLimits, LinearOctree, SceneBuilder, TriangleParams, UpAxis};
+use planner::character::{Character, Role};
+use planner::forbidden::ForbiddenSet;
+use planner::outcome::Status;
+use planner::surface::SurfaceModel;
+
+/// The walker's navigation mesh on arbitrary small triangle sets: Recast's
+/// pipeline (through `rerecast`) must return a mesh or a typed error, the
+/// mesh's polygons must be convex with symmetric links, a found path must
+/// be finite with its length the sum of its legs, and the path laid on
+/// the faces (`SurfaceModel::drape`) may fail the body check only by a
+/// collision (every waypoint on an allowed face, every link within the
+/// step).
+///
+/// Input layout: bytes 1-3 the size (0.1 m + b / 64 m each), 4 the step
+/// (b / 255 m), 5 the slope (b / 255 * 1.5 rad), 6-17 six little-endian
+/// `u16` for start and goal (each coordinate -1 m + 12 m * u / 65535),
+/// 18 the snap distance (b / 64 m), byte 0 the number of extra triangles
+/// (mod 25) that follow from byte 19, nine `u16` each (x and z over
+/// -1..11 m, y over -1..5 m), on a 10 m floor.
+pub fn navmesh_api(data: &[u8]) {
+    use planner::navmesh::WalkMesh;
+    let byte = |i: usize| f32::from(data.get(i).copied().unwrap_or(0));
+    let Some(scene) = navmesh_scene(data) else {
+        return;
+    };
+    let size = Vec3::new(byte(1), byte(2), byte(3)) / 64.0 + 0.1;
+    let mut walker = Character::new("w", Role::Walk, size);
+    walker.max_step = byte(4) / 255.0;
+    walker.max_slope_rad = byte(5) / 255.0 * 1.5;
+    let forbidden = ForbiddenSet::resolve(&scene, &[]);
+    let Ok(mesh) = WalkMesh::build(&scene, &walker, &forbidden) else {
+        return;
+    };
+    check_polygons(&mesh);
+    let local = |i: usize| {
+        scene.to_local(DVec3::new(
+            -1.0 + 12.0 * word_at(data, i),
+            -1.0 + 6.0 * word_at(data, i + 2),
+            -1.0 + 12.0 * word_at(data, i + 4),
+        ))
+    };
+    let (start, goal) = (local(6), local(12));
+    let found = mesh.find_path(start, goal, byte(18) / 64.0, 10_000);
+    assert!(found.waypoints.iter().all(|p| p.is_finite()));
+    if found.status != Status::Found {
+        return;
+    }
+    let sum: f64 = found
+        .waypoints
+        .windows(2)
+        .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
+        .sum();
+    let length = found.length.expect("a found path has a length");
+    assert!(
+        (sum - length).abs() <= 1e-9 * length.max(1.0),
+        "{sum} {length}"
+    );
+    let Ok(tree) = LinearOctree::build_triangles(&scene, &TriangleParams::default()) else {
+        return;
+    };
+    let limits = BuildLimits {
+        memory_budget: 64 << 20,
+        cancel: None,
+    };
+    let Ok(model) = SurfaceModel::build(&scene, tree, &walker, &forbidden, 50_000, &limits) else {
+        return;
+    };
+    if let Some(laid) = model.drape(&found.waypoints) {
+        assert!(laid.waypoints.iter().all(|p| p.is_finite()));
+        match model.check_path(&laid) {
+            Ok(()) | Err(planner::surface::PathFault::Collision { .. }) => {}
+            Err(fault) => panic!("a laid path fails its check: {fault}"),
+        }
+    }
+}
+
+/// The `i`-th and next byte of `data` as a little-endian `u16` over
+/// 65,535 (missing bytes read as zero).
+fn word_at(data: &[u8], i: usize) -> f64 {
+    let lo = data.get(i).copied().unwrap_or(0);
+    let hi = data.get(i + 1).copied().unwrap_or(0);
+    f64::from(u16::from_le_bytes([lo, hi])) / 65535.0
+}
+
+/// `navmesh_api`'s scene: a 10 m floor and the input's extra triangles.
+fn navmesh_scene(data: &[u8]) -> Option<octree_core::Scene> {
+    let mut b = SceneBuilder::new("fuzz", UpAxis::Y);
+    b.add_box(
+        "floor",
+        DVec3::new(0.0, -0.2, 0.0),
+        DVec3::new(10.0, 0.0, 10.0),
+    )
+    .ok()?;
+    let extra = b.add_object("extra");
+    let count = usize::from(data.first().copied().unwrap_or(0)) % 25;
+    for t in 0..count {
+        let at = 19 + 18 * t;
+        let corner = |k: usize| {
+            let p = at + 6 * k;
+            DVec3::new(
+                -1.0 + 12.0 * word_at(data, p),
+                -1.0 + 6.0 * word_at(data, p + 2),
+                -1.0 + 12.0 * word_at(data, p + 4),
+            )
+        };
+        let base = b.add_vertices([corner(0), corner(1), corner(2)]).ok()?;
+        b.add_triangle(extra, [base, base + 1, base + 2]);
+    }
+    b.build().ok()
+}
+
+/// Every polygon of `mesh` has 3 or more corners and shares the edge it
+/// links across with the polygon there.
+fn check_polygons(mesh: &planner::navmesh::WalkMesh) {
+    for p in 0..mesh.polygon_count() {
+        let ring: Vec<Vec3> = mesh.polygon(p).collect();
+        let n = ring.len();
+        assert!(n >= 3, "polygon {p} has {n} corners");
+        for (k, q) in mesh.neighbours(p).enumerate() {
+            let Some(q) = q else { continue };
+            let back: Vec<Vec3> = mesh.polygon(q as usize).collect();
+            let (a, c) = (ring[k], ring[(k + 1) % n]);
+            assert!(
+                back.contains(&a) && back.contains(&c),
+                "polygons {p} and {q} do not share the edge {a} {c}"
+            );
+        }
+    }
+}
