@@ -1,11 +1,11 @@
 //! The fuzz targets' checks on stable, as a short deterministic fuzz run.
 //!
-//! `fuzz/src/checks.rs` is the body of every cargo-fuzz target
-//! (`fuzz_targets/NAME.rs` only calls `checks::NAME`); this test includes
-//! the same file and runs each check over the target's seed inputs
-//! (`fuzz_inputs/seeds.rs`: the
-//! shared edge cases, our profiles, forbidden lists and scenes, saved
-//! octrees written here, hand-made API inputs), seeded mutations of them
+//! `fuzz/src/checks.rs` (and `navmesh_check.rs`) is the body of every
+//! cargo-fuzz target (`fuzz_targets/NAME.rs` only calls `checks::NAME`);
+//! this test includes the same files and runs each check over the target's
+//! seed inputs (`fuzz_inputs/seeds.rs`: the shared edge cases, our
+//! profiles, forbidden lists and scenes, saved octrees written here,
+//! hand-made API inputs), seeded mutations of them
 //! (bit flips, byte writes, insertions, deletions, truncations, copied runs,
 //! odd little-endian words and numbers; edits of a glTF's parsed JSON; a
 //! saved octree's body, resealed by the check's own mode) and every file
