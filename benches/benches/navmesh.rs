@@ -8,19 +8,9 @@
 )]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use octree_core::{LoadOptions, Scene};
 use planner::character::Profiles;
 use planner::forbidden::ForbiddenSet;
 use planner::navmesh::WalkMesh;
-
-fn scene(file: &str) -> Option<Scene> {
-    let path = benches::shared_assets().join(file);
-    if !path.exists() {
-        eprintln!("skipping {file}: {} not found", path.display());
-        return None;
-    }
-    Some(octree_core::load(&path, &LoadOptions::default()).expect("asset loads"))
-}
 
 fn navmesh(c: &mut Criterion) {
     let profiles = Profiles::load(concat!(
@@ -32,13 +22,15 @@ fn navmesh(c: &mut Criterion) {
     let mut group = c.benchmark_group("navmesh");
     group.sample_size(10);
     for file in ["recast/dungeon.obj", "cities/munich.glb"] {
-        let Some(scene) = scene(file) else { continue };
+        let Some(scene) = benches::scene(file) else {
+            continue;
+        };
         let none = ForbiddenSet::resolve(&scene, &[]);
         group.bench_function(format!("build/{file}/{}", agent.name), |b| {
             b.iter(|| WalkMesh::build(&scene, agent, &none).expect("builds"));
         });
     }
-    if let Some(scene) = scene("recast/dungeon.obj") {
+    if let Some(scene) = benches::scene("recast/dungeon.obj") {
         let mesh =
             WalkMesh::build(&scene, agent, &ForbiddenSet::resolve(&scene, &[])).expect("builds");
         let pairs = benches::detour_pairs(&scene, 200);

@@ -9,7 +9,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
 use octree_core::contacts::contacts_between_groups;
-use octree_core::{BuildLimits, LinearOctree, LoadOptions, Scene, TriangleParams};
+use octree_core::{BuildLimits, LinearOctree, Scene, TriangleParams};
 use planner::character::{Character, Profiles, Role};
 use planner::forbidden::ForbiddenSet;
 use planner::surface::SurfaceMesh;
@@ -21,15 +21,6 @@ fn profiles() -> Profiles {
         "/../assets/characters.toml"
     ))
     .expect("profiles load")
-}
-
-fn scene(file: &str) -> Option<Scene> {
-    let path = benches::shared_assets().join(file);
-    if !path.exists() {
-        eprintln!("skipping {file}: {} not found", path.display());
-        return None;
-    }
-    Some(octree_core::load(&path, &LoadOptions::default()).expect("asset loads"))
 }
 
 fn graph<'s>(scene: &'s Scene, tree: &LinearOctree, who: &Character) -> SurfaceModel<'s> {
@@ -53,7 +44,9 @@ fn build(c: &mut Criterion) {
         ("recast/dungeon.obj", "recast-agent"),
         ("cities/munich.glb", "rabbit"),
     ] {
-        let Some(scene) = scene(file) else { continue };
+        let Some(scene) = benches::scene(file) else {
+            continue;
+        };
         let tree = LinearOctree::build_triangles(&scene, &TriangleParams::default())
             .expect("triangle octree builds");
         let mesh = SurfaceMesh::new(&scene);
@@ -70,7 +63,7 @@ fn build(c: &mut Criterion) {
 }
 
 fn queries(c: &mut Criterion) {
-    let Some(scene) = scene("recast/dungeon.obj") else {
+    let Some(scene) = benches::scene("recast/dungeon.obj") else {
         return;
     };
     let pairs = benches::detour_pairs(&scene, 200);

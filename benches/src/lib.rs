@@ -15,6 +15,21 @@ pub fn shared_assets() -> PathBuf {
     )
 }
 
+/// The shared scene `file` (a path under the shared assets), or `None`
+/// with a note when it is missing.
+///
+/// # Panics
+/// When the file is there but does not load.
+#[must_use]
+pub fn scene(file: &str) -> Option<Scene> {
+    let path = shared_assets().join(file);
+    if !path.exists() {
+        eprintln!("skipping {file}: {} not found", path.display());
+        return None;
+    }
+    Some(octree_core::load(&path, &octree_core::LoadOptions::default()).expect("asset loads"))
+}
+
 /// Every `every`-th row of Detour's query file on dungeon
 /// (`recast/detour_dungeon.csv`) as start and goal in `scene`'s local
 /// frame.

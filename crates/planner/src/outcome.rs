@@ -37,6 +37,15 @@ pub struct Answer {
     pub plan_ms: f64,
 }
 
+/// The length of the polyline through `points`, summed in `f64`.
+#[must_use]
+pub fn polyline_length(points: &[Vec3]) -> f64 {
+    points
+        .windows(2)
+        .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
+        .sum()
+}
+
 impl Answer {
     /// No path yet, with `status`.
     #[must_use]

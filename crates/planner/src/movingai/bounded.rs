@@ -5,7 +5,7 @@ use glam::{UVec3, Vec3};
 
 use super::{VoxelMap, grid_path_below, octile};
 use crate::flight::{FlightError, FlightModel, FlightOptions};
-use crate::outcome::{Answer, Status};
+use crate::outcome::{Answer, Status, polyline_length};
 
 /// What the grid bound did for one flight ([`plan_within_grid`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -62,10 +62,7 @@ pub fn plan_within_grid(
                 Some(grid) => {
                     let points: Vec<Vec3> = grid.voxels.iter().map(|&v| voxel_centre(v)).collect();
                     let waypoints = model.shorten(&points);
-                    let shorter: f64 = waypoints
-                        .windows(2)
-                        .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
-                        .sum();
+                    let shorter = polyline_length(&waypoints);
                     // Never longer than the grid path, so shorter than the
                     // flight (the test guards against rounding).
                     if shorter < length {

@@ -152,8 +152,9 @@ pub struct WalkMesh {
     stats: NavmeshStats,
 }
 
-/// The xz coordinates of a point.
-fn xz(p: Vec3) -> Vec2 {
+/// The xz coordinates of a point (the ground plane a walker's mesh and
+/// its laid paths work in).
+pub(crate) fn xz(p: Vec3) -> Vec2 {
     Vec2::new(p.x, p.z)
 }
 

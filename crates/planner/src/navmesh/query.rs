@@ -6,7 +6,7 @@ use std::time::Instant;
 use glam::{Vec2, Vec3};
 
 use super::{NONE, WalkMesh, xz};
-use crate::outcome::{Answer, Reason, Status};
+use crate::outcome::{Answer, Reason, Status, polyline_length};
 use crate::search::{self, BinaryOpen, HashTable, Limits, Settled, Space, Step};
 
 /// Polygons bucketed by the square cells of a grid over the xz plane that
@@ -267,14 +267,17 @@ impl WalkMesh {
             path.reason = Some(Reason::OffSurface);
             return finish(path);
         }
-        let (Some(s), Some(g)) = (self.locate(start, snap), self.locate(goal, snap)) else {
-            path.status = if self.locate(start, snap).is_none() {
-                Status::StartBlocked
-            } else {
-                Status::GoalBlocked
-            };
-            path.reason = Some(Reason::OffSurface);
-            return finish(path);
+        let (s, g) = match (self.locate(start, snap), self.locate(goal, snap)) {
+            (Some(s), Some(g)) => (s, g),
+            (s, _) => {
+                path.status = if s.is_none() {
+                    Status::StartBlocked
+                } else {
+                    Status::GoalBlocked
+                };
+                path.reason = Some(Reason::OffSurface);
+                return finish(path);
+            }
         };
         path.start_snap = s.distance;
         path.goal_snap = g.distance;
@@ -306,12 +309,7 @@ impl WalkMesh {
             .map(|(p, _)| p)
             .collect();
         let points = self.funnel(&chain, s.point, g.point);
-        path.length = Some(
-            points
-                .windows(2)
-                .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
-                .sum(),
-        );
+        path.length = Some(polyline_length(&points));
         path.waypoints = points;
         finish(path)
     }

@@ -386,8 +386,8 @@ impl<'s> Planner<'s> {
         // apart, as validate_ms).
         let mut from_mesh = None;
         let mut validate_ms = 0.0;
+        let snap = options.snap.unwrap_or(DEFAULT_WALK_SNAP);
         for mesh in &self.navmesh {
-            let snap = options.snap.unwrap_or(DEFAULT_WALK_SNAP);
             let found = mesh.find_path(s, g, snap, options.node_budget);
             if found.status != Status::Found {
                 continue;

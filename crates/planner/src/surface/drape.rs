@@ -5,12 +5,8 @@
 use glam::{Vec2, Vec3};
 
 use super::SurfaceModel;
-use crate::outcome::{Answer, Status};
-
-/// The xz coordinates of a point.
-fn xz(p: Vec3) -> Vec2 {
-    Vec2::new(p.x, p.z)
-}
+use crate::navmesh::xz;
+use crate::outcome::{Answer, Status, polyline_length};
 
 impl SurfaceModel<'_> {
     /// The height of face `t`'s plane at `q` (xz), `None` for a face seen
@@ -265,12 +261,7 @@ impl SurfaceModel<'_> {
                 at = end;
             }
         }
-        path.length = Some(
-            path.waypoints
-                .windows(2)
-                .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
-                .sum(),
-        );
+        path.length = Some(polyline_length(&path.waypoints));
         Some(path)
     }
 }
