@@ -49,6 +49,9 @@ pub enum NavmeshError {
         /// What is wrong.
         message: String,
     },
+    /// Build parameters with a size that is not finite and positive.
+    #[error("navigation mesh parameters {0} have a size that is not finite and positive")]
+    BadParams(String),
     /// A stage of Recast's pipeline failed (for example a scene wider
     /// than 65,535 cells).
     #[error("navigation mesh {stage}: {message}")]
@@ -77,13 +80,17 @@ pub struct NavmeshParams {
     pub climb: f32,
     /// The steepest walkable slope, radians.
     pub max_slope: f32,
+    /// How far a polygon's simplified border may leave the eroded
+    /// region's outline, in cells (Recast's `maxSimplificationError`):
+    /// smaller keeps paths further from the walls, with more polygons.
+    pub edge_error: f32,
 }
 
 impl NavmeshParams {
     /// Recast demo's ratios for `character`: cells of the radius / 2
     /// across and / 3 up (0.3 m and 0.2 m for a 0.6 m radius, Recast's
-    /// own agent). The radius is the character's, or half its larger
-    /// horizontal edge.
+    /// own agent), borders within 1.3 cells of the outline. The radius is
+    /// the character's, or half its larger horizontal edge.
     ///
     /// # Errors
     /// [`NavmeshError::BadCharacter`] for a size or radius that is not
@@ -108,7 +115,23 @@ impl NavmeshParams {
             height: size.y,
             climb: character.max_step.max(0.0),
             max_slope: character.max_slope_rad,
+            edge_error: 1.3,
         })
+    }
+}
+
+impl NavmeshParams {
+    /// [`NavmeshError::BadParams`] unless every size is finite and
+    /// positive, and the climb and edge error finite and not negative.
+    fn check(&self) -> Result<(), NavmeshError> {
+        let sizes = [self.cell_size, self.cell_height, self.radius, self.height];
+        let positive = sizes.iter().all(|v| v.is_finite() && *v > 0.0);
+        let others = [self.climb, self.edge_error];
+        if positive && others.iter().all(|v| v.is_finite() && *v >= 0.0) {
+            Ok(())
+        } else {
+            Err(NavmeshError::BadParams(format!("{self:?}")))
+        }
     }
 }
 
@@ -140,6 +163,9 @@ pub struct WalkMesh {
     /// For each corner slot `k` of a polygon, the polygon across the
     /// edge from corner `k` to the next one, or [`NONE`].
     links: Vec<u32>,
+    /// For each corner slot, its edge's two ends (the slot's corner, then
+    /// the next).
+    edges: Vec<[Vec3; 2]>,
     /// Polygon `p`'s detail triangles are
     /// `detail[detail_start[p]..detail_start[p + 1]]`.
     detail_start: Vec<u32>,
@@ -148,6 +174,7 @@ pub struct WalkMesh {
     bounds: Vec<[Vec2; 2]>,
     /// Buckets of polygons by the grid cells their bounds overlap.
     grid: query::Buckets,
+    scratch: query::Scratch,
     params: NavmeshParams,
     stats: NavmeshStats,
 }
@@ -170,8 +197,24 @@ impl WalkMesh {
         character: &Character,
         forbidden: &ForbiddenSet,
     ) -> Result<Self, NavmeshError> {
+        Self::build_with(scene, &NavmeshParams::for_character(character)?, forbidden)
+    }
+
+    /// [`WalkMesh::build`] with the voxel sizes and agent figures
+    /// `params`.
+    ///
+    /// # Errors
+    /// As [`WalkMesh::build`], with [`NavmeshError::BadParams`] for a
+    /// size that is not finite and positive (or a negative climb or edge
+    /// error).
+    pub fn build_with(
+        scene: &Scene,
+        params: &NavmeshParams,
+        forbidden: &ForbiddenSet,
+    ) -> Result<Self, NavmeshError> {
         let clock = Instant::now();
-        let params = NavmeshParams::for_character(character)?;
+        let params = *params;
+        params.check()?;
         let mut trimesh = TriMesh {
             vertices: scene.positions().iter().map(|&p| Vec3A::from(p)).collect(),
             indices: scene
@@ -227,7 +270,8 @@ impl WalkMesh {
             .build_regions(0, 8 * 8, 20 * 20)
             .map_err(|e| stage("regions")(&e))?;
         let max_edge = cells(12.0 * params.radius / 0.6, params.cell_size, f32::floor)?;
-        let contours = compact.build_contours(1.3, max_edge, BuildContoursFlags::default());
+        let contours =
+            compact.build_contours(params.edge_error, max_edge, BuildContoursFlags::default());
         let polygons = contours
             .into_polygon_mesh(6)
             .map_err(|e| stage("polygons")(&e))?;
@@ -298,15 +342,24 @@ impl WalkMesh {
             })
             .collect();
         let grid = query::Buckets::new(&bounds, 4.0 * params.radius);
+        let edges = (0..count)
+            .flat_map(|p| {
+                let ring = &corners[start[p] as usize..start[p + 1] as usize];
+                (0..ring.len())
+                    .map(|k| [ring[k], ring[(k + 1) % ring.len()]].map(|v| vertices[v as usize]))
+            })
+            .collect();
         let mut mesh = Self {
             vertices,
             start,
             corners,
             links,
+            edges,
             detail_start,
             detail: triangles,
             bounds,
             grid,
+            scratch: query::Scratch::default(),
             params,
             stats: NavmeshStats {
                 build_ms: 0.0,
@@ -329,7 +382,8 @@ impl WalkMesh {
         self.vertices.len() * size_of::<Vec3>()
             + (self.start.len() + self.corners.len() + self.links.len() + self.detail_start.len())
                 * size_of::<u32>()
-            + self.detail.len() * size_of::<[Vec3; 3]>()
+            + (self.detail.len() * size_of::<[Vec3; 3]>())
+            + self.edges.len() * size_of::<[Vec3; 2]>()
             + self.bounds.len() * size_of::<[Vec2; 2]>()
             + self.grid.heap_bytes()
     }

@@ -7,7 +7,7 @@ use glam::{Vec2, Vec3};
 
 use super::{NONE, WalkMesh, xz};
 use crate::outcome::{Answer, Reason, Status, polyline_length};
-use crate::search::{self, BinaryOpen, HashTable, Limits, Settled, Space, Step};
+use crate::search::{self, BinaryOpen, DenseTable, Limits, Settled, Space, Step};
 
 /// Polygons bucketed by the square cells of a grid over the xz plane that
 /// their bounds overlap.
@@ -92,6 +92,43 @@ impl Buckets {
 
     pub(super) fn heap_bytes(&self) -> usize {
         (self.start.len() + self.items.len()) * size_of::<u32>()
+    }
+}
+
+/// One query's search records and open list.
+type Records = (DenseTable<Vec3, f64>, BinaryOpen<f64, Settled<u32>>);
+
+/// Search records kept between queries, one set per query running at
+/// once (a clone starts with none).
+#[derive(Default)]
+pub(super) struct Scratch(std::sync::Mutex<Vec<Records>>);
+
+impl Clone for Scratch {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl std::fmt::Debug for Scratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Scratch")
+    }
+}
+
+impl Scratch {
+    fn take(&self) -> Records {
+        self.0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .pop()
+            .unwrap_or_default()
+    }
+
+    fn give(&self, parts: Records) {
+        self.0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .push(parts);
     }
 }
 
@@ -234,9 +271,7 @@ impl WalkMesh {
     /// The shared edge from polygon `p` across its slot `k`: its two
     /// corners, the first the one the polygon's ring lists first.
     pub(super) fn edge(&self, p: usize, k: usize) -> (Vec3, Vec3) {
-        let ring = self.ring(p);
-        let a = self.vertices[ring[k] as usize];
-        let b = self.vertices[ring[(k + 1) % ring.len()] as usize];
+        let [a, b] = self.edges[self.start[p] as usize + k];
         (a, b)
     }
 
@@ -286,8 +321,9 @@ impl WalkMesh {
             goal: g.point,
             goal_polygon: g.polygon,
         };
-        let mut table = HashTable::default();
-        let mut open = BinaryOpen::default();
+        let (mut table, mut open) = self.scratch.take();
+        table.reset(self.polygon_count());
+        open.clear();
         let limits = Limits {
             budget: node_budget,
             partial: false,
@@ -301,13 +337,16 @@ impl WalkMesh {
         );
         path.expanded = outcome.expanded;
         path.status = outcome.status;
-        let Some(end) = outcome.end else {
+        let chain: Option<Vec<u32>> = outcome.end.map(|end| {
+            search::walk_back(&mut table, end)
+                .into_iter()
+                .map(|(p, _)| p)
+                .collect()
+        });
+        self.scratch.give((table, open));
+        let Some(chain) = chain else {
             return finish(path);
         };
-        let chain: Vec<u32> = search::walk_back(&mut table, end)
-            .into_iter()
-            .map(|(p, _)| p)
-            .collect();
         let points = self.funnel(&chain, s.point, g.point);
         path.length = Some(polyline_length(&points));
         path.waypoints = points;
@@ -412,11 +451,10 @@ impl Space for Polygons<'_> {
         out.clear();
         let m = self.mesh;
         let slots = m.start[p as usize] as usize..m.start[p as usize + 1] as usize;
-        for (k, &q) in m.links[slots].iter().enumerate() {
+        for (&q, &[a, b]) in m.links[slots.clone()].iter().zip(&m.edges[slots]) {
             if q == NONE || skip(q) {
                 continue;
             }
-            let (a, b) = m.edge(p as usize, k);
             let point = crossing(*at, self.goal, a, b);
             out.push(Step {
                 to: q,

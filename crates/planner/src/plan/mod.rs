@@ -22,7 +22,7 @@ use crate::character::{Character, Role};
 use crate::collide::TriangleBvh;
 use crate::flight::{FlightError, FlightModel, FlightOptions, Landmarks};
 use crate::forbidden::ForbiddenSet;
-use crate::navmesh::{NavmeshError, WalkMesh};
+use crate::navmesh::{NavmeshError, NavmeshParams, WalkMesh};
 use crate::octree_build::{BuildError, BuildRequest, build_tree};
 use crate::outcome::{Answer, Status};
 use crate::store::{self, StoreError, StoreHeader};
@@ -122,6 +122,11 @@ impl From<Search> for PlanOptions {
 /// bend each time the walker's box meets a wall there
 /// ([`Planner::attach_navmesh`]).
 pub const NAVMESH_PUSH: f32 = 0.05;
+
+/// How far the first navigation mesh's borders may leave the eroded
+/// outline, in cells (Recast's demo: 1.3): at 1.3 the box's corners meet a
+/// wall on 58 % of dungeon's Detour rows, at 0.8 on 14 %.
+pub const NAVMESH_EDGE_ERROR: f32 = 0.8;
 
 /// How many times a navigation mesh path's corners move before the next
 /// mesh (or the surface graph) is tried.
@@ -239,10 +244,13 @@ impl<'s> Planner<'s> {
     /// Walkers: builds the navigation meshes ([`WalkMesh`]) that queries
     /// try before the surface graph, and notes their time, polygons and
     /// bytes in [`Planner::setup`]. Two meshes: one eroded by the
-    /// footprint's half width, as Recast erodes by an agent's radius, and
-    /// one by its half diagonal, which the upright box clears whichever
-    /// way the path runs. A query takes the first mesh's path laid on the
-    /// faces ([`SurfaceModel::lay_checked`]: where the box meets a wall,
+    /// footprint's half width, as Recast erodes by an agent's radius (its
+    /// borders within [`NAVMESH_EDGE_ERROR`] cells of the eroded outline),
+    /// and one by its half diagonal, which the upright box clears
+    /// whichever way the path runs; and the faces' edge walk that lays
+    /// their paths ([`SurfaceModel::prepare_drape`], in the time and
+    /// bytes). A query takes the first mesh's path laid on the faces
+    /// ([`SurfaceModel::lay_checked`]: where the box meets a wall,
     /// the corners move out of their bends, [`NAVMESH_PUSH`] at a time, up
     /// to [`NAVMESH_ROUNDS`] times), else the second mesh's, else the
     /// surface graph's. Returns whether the planner has meshes (walkers
@@ -259,14 +267,28 @@ impl<'s> Planner<'s> {
         let foot = self.character.radius.unwrap_or(0.5 * s.x.max(s.z));
         let forbidden = ForbiddenSet::resolve(self.scene, &self.character.forbidden);
         let mut meshes = Vec::with_capacity(2);
-        for radius in [foot, foot * std::f32::consts::SQRT_2] {
-            let mut body = self.character.clone();
-            body.radius = Some(radius);
-            meshes.push(WalkMesh::build(self.scene, &body, &forbidden)?);
+        let mut body = self.character.clone();
+        body.radius = Some(foot);
+        let params = NavmeshParams::for_character(&body)?;
+        // The first mesh's borders within NAVMESH_EDGE_ERROR cells of the
+        // eroded outline, so that the box's corners rarely reach a wall.
+        let first = NavmeshParams {
+            edge_error: NAVMESH_EDGE_ERROR,
+            ..params
+        };
+        body.radius = Some(foot * std::f32::consts::SQRT_2);
+        let second = NavmeshParams::for_character(&body)?;
+        for params in [first, second] {
+            meshes.push(WalkMesh::build_with(self.scene, &params, &forbidden)?);
         }
+        let ground = match &mut self.model {
+            Model::Surface(model) => model.prepare_drape(),
+            Model::Flight(..) => 0,
+        };
         self.setup.navmesh_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
         self.setup.navmesh_polygons = Some(meshes.iter().map(WalkMesh::polygon_count).sum());
-        self.setup.navmesh_bytes = Some(meshes.iter().map(WalkMesh::heap_bytes).sum());
+        self.setup.navmesh_bytes =
+            Some(meshes.iter().map(WalkMesh::heap_bytes).sum::<usize>() + ground);
         self.navmesh = meshes;
         Ok(true)
     }

@@ -62,7 +62,8 @@ pub struct Setup {
     /// Walkers: the navigation mesh's polygons.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub navmesh_polygons: Option<usize>,
-    /// Walkers: the navigation mesh's heap bytes.
+    /// Walkers: the navigation meshes' heap bytes (with the faces' edge
+    /// walk that lays their paths).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub navmesh_bytes: Option<usize>,
     /// How the structure was obtained.

@@ -140,6 +140,13 @@ impl<C: Cost, I: Ord> Default for BinaryOpen<C, I> {
     }
 }
 
+impl<C: Cost, I: Ord> BinaryOpen<C, I> {
+    /// Empties the heap, keeping its memory for the next search.
+    pub fn clear(&mut self) {
+        self.heap.clear();
+    }
+}
+
 impl<C: Cost, I: Ord> Open<C, I> for BinaryOpen<C, I> {
     fn push(&mut self, f: C, item: I) {
         self.heap.push(Reverse((f.key(), item)));

@@ -5,13 +5,14 @@
 use glam::{Vec2, Vec3};
 
 use super::SurfaceModel;
+use super::ground::push;
 use crate::navmesh::xz;
 use crate::outcome::{Answer, Status, polyline_length};
 
 impl SurfaceModel<'_> {
     /// The height of face `t`'s plane at `q` (xz), `None` for a face seen
     /// edge-on from above.
-    fn height_on(&self, t: u32, q: Vec2) -> Option<f32> {
+    pub(super) fn height_on(&self, t: u32, q: Vec2) -> Option<f32> {
         let [a, b, c] = self.scene.triangle(t as usize);
         let n = (b - a).cross(c - a);
         (n.y.abs() > 1e-12).then(|| a.y - (n.x * (q.x - a.x) + n.z * (q.y - a.z)) / n.y)
@@ -36,7 +37,7 @@ impl SurfaceModel<'_> {
     /// (the ground a walker stands on where faces overlap, such as a floor
     /// running on under a low platform: it steps up onto the top); the
     /// face and the point on it.
-    fn face_at(
+    pub(super) fn face_at(
         &self,
         q: Vec2,
         y: f32,
@@ -189,8 +190,20 @@ impl SurfaceModel<'_> {
     /// under the polyline is missing or breaks by more than a step. The
     /// answer's status is `found`; its body clearance is not tested
     /// ([`SurfaceModel::check_path`] does).
+    ///
+    /// After [`SurfaceModel::prepare_drape`], a segment over one simple
+    /// sheet of ground is laid by walking across its shared edges (the
+    /// same answer, without searching the BVH).
     #[must_use]
     pub fn drape(&self, points: &[Vec3]) -> Option<Answer> {
+        self.drape_with(points, true)
+    }
+
+    /// [`SurfaceModel::drape`], with `walk` false laying every segment
+    /// through the BVH (the oracle of the edge walk's answers).
+    #[doc(hidden)]
+    #[must_use]
+    pub fn drape_with(&self, points: &[Vec3], walk: bool) -> Option<Answer> {
         if self.body.crawl {
             return None;
         }
@@ -199,70 +212,90 @@ impl SurfaceModel<'_> {
         let (mut face, mut at) =
             self.face_at(xz(first), first.y, step.max(0.5), u32::MAX, false)?;
         let mut path = Answer::new(Status::Found);
-        let push = |path: &mut Answer, p: Vec3, f: u32, link: bool| {
-            path.waypoints.push(p);
-            path.faces.push(f);
-            path.links.push(link);
-        };
         push(&mut path, at, face, false);
+        let ground = self.ground.as_ref().filter(|_| walk);
         for w in points.windows(2) {
             let (a, b) = (xz(w[0]), xz(w[1]));
-            let length = a.distance(b);
-            if length <= self.eps {
+            if a.distance(b) <= self.eps {
                 continue;
             }
+            let mark = path.waypoints.len();
+            if let Some(end) = ground.and_then(|g| g.walk(self, (a, b), (face, at), &mut path)) {
+                (face, at) = end;
+                continue;
+            }
+            path.waypoints.truncate(mark);
+            path.faces.truncate(mark);
+            path.links.truncate(mark);
             let lo = w[0].min(w[1]).min(at);
             let hi = w[0].max(w[1]).max(at);
-            let (spans, cuts) = self.spans_under(a, b, lo, hi, step);
-            // How far along the segment the path is (a step may land past
-            // the stretch it starts on).
-            let mut done = 0.0f32;
-            for k in 0..cuts.len().saturating_sub(1) {
-                if cuts[k + 1] <= done + 1e-6 {
-                    continue;
-                }
-                let (t0, t1) = (cuts[k].max(done), cuts[k + 1]);
-                let q0 = a.lerp(b, t0);
-                let (h0, next) = self.highest_over(&spans, (a, b), (t0, t1), at.y, step)?;
-                if next == face {
-                    continue;
-                }
-                let here = Vec3::new(q0.x, self.height_on(face, q0)?, q0.y);
-                if here.distance(at) > self.eps {
-                    push(&mut path, here, face, false);
-                    at = here;
-                }
-                face = next;
-                if Vec3::new(q0.x, h0, q0.y).distance(at) <= self.eps {
-                    continue;
-                }
-                // A step: it lands as far on as a link reaches (the ground
-                // there within a step), so stairs are climbed along their
-                // slope; else just across the edge.
-                let reach = (self.body.reach - 2.0 * self.eps) / length;
-                let mut landing = (t0, Vec3::new(q0.x, h0, q0.y), next);
-                for ahead in [reach, 0.75 * reach, 0.5 * reach, 0.25 * reach] {
-                    let t = (t0 + ahead).min(1.0);
-                    if let Some((h, f)) = self.highest_at(&spans, (a, b), t, at.y, step) {
-                        let q = a.lerp(b, t);
-                        landing = (t, Vec3::new(q.x, h, q.y), f);
-                        break;
-                    }
-                }
-                let (t, point, f) = landing;
-                push(&mut path, point, f, true);
-                at = point;
-                face = f;
-                done = t;
-            }
-            let end = Vec3::new(b.x, self.height_on(face, b)?, b.y);
-            if end.distance(at) > self.eps {
-                push(&mut path, end, face, false);
-                at = end;
-            }
+            (face, at) = self.lay_segment(&mut path, (a, b), (lo, hi), (face, at))?;
         }
         path.length = Some(polyline_length(&path.waypoints));
         Some(path)
+    }
+
+    /// Lays the xz segment `a..b` (heights within `lo.y..hi.y`) from `at`
+    /// on `face` through the faces the BVH finds under it, pushing its
+    /// waypoints onto `path`: the face and point it ends on, `None` where
+    /// the ground breaks by more than a step.
+    fn lay_segment(
+        &self,
+        path: &mut Answer,
+        (a, b): (Vec2, Vec2),
+        (lo, hi): (Vec3, Vec3),
+        (mut face, mut at): (u32, Vec3),
+    ) -> Option<(u32, Vec3)> {
+        let step = self.body.max_step + 4.0 * self.eps;
+        let length = a.distance(b);
+        let (spans, cuts) = self.spans_under(a, b, lo, hi, step);
+        // How far along the segment the path is (a step may land past
+        // the stretch it starts on).
+        let mut done = 0.0f32;
+        for k in 0..cuts.len().saturating_sub(1) {
+            if cuts[k + 1] <= done + 1e-6 {
+                continue;
+            }
+            let (t0, t1) = (cuts[k].max(done), cuts[k + 1]);
+            let q0 = a.lerp(b, t0);
+            let (h0, next) = self.highest_over(&spans, (a, b), (t0, t1), at.y, step)?;
+            if next == face {
+                continue;
+            }
+            let here = Vec3::new(q0.x, self.height_on(face, q0)?, q0.y);
+            if here.distance(at) > self.eps {
+                push(path, here, face, false);
+                at = here;
+            }
+            face = next;
+            if Vec3::new(q0.x, h0, q0.y).distance(at) <= self.eps {
+                continue;
+            }
+            // A step: it lands as far on as a link reaches (the ground
+            // there within a step), so stairs are climbed along their
+            // slope; else just across the edge.
+            let reach = (self.body.reach - 2.0 * self.eps) / length;
+            let mut landing = (t0, Vec3::new(q0.x, h0, q0.y), next);
+            for ahead in [reach, 0.75 * reach, 0.5 * reach, 0.25 * reach] {
+                let t = (t0 + ahead).min(1.0);
+                if let Some((h, f)) = self.highest_at(&spans, (a, b), t, at.y, step) {
+                    let q = a.lerp(b, t);
+                    landing = (t, Vec3::new(q.x, h, q.y), f);
+                    break;
+                }
+            }
+            let (t, point, f) = landing;
+            push(path, point, f, true);
+            at = point;
+            face = f;
+            done = t;
+        }
+        let end = Vec3::new(b.x, self.height_on(face, b)?, b.y);
+        if end.distance(at) > self.eps {
+            push(path, end, face, false);
+            at = end;
+        }
+        Some((face, at))
     }
 }
 

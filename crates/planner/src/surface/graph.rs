@@ -170,6 +170,7 @@ impl<'s> SurfaceModel<'s> {
                 .collect(),
             scratch: Mutex::new(Vec::new()),
             component: Vec::new(),
+            ground: None,
             stats,
         };
         model.find_valid_nodes();

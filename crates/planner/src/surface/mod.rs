@@ -28,13 +28,15 @@
 //! and `nodes` (the graph build), `moves` (the collision tests of a move
 //! and their cache), `snap` (putting a start or goal on the surface),
 //! `walk` (the query's search space over the search core), `shorten`
-//! (shortening the found path) and `check` (the independent check of a
-//! path).
+//! (shortening the found path), `check` (the independent check of a
+//! path), and `drape` and `ground` (laying a polyline found elsewhere, a
+//! navigation mesh's, onto the faces).
 
 mod body;
 mod check;
 mod drape;
 mod graph;
+mod ground;
 pub mod mesh;
 mod moves;
 mod nodes;
@@ -176,6 +178,9 @@ pub struct SurfaceModel<'s> {
     /// nodes where the body fits, whatever their move tests give): nodes
     /// of different components never reach each other.
     component: Vec<u32>,
+    /// The walkable faces' edge walk for laying paths found elsewhere
+    /// ([`SurfaceModel::prepare_drape`]).
+    ground: Option<ground::Ground>,
     /// What the graph holds and how long it took.
     pub stats: SurfaceStats,
 }
@@ -195,6 +200,18 @@ impl<'s> SurfaceModel<'s> {
             + self.valid.len()
             + self.normal.len() * 12
             + self.allowed.len() * 2
+    }
+
+    /// Prepares [`SurfaceModel::drape`] for many paths: joins the walkable
+    /// faces across their shared edges and marks those with ground over
+    /// them, so a segment over one sheet of ground is laid by walking its
+    /// edges. Returns the heap bytes that holds (none for crawlers).
+    pub fn prepare_drape(&mut self) -> usize {
+        if self.ground.is_none() && !self.body.crawl {
+            let mesh = SurfaceMesh::new(self.scene);
+            self.ground = Some(ground::Ground::new(self, &mesh));
+        }
+        self.ground.as_ref().map_or(0, ground::Ground::heap_bytes)
     }
 
     /// Chooses how crawlers' marker segments find their triangles.
