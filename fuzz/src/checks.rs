@@ -250,9 +250,10 @@ pub fn saved_octree(data: &[u8]) {
             return;
         }
     };
-    let Ok((tree, components)) = stored.octree_and_components(100) else {
+    let Ok(parts) = stored.parts(100) else {
         return;
     };
+    let (tree, components, navmesh) = (parts.tree, parts.components, parts.navmesh);
     assert_eq!(tree.validate(), Ok(()));
     let root = tree.root();
     let c = root.min + Vec3::splat(root.size * 0.5);
@@ -268,15 +269,37 @@ pub fn saved_octree(data: &[u8]) {
             let _ = components.nearest_box(&tree, label, root.min);
         }
     }
+    // Saved navigation meshes either are refused or answer queries.
+    for raw in navmesh.iter().flat_map(|n| n.meshes.iter()) {
+        if let Ok(mesh) = planner::navmesh::WalkMesh::from_raw(raw.clone()) {
+            let a = raw
+                .vertices
+                .first()
+                .map_or(Vec3::ZERO, |&v| Vec3::from_array(v));
+            let b = raw
+                .vertices
+                .last()
+                .map_or(Vec3::ZERO, |&v| Vec3::from_array(v));
+            let _ = mesh.find_path(a, b, 1.0, 64);
+        }
+    }
     // The round trip. Postcard reads over-long integers, so the first
     // encoding may differ from the input; it is canonical after that.
-    let again = encode(&stored.header, &tree, components.as_ref()).expect("encodes");
+    let again =
+        encode(&stored.header, &tree, components.as_ref(), navmesh.as_ref()).expect("encodes");
     let back = decode(path, again.clone()).expect("a re-encoded octree decodes");
-    let (tree2, components2) = back
-        .octree_and_components(100)
-        .expect("a re-encoded octree's body decodes");
+    let parts2 = back.parts(100).expect("a re-encoded octree's body decodes");
+    let (tree2, components2, navmesh2) = (parts2.tree, parts2.components, parts2.navmesh);
     assert_eq!(components2, components);
-    let third = encode(&back.header, &tree2, components2.as_ref()).expect("encodes");
+    // (The meshes may hold NaN, which equals nothing: their encodings are
+    // compared below.)
+    let third = encode(
+        &back.header,
+        &tree2,
+        components2.as_ref(),
+        navmesh2.as_ref(),
+    )
+    .expect("encodes");
     assert!(third == again, "the round trip changed the octree");
 }
 

@@ -159,9 +159,23 @@ pub struct BuildReport {
     pub graph_ms: Option<f64>,
     /// Worker threads used.
     pub threads: usize,
+    /// A walker's navigation meshes (`build --character NAME --navmesh`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub navmesh: Option<NavmeshReport>,
     /// Where `--out` wrote the structure, its size and the write time.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub saved: Option<SavedReport>,
+}
+
+/// A walker's navigation meshes as `planner build --navmesh` made them.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NavmeshReport {
+    /// Building both meshes, milliseconds.
+    pub build_ms: f64,
+    /// Their polygons.
+    pub polygons: usize,
+    /// Their heap bytes.
+    pub bytes: usize,
 }
 
 /// A saved structure (`planner build --out`).
@@ -285,6 +299,7 @@ pub fn run(
         graph_bytes: graph.map(|g| g.0),
         graph_ms: graph.map(|g| g.1),
         threads: pool.current_num_threads(),
+        navmesh: None,
         saved: None,
     };
     Ok((report, tree, components))

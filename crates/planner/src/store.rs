@@ -9,13 +9,15 @@
 //! | 8 | magic number [`MAGIC`] |
 //! | 4 | format version [`FORMAT_VERSION`] |
 //! | 8 | body length `n` |
-//! | `n` | body: postcard of the [`StoreHeader`] and of the octree's shape (root, depth, payload kind, array lengths), then the arrays as raw little-endian numbers (the gray leaves as keys, or as 4x4x4 block indices and masks; payload; samples); then the free leaves' components (flight builds; a postcard shape, then raw arrays) or a zero byte |
+//! | `n` | body: postcard of the [`StoreHeader`] and of the octree's shape (root, depth, payload kind, array lengths), then the arrays as raw little-endian numbers (the gray leaves as keys, or as 4x4x4 block indices and masks; payload; samples); then the free leaves' components (flight builds; a postcard shape, then raw arrays) or a zero byte; then a walker's navigation meshes (postcard of a [`SavedNavmesh`]) or a zero byte |
 //! | 8 | FNV-1a 64 of everything before, taken a 64-bit word at a time |
 //!
 //! The checksum catches any single changed word, so any flipped byte
 //! (every FNV-1a step is a bijection of its state, so a changed word changes
 //! the result); the decoded octree is checked again by
-//! [`LinearOctree::from_raw`]. The arrays are raw so that reading them is a
+//! [`LinearOctree::from_raw`], the meshes by
+//! [`WalkMesh::from_raw`](crate::navmesh::WalkMesh::from_raw) when they
+//! are used. The arrays are raw so that reading them is a
 //! copy, not a decode. Files are written to a temporary file beside the
 //! target and renamed into place, so a reader never sees half a file.
 
@@ -26,11 +28,13 @@ use octree_core::octree::{FreeComponents, RawComponents};
 use octree_core::{LinearOctree, RawOctree, Scene, UpAxis};
 use serde::{Deserialize, Serialize};
 
+use crate::navmesh::SavedNavmesh;
+
 /// The first bytes of every saved octree.
 pub const MAGIC: [u8; 8] = *b"OCTPLAN\x1a";
 
 /// The layout version this planner writes and reads.
-pub const FORMAT_VERSION: u32 = 3;
+pub const FORMAT_VERSION: u32 = 4;
 
 const PREFIX: usize = 8 + 4 + 8;
 
@@ -196,8 +200,8 @@ struct ComponentShape {
     open: u64,
 }
 
-/// The bytes of a saved octree, with its free leaves' components when
-/// given (flight builds).
+/// The bytes of a saved octree, with its free leaves' components (flight
+/// builds) and a walker's navigation meshes when given.
 ///
 /// # Errors
 /// Never in practice (postcard into a vector).
@@ -205,6 +209,7 @@ pub fn encode(
     header: &StoreHeader,
     tree: &LinearOctree,
     components: Option<&FreeComponents>,
+    navmesh: Option<&SavedNavmesh>,
 ) -> Result<Vec<u8>, postcard::Error> {
     let raw = tree.to_raw();
     let shape = Shape {
@@ -246,6 +251,7 @@ pub fn encode(
         body.extend(raw.labels.iter().flat_map(|k| k.to_le_bytes()));
         body.extend(&raw.open);
     }
+    body.extend(postcard::to_stdvec(&navmesh)?);
     let mut out = Vec::with_capacity(PREFIX + body.len() + 8);
     out.extend(MAGIC);
     out.extend(FORMAT_VERSION.to_le_bytes());
@@ -256,7 +262,8 @@ pub fn encode(
     Ok(out)
 }
 
-/// Writes `tree` to `path` through a temporary file in the same folder.
+/// Writes `tree` (with `components` and `navmesh`, as [`encode`]) to
+/// `path` through a temporary file in the same folder.
 ///
 /// # Errors
 /// [`StoreError::Io`] when the file cannot be written.
@@ -265,13 +272,14 @@ pub fn save(
     header: &StoreHeader,
     tree: &LinearOctree,
     components: Option<&FreeComponents>,
+    navmesh: Option<&SavedNavmesh>,
 ) -> Result<(), StoreError> {
     let io = |message, source| StoreError::Io {
         path: path.to_path_buf(),
         message,
         source,
     };
-    let bytes = encode(header, tree, components).map_err(|e| StoreError::Bad {
+    let bytes = encode(header, tree, components, navmesh).map_err(|e| StoreError::Bad {
         path: path.to_path_buf(),
         message: format!("cannot encode: {e}"),
     })?;
@@ -296,6 +304,16 @@ pub fn save(
     file.persist(path)
         .map_err(|e| io("cannot rename into place", e.error))?;
     Ok(())
+}
+
+/// What a saved file holds, decoded.
+pub struct StoredParts {
+    /// The octree, checked.
+    pub tree: LinearOctree,
+    /// A flyer's free-leaf components, checked.
+    pub components: Option<FreeComponents>,
+    /// A walker's navigation meshes, decoded (checked when used).
+    pub navmesh: Option<SavedNavmesh>,
 }
 
 /// A checked saved octree: its header, and the undecoded octree.
@@ -323,11 +341,22 @@ impl Stored {
     ///
     /// # Errors
     /// [`StoreError::Bad`] when either does not decode or breaks an
-    /// invariant.
+    /// invariant, or the rest of the file does not decode.
     pub fn octree_and_components(
         &self,
         triangles: usize,
     ) -> Result<(LinearOctree, Option<FreeComponents>), StoreError> {
+        self.parts(triangles)
+            .map(|parts| (parts.tree, parts.components))
+    }
+
+    /// Everything the file holds: the octree and components checked, the
+    /// navigation meshes decoded (checked when they are used).
+    ///
+    /// # Errors
+    /// [`StoreError::Bad`] when a part does not decode, the octree or
+    /// components break an invariant, or bytes follow the last part.
+    pub fn parts(&self, triangles: usize) -> Result<StoredParts, StoreError> {
         let bad = |message: String| StoreError::Bad {
             path: self.path.clone(),
             message,
@@ -335,13 +364,35 @@ impl Stored {
         let (tree, rest) = self.octree_and_rest(triangles)?;
         let (present, rest): (bool, &[u8]) = postcard::take_from_bytes(rest)
             .map_err(|e| bad(format!("cannot decode the components flag: {e}")))?;
-        if !present {
-            return if rest.is_empty() {
-                Ok((tree, None))
-            } else {
-                Err(bad(format!("{} bytes after the octree", rest.len())))
-            };
+        let (components, rest) = if present {
+            let (c, rest) = self.components(&tree, rest)?;
+            (Some(c), rest)
+        } else {
+            (None, rest)
+        };
+        let (navmesh, rest): (Option<SavedNavmesh>, &[u8]) = postcard::take_from_bytes(rest)
+            .map_err(|e| bad(format!("cannot decode the navigation meshes: {e}")))?;
+        if !rest.is_empty() {
+            return Err(bad(format!("{} bytes after the last part", rest.len())));
         }
+        Ok(StoredParts {
+            tree,
+            components,
+            navmesh,
+        })
+    }
+
+    /// The components whose shape starts `rest`, checked against `tree`,
+    /// and the bytes after them.
+    fn components<'b>(
+        &self,
+        tree: &LinearOctree,
+        rest: &'b [u8],
+    ) -> Result<(FreeComponents, &'b [u8]), StoreError> {
+        let bad = |message: String| StoreError::Bad {
+            path: self.path.clone(),
+            message,
+        };
         let (shape, rest): (ComponentShape, &[u8]) = postcard::take_from_bytes(rest)
             .map_err(|e| bad(format!("cannot decode the components: {e}")))?;
         let need = [
@@ -354,14 +405,15 @@ impl Stored {
         .try_fold(0u64, |acc, &(n, w)| {
             n.checked_mul(w).and_then(|b| acc.checked_add(b))
         });
-        if need != Some(rest.len() as u64) {
+        let Some(need) = need.filter(|&n| n <= rest.len() as u64) else {
             return Err(bad(format!(
                 "the components take {} bytes, their shape says {}",
                 rest.len(),
                 need.map_or_else(|| "more than can exist".to_owned(), |n| n.to_string())
             )));
-        }
-        let (keys, rest) = rest.split_at(8 * shape.keys as usize);
+        };
+        let (arrays, after) = rest.split_at(need as usize);
+        let (keys, rest) = arrays.split_at(8 * shape.keys as usize);
         let (first, rest) = rest.split_at(4 * shape.first as usize);
         let (labels, open) = rest.split_at(4 * shape.labels as usize);
         let raw = RawComponents {
@@ -370,8 +422,8 @@ impl Stored {
             labels: u32s(labels),
             open: open.to_vec(),
         };
-        let components = FreeComponents::from_raw(raw, &tree).map_err(|e| bad(e.to_string()))?;
-        Ok((tree, Some(components)))
+        let components = FreeComponents::from_raw(raw, tree).map_err(|e| bad(e.to_string()))?;
+        Ok((components, after))
     }
 
     /// The octree and the bytes after its arrays.

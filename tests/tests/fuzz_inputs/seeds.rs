@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use octree_core::{
     BuildLimits, LoadOptions, Marking, OccupancyParams, TriangleParams, UpAxis, load_slice,
 };
-use planner::character::Profiles;
+use planner::character::{Character, Profiles, Role};
+use planner::navmesh::WalkerMeshes;
 use planner::octree_build::BuildRequest;
 use planner::store::{self, StoreHeader};
 
@@ -71,7 +72,17 @@ pub(super) fn saved_octree_seeds() -> Vec<Input> {
                     .expect("the sample builds");
             let header = StoreHeader::new(&scene, UpAxis::Y, request.key());
             let path = dir.join(format!("{label}.octree"));
-            store::save(&path, &header, &tree, components.as_ref()).expect("the octree saves");
+            // The triangle octree carries a small walker's meshes, so that
+            // mutations reach their decoding and checks too.
+            let navmesh = (*label == "triangles").then(|| {
+                let mut walker = Character::new("w", Role::Walk, glam::Vec3::new(0.2, 0.5, 0.2));
+                walker.max_step = 0.05;
+                let meshes = WalkerMeshes::build(&scene, &walker).expect("the sample's meshes");
+                assert!(meshes.meshes[0].polygon_count() > 0);
+                meshes.to_saved()
+            });
+            store::save(&path, &header, &tree, components.as_ref(), navmesh.as_ref())
+                .expect("the octree saves");
             let bytes = std::fs::read(&path).expect("the saved octree reads");
             // The seeds reach the end of the check, and the check's seal is
             // the store's.

@@ -15,10 +15,16 @@
 //! (the funnel). So far the planner's walkers still search the surface
 //! graph; this mesh is what they will use.
 //!
-//! The module's parts: the build (here) and `query` (locating, the
-//! search, the funnel).
+//! The module's parts: the build (here), `query` (locating, the search,
+//! the funnel), `saved` (the mesh as the store keeps it) and `walker` (the
+//! pair of meshes a box walker uses).
 
 mod query;
+mod saved;
+mod walker;
+
+pub use saved::{RawWalkMesh, SavedNavmesh};
+pub use walker::{WALKER_EDGE_ERROR, WalkerMeshes};
 
 use std::time::Instant;
 
@@ -52,6 +58,9 @@ pub enum NavmeshError {
     /// Build parameters with a size that is not finite and positive.
     #[error("navigation mesh parameters {0} have a size that is not finite and positive")]
     BadParams(String),
+    /// A saved mesh whose arrays do not make a mesh.
+    #[error("navigation mesh: {0}")]
+    Invalid(String),
     /// A stage of Recast's pipeline failed (for example a scene wider
     /// than 65,535 cells).
     #[error("navigation mesh {stage}: {message}")]
@@ -66,7 +75,7 @@ pub enum NavmeshError {
 
 /// The voxel sizes and agent figures of a build, in metres (Recast's
 /// `rcConfig` in world units).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct NavmeshParams {
     /// Cell size across (x and z).
     pub cell_size: f32,
@@ -177,6 +186,15 @@ pub struct WalkMesh {
     scratch: query::Scratch,
     params: NavmeshParams,
     stats: NavmeshStats,
+}
+
+/// A mesh's polygons: corners, rows of corner indices, and the polygon
+/// across each corner slot's edge ([`NONE`] on a border).
+struct Rings {
+    vertices: Vec<Vec3>,
+    start: Vec<u32>,
+    corners: Vec<u32>,
+    links: Vec<u32>,
 }
 
 /// The xz coordinates of a point (the ground plane a walker's mesh and
@@ -328,6 +346,36 @@ impl WalkMesh {
             detail_start.push(triangles.len() as u32);
         }
         detail_start.resize(count + 1, triangles.len() as u32);
+        Self::assemble(
+            Rings {
+                vertices,
+                start,
+                corners,
+                links,
+            },
+            detail_start,
+            triangles,
+            params,
+        )
+    }
+
+    /// The mesh of polygons `rings` with detail triangles `detail` (polygon
+    /// `p`'s are `detail[detail_start[p]..detail_start[p + 1]]`): the
+    /// bounds, buckets and edge ends derived from them. The caller has
+    /// checked that every index is in range.
+    fn assemble(
+        rings: Rings,
+        detail_start: Vec<u32>,
+        detail: Vec<[Vec3; 3]>,
+        params: NavmeshParams,
+    ) -> Self {
+        let Rings {
+            vertices,
+            start,
+            corners,
+            links,
+        } = rings;
+        let count = start.len() - 1;
         let bounds: Vec<[Vec2; 2]> = (0..count)
             .map(|p| {
                 corners[start[p] as usize..start[p + 1] as usize]
@@ -356,7 +404,7 @@ impl WalkMesh {
             links,
             edges,
             detail_start,
-            detail: triangles,
+            detail,
             bounds,
             grid,
             scratch: query::Scratch::default(),

@@ -227,3 +227,45 @@ fn forbidden_ground_gives_no_polygons() {
     let m = WalkMesh::build(&scene, &walker(), &forbidden).unwrap();
     assert!(m.polygon_count() > 0);
 }
+
+/// A change that breaks a saved mesh (given its polygon count).
+type Damage = fn(&mut RawWalkMesh, u32);
+
+#[test]
+fn a_saved_mesh_answers_as_built_and_broken_ones_are_refused() {
+    let scene = room(&[(DVec3::new(-2.0, 0.0, -2.0), DVec3::new(2.0, 3.0, 2.0))]);
+    let m = mesh(&scene);
+    let raw = m.to_raw();
+    let back = WalkMesh::from_raw(raw.clone()).unwrap();
+    assert_eq!(back.to_raw(), raw);
+    assert_eq!(back.stats(), m.stats());
+    let o = origin(&scene);
+    let (s, g) = (o + Vec3::new(-6.0, 0.0, 0.5), o + Vec3::new(6.0, 0.0, -0.5));
+    let (a, b) = (
+        m.find_path(s, g, 0.5, 1000),
+        back.find_path(s, g, 0.5, 1000),
+    );
+    assert_eq!(a.status, Status::Found);
+    assert_eq!(a.waypoints, b.waypoints);
+    // Each kind of damage, named.
+    let p = raw.start.len() as u32 - 1;
+    let broken: [(&str, Damage); 7] = [
+        ("polygon rows", |r, _| r.start[1] = r.start[0] + 2),
+        ("not finite", |r, _| r.vertices[0][1] = f32::NAN),
+        ("corner that does not exist", |r, _| {
+            r.corners[0] = u32::MAX - 1;
+        }),
+        ("links do not match", |r, _| {
+            r.links.pop();
+        }),
+        ("does not link back", |r, p| r.links[0] = p),
+        ("detail rows", |r, _| r.detail_start.push(0)),
+        ("not finite and positive", |r, _| r.params.cell_size = 0.0),
+    ];
+    for (what, damage) in broken {
+        let mut bad = raw.clone();
+        damage(&mut bad, p);
+        let e = WalkMesh::from_raw(bad).err().unwrap().to_string();
+        assert!(e.contains(what), "{what}: {e}");
+    }
+}

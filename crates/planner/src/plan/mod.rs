@@ -11,7 +11,7 @@
 pub mod endpoint;
 pub mod output;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use glam::DVec3;
@@ -22,10 +22,10 @@ use crate::character::{Character, Role};
 use crate::collide::TriangleBvh;
 use crate::flight::{FlightError, FlightModel, FlightOptions, Landmarks};
 use crate::forbidden::ForbiddenSet;
-use crate::navmesh::{NavmeshError, NavmeshParams, WalkMesh};
+use crate::navmesh::{NavmeshError, SavedNavmesh, WalkMesh, WalkerMeshes};
 use crate::octree_build::{BuildError, BuildRequest, build_tree};
 use crate::outcome::{Answer, Status};
-use crate::store::{self, StoreError, StoreHeader};
+use crate::store::{self, StoreError, StoreHeader, StoredParts};
 use crate::surface::{
     DEFAULT_MAX_NODES, DEFAULT_WALK_SNAP, PathFault, SurfaceModel, SurfaceOptions,
 };
@@ -123,11 +123,6 @@ impl From<Search> for PlanOptions {
 /// ([`Planner::attach_navmesh`]).
 pub const NAVMESH_PUSH: f32 = 0.05;
 
-/// How far the first navigation mesh's borders may leave the eroded
-/// outline, in cells (Recast's demo: 1.3): at 1.3 the box's corners meet a
-/// wall on 58 % of dungeon's Detour rows, at 0.8 on 14 %.
-pub const NAVMESH_EDGE_ERROR: f32 = 0.8;
-
 /// How many times a navigation mesh path's corners move before the next
 /// mesh (or the surface graph) is tried.
 pub const NAVMESH_ROUNDS: usize = 10;
@@ -149,6 +144,12 @@ pub struct Planner<'s> {
     /// Walkers: the navigation meshes tried, in order, before the surface
     /// graph (empty without).
     navmesh: Vec<WalkMesh>,
+    /// The saved octree asked for, and what it was built for: walkers'
+    /// navigation meshes are saved with it when they are built.
+    saved_at: Option<PathBuf>,
+    header: StoreHeader,
+    /// The meshes the saved octree held, until they are attached.
+    stored_navmesh: Option<SavedNavmesh>,
     /// How it was set up.
     pub setup: Setup,
 }
@@ -182,17 +183,17 @@ impl<'s> Planner<'s> {
         let stored = read_saved(saved, &header, scene, &mut setup)?;
         // Written when it was not read: missing or stale.
         let write_to = saved.filter(|_| stored.is_none());
-        let (tree, components) = if let Some(parts) = stored {
-            parts
+        let (tree, components, stored_navmesh) = if let Some(parts) = stored {
+            (parts.tree, parts.components, parts.navmesh)
         } else {
             let (tree, ms) = build_tree(scene, &request, pool, limits)?;
             setup.build_ms = ms;
-            (tree, None)
+            (tree, None, None)
         };
         let save = |setup: &mut Setup, tree: &LinearOctree, c: Option<&FreeComponents>| {
             if let Some(path) = write_to {
                 let clock = Instant::now();
-                store::save(path, &header, tree, c)?;
+                store::save(path, &header, tree, c, None)?;
                 setup.store_write_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
             }
             Ok::<(), PlanError>(())
@@ -237,55 +238,73 @@ impl<'s> Planner<'s> {
             character: character.clone(),
             model,
             navmesh: Vec::new(),
+            saved_at: saved.map(Path::to_path_buf),
+            header,
+            stored_navmesh,
             setup,
         })
     }
 
     /// Walkers: builds the navigation meshes ([`WalkMesh`]) that queries
     /// try before the surface graph, and notes their time, polygons and
-    /// bytes in [`Planner::setup`]. Two meshes: one eroded by the
-    /// footprint's half width, as Recast erodes by an agent's radius (its
-    /// borders within [`NAVMESH_EDGE_ERROR`] cells of the eroded outline),
-    /// and one by its half diagonal, which the upright box clears
-    /// whichever way the path runs; and the faces' edge walk that lays
-    /// their paths ([`SurfaceModel::prepare_drape`], in the time and
+    /// bytes in [`Planner::setup`]: the two meshes of [`WalkerMeshes`],
+    /// and the faces' edge walk that lays their paths ([`SurfaceModel::prepare_drape`], in the time and
     /// bytes). A query takes the first mesh's path laid on the faces
     /// ([`SurfaceModel::lay_checked`]: where the box meets a wall,
     /// the corners move out of their bends, [`NAVMESH_PUSH`] at a time, up
     /// to [`NAVMESH_ROUNDS`] times), else the second mesh's, else the
-    /// surface graph's. Returns whether the planner has meshes (walkers
-    /// only).
+    /// surface graph's. With a saved octree the meshes are read from it
+    /// when they are this walker's (same sizes and forbidden objects),
+    /// else built and saved with it ([`Setup::navmesh_cache`]). Returns
+    /// whether the planner has meshes (walkers only).
     ///
     /// # Errors
-    /// [`PlanError::Navmesh`] when a mesh cannot be built.
+    /// [`PlanError::Navmesh`] when a mesh cannot be built;
+    /// [`PlanError::Store`] when the saved octree's meshes are damaged or
+    /// the file cannot be written.
     pub fn attach_navmesh(&mut self) -> Result<bool, PlanError> {
         if self.character.role != Role::Walk {
             return Ok(false);
         }
         let clock = Instant::now();
-        let s = self.character.size;
-        let foot = self.character.radius.unwrap_or(0.5 * s.x.max(s.z));
-        let forbidden = ForbiddenSet::resolve(self.scene, &self.character.forbidden);
-        let mut meshes = Vec::with_capacity(2);
-        let mut body = self.character.clone();
-        body.radius = Some(foot);
-        let params = NavmeshParams::for_character(&body)?;
-        // The first mesh's borders within NAVMESH_EDGE_ERROR cells of the
-        // eroded outline, so that the box's corners rarely reach a wall.
-        let first = NavmeshParams {
-            edge_error: NAVMESH_EDGE_ERROR,
-            ..params
+        // The saved octree's meshes when they are this walker's.
+        let saved = self.stored_navmesh.take();
+        let had_meshes = saved.is_some();
+        let stored = match (saved, &self.saved_at) {
+            (Some(saved), Some(path)) => {
+                WalkerMeshes::from_saved(saved, self.scene, &self.character).map_err(|e| {
+                    StoreError::Bad {
+                        path: path.clone(),
+                        message: e.to_string(),
+                    }
+                })?
+            }
+            _ => None,
         };
-        body.radius = Some(foot * std::f32::consts::SQRT_2);
-        let second = NavmeshParams::for_character(&body)?;
-        for params in [first, second] {
-            meshes.push(WalkMesh::build_with(self.scene, &params, &forbidden)?);
-        }
+        let read = stored.is_some();
+        let walker = match stored {
+            Some(walker) => walker,
+            None => WalkerMeshes::build(self.scene, &self.character)?,
+        };
         let ground = match &mut self.model {
             Model::Surface(model) => model.prepare_drape(),
             Model::Flight(..) => 0,
         };
         self.setup.navmesh_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
+        self.setup.navmesh_cache = Some(match (&self.saved_at, read, had_meshes) {
+            (None, ..) => CacheUse::Built,
+            (Some(_), true, _) => CacheUse::Hit,
+            (Some(_), false, true) => CacheUse::Rebuilt,
+            (Some(_), false, false) => CacheUse::Written,
+        });
+        if let (Some(path), false) = (&self.saved_at, read) {
+            let write = Instant::now();
+            let saved = walker.to_saved();
+            store::save(path, &self.header, self.tree(), None, Some(&saved))?;
+            let ms = write.elapsed().as_secs_f64() * 1e3;
+            self.setup.store_write_ms = Some(self.setup.store_write_ms.unwrap_or(0.0) + ms);
+        }
+        let meshes = walker.meshes;
         self.setup.navmesh_polygons = Some(meshes.iter().map(WalkMesh::polygon_count).sum());
         self.setup.navmesh_bytes =
             Some(meshes.iter().map(WalkMesh::heap_bytes).sum::<usize>() + ground);
@@ -511,7 +530,7 @@ fn read_saved(
     header: &StoreHeader,
     scene: &Scene,
     setup: &mut Setup,
-) -> Result<Option<(LinearOctree, Option<FreeComponents>)>, PlanError> {
+) -> Result<Option<StoredParts>, PlanError> {
     let Some(path) = saved else {
         return Ok(None);
     };
@@ -523,7 +542,7 @@ fn read_saved(
     let stored = store::read(path)?;
     let parts = if stored.header == *header {
         setup.cache = CacheUse::Hit;
-        Some(stored.octree_and_components(scene.triangles().len())?)
+        Some(stored.parts(scene.triangles().len())?)
     } else {
         setup.cache = CacheUse::Rebuilt;
         None

@@ -55,10 +55,15 @@ pub struct Setup {
     pub landmarks_ms: Option<f64>,
     /// Flyers: the landmarks' heap bytes.
     pub landmarks_bytes: Option<usize>,
-    /// Walkers: building the navigation mesh, milliseconds (`None`
-    /// without one).
+    /// Walkers: building the navigation meshes, or reading them from the
+    /// saved octree, milliseconds (`None` without them).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub navmesh_ms: Option<f64>,
+    /// Walkers: how the navigation meshes were obtained (`hit`: read from
+    /// the saved octree; `written`, `rebuilt`: built and saved with it;
+    /// `built`: no saved octree).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub navmesh_cache: Option<CacheUse>,
     /// Walkers: the navigation mesh's polygons.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub navmesh_polygons: Option<usize>,
@@ -91,6 +96,7 @@ impl Setup {
             landmarks_ms: None,
             landmarks_bytes: None,
             navmesh_ms: None,
+            navmesh_cache: None,
             navmesh_polygons: None,
             navmesh_bytes: None,
             components: None,

@@ -6,10 +6,12 @@ use std::time::Instant;
 
 use octree_core::{BuildLimits, LoadOptions, Marking, OccupancyParams, Resolution, Scene};
 use octree_core::{TriangleParams, UpAxis};
+use planner::character::Role;
 use planner::character::{Character, Profiles};
 use planner::movingai::{self, VoxelMap};
-use planner::octree_build::{BuildRequest, SavedReport};
-use planner::plan::{Endpoint, PlanOptions, PlanOutput, Planner, Search, Setup};
+use planner::navmesh::{WalkMesh, WalkerMeshes};
+use planner::octree_build::{BuildRequest, NavmeshReport, SavedReport};
+use planner::plan::{Endpoint, PlanError, PlanOptions, PlanOutput, Planner, Search, Setup};
 use planner::summary::SceneSummary;
 use serde::Serialize;
 
@@ -107,13 +109,50 @@ pub(crate) fn build(args: &BuildArgs) -> Result<(), CliError> {
     let up: UpAxis = args.up.into();
     let loaded = octree_core::load(&args.scene, &LoadOptions::up(up))?;
     let request = build_request(args)?;
+    // A walker's navigation meshes, checked before the octree's build.
+    let walker = match (&args.character, args.navmesh) {
+        (_, false) => None,
+        (Some(name), true) => {
+            let character = character_named(&args.profiles, name)?;
+            if character.role != Role::Walk {
+                return Err(CliError::Argument(format!(
+                    "--navmesh: {name:?} is not a walker (navigation meshes are for walkers)"
+                )));
+            }
+            Some(character)
+        }
+        (None, true) => {
+            return Err(CliError::Argument(
+                "--navmesh needs --character (a walker)".to_owned(),
+            ));
+        }
+    };
     let (mut report, tree, components) = with_progress(!args.json, "building the octree", || {
         planner::octree_build::run(&loaded, &request, args.threads, &limits)
     })?;
+    let meshes = match &walker {
+        Some(character) => {
+            let clock = Instant::now();
+            let built = with_progress(!args.json, "building the navigation meshes", || {
+                WalkerMeshes::build(&loaded, character)
+            })
+            .map_err(|source| CliError::Navmesh {
+                scene: args.scene.clone(),
+                source,
+            })?;
+            report.navmesh = Some(NavmeshReport {
+                build_ms: clock.elapsed().as_secs_f64() * 1e3,
+                polygons: built.meshes.iter().map(WalkMesh::polygon_count).sum(),
+                bytes: built.meshes.iter().map(WalkMesh::heap_bytes).sum(),
+            });
+            Some(built.to_saved())
+        }
+        None => None,
+    };
     if let Some(path) = &args.out {
         let clock = Instant::now();
         let header = planner::store::StoreHeader::new(&loaded, up, request.key());
-        planner::store::save(path, &header, &tree, components.as_ref())?;
+        planner::store::save(path, &header, &tree, components.as_ref(), meshes.as_ref())?;
         report.saved = Some(SavedReport {
             path: path.display().to_string(),
             file_bytes: std::fs::metadata(path).map_or(0, |m| m.len()),
@@ -303,13 +342,16 @@ impl Session {
         }
         // A mesh Recast's pipeline cannot make (it gives up on some
         // contours) leaves the walkers on the surface graph, with a warning.
-        if args.navmesh
-            && let Err(e) = planner.attach_navmesh()
-        {
-            planner
-                .setup
-                .warnings
-                .push(format!("{e} (the surface graph answers)"));
+        // A saved mesh that is damaged is an error, as a damaged octree is.
+        if args.navmesh {
+            match planner.attach_navmesh() {
+                Ok(_) => {}
+                Err(e @ PlanError::Navmesh(_)) => planner
+                    .setup
+                    .warnings
+                    .push(format!("{e} (the surface graph answers)")),
+                Err(e) => return Err(e.into()),
+            }
         }
         for w in &planner.setup.warnings {
             eprintln!("warning: {w}");

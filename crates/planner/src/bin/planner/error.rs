@@ -45,6 +45,14 @@ pub(crate) enum CliError {
     /// An octree build.
     #[error(transparent)]
     Build(#[from] BuildError),
+    /// A walker's navigation meshes (`build --navmesh`).
+    #[error("{scene}: {source}", scene = scene.display())]
+    Navmesh {
+        /// The scene.
+        scene: std::path::PathBuf,
+        /// Why they could not be built.
+        source: planner::navmesh::NavmeshError,
+    },
     /// A saved octree.
     #[error(transparent)]
     Store(#[from] StoreError),

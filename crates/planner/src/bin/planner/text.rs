@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 
 use planner::movingai::Report;
 use planner::octree_build::BuildReport;
-use planner::plan::Setup;
+use planner::plan::{CacheUse, Setup};
 use planner::summary::SceneSummary;
 
 use crate::commands::{BatchReport, PlanReport};
@@ -76,7 +76,12 @@ pub(crate) fn build_report(r: &BuildReport) -> String {
     } + &match (r.graph_bytes, r.graph_ms) {
         (Some(bytes), Some(ms)) => format!("\ngraph      {bytes} bytes ({ms:.1} ms)"),
         _ => String::new(),
-    } + &r.saved.as_ref().map_or_else(String::new, |s| {
+    } + &r.navmesh.as_ref().map_or_else(String::new, |n| {
+        format!(
+            "\nnavmesh    {} polygons, {} bytes ({:.1} ms)",
+            n.polygons, n.bytes, n.build_ms
+        )
+    }) + &r.saved.as_ref().map_or_else(String::new, |s| {
         format!(
             "\nsaved      {} ({} bytes, {:.1} ms)",
             s.path, s.file_bytes, s.save_ms
@@ -189,7 +194,12 @@ fn setup(s: &Setup) -> String {
         let _ = write!(out, ", landmarks {:.1} MB {ms:.1} ms", bytes as f64 / 1e6);
     }
     if let (Some(ms), Some(polygons)) = (s.navmesh_ms, s.navmesh_polygons) {
-        let _ = write!(out, ", navigation mesh {polygons} polygons {ms:.1} ms");
+        let how = match s.navmesh_cache {
+            Some(CacheUse::Hit) => " (read)",
+            Some(CacheUse::Written | CacheUse::Rebuilt) => " (built, saved)",
+            _ => "",
+        };
+        let _ = write!(out, ", navigation mesh {polygons} polygons {ms:.1} ms{how}");
     }
     if let Some(g) = &s.surface {
         let _ = write!(
