@@ -78,6 +78,10 @@ pub struct Args {
     /// in the screenshot.
     #[arg(long)]
     pub samples_layer: bool,
+    /// Walkers: draw the navigation mesh (`planner plan --navmesh`'s
+    /// first) in the screenshot.
+    #[arg(long)]
+    pub navmesh_layer: bool,
     /// Flyers: octree levels below the 2/3 rule near geometry (as
     /// `planner plan --refine`).
     #[arg(long, default_value_t = planner::flight::DEFAULT_REFINE)]
@@ -171,6 +175,7 @@ fn run(args: Args) -> Result<(), String> {
         max_boxes: args.max_boxes,
         contacts_layer: args.contacts_layer,
         samples_layer: args.samples_layer,
+        navmesh_layer: args.navmesh_layer,
         refine: args.refine,
         bench_frames: args.frames,
         timeout: Duration::from_secs(args.timeout.max(1)),
@@ -184,6 +189,19 @@ fn run(args: Args) -> Result<(), String> {
     for note in &report.prepared.notes {
         eprintln!("note: {note}");
     }
+    eprintln!("{}", summary_line(&options, &report));
+    if let Some(ms) = report.median_frame_ms {
+        eprintln!(
+            "frame: median {ms:.1} ms over {} frames at {}x{}",
+            options.bench_frames, options.width, options.height
+        );
+    }
+    Ok(())
+}
+
+/// The screenshot's one-line summary: the file, the adapter, the path and
+/// what the layers drew.
+fn summary_line(options: &ScreenshotOptions, report: &screenshot::ScreenshotReport) -> String {
     let mut line = format!(
         "wrote {} ({}x{}, {})",
         options.out.display(),
@@ -208,14 +226,14 @@ fn run(args: Args) -> Result<(), String> {
             report.prepared.boxes_matching
         );
     }
-    eprintln!("{line}");
-    if let Some(ms) = report.median_frame_ms {
-        eprintln!(
-            "frame: median {ms:.1} ms over {} frames at {}x{}",
-            options.bench_frames, options.width, options.height
+    if options.navmesh_layer {
+        let _ = write!(
+            line,
+            "; navigation mesh {} lines",
+            report.prepared.frame.navmesh.len()
         );
     }
-    Ok(())
+    line
 }
 
 #[cfg(test)]

@@ -1,6 +1,6 @@
 //! What the 3D view draws, as plain CPU-side arrays in the scene's local
 //! frame: the shaded triangles, the ground grid, octree leaves as boxes,
-//! contact lines, and paths with their start and goal markers. Built from
+//! contact lines, a walker's navigation mesh, and paths with their start and goal markers. Built from
 //! the scene, an octree and plan outputs; the renderer uploads them as they
 //! are and knows nothing of where they came from.
 
@@ -8,6 +8,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 use octree_core::predicates::TriangleContact;
 use octree_core::{Aabb, Contact, Scene};
+use planner::navmesh::WalkMesh;
 
 use crate::palette::{self, Rgba};
 
@@ -176,6 +177,28 @@ pub fn contact_lines(contacts: &[Contact]) -> Vec<WideLine> {
     out
 }
 
+/// A walker's navigation mesh as lines [`CONTACT_WIDTH_PX`] wide: each
+/// polygon's border edges in [`palette::NAVMESH`], each shared edge
+/// (portal) once in [`palette::NAVMESH_PORTAL`].
+#[must_use]
+pub fn navmesh_lines(mesh: &WalkMesh) -> Vec<WideLine> {
+    let mut out = Vec::new();
+    for p in 0..mesh.polygon_count() {
+        let corners: Vec<Vec3> = mesh.polygon(p).collect();
+        for (k, across) in mesh.neighbours(p).enumerate() {
+            let (a, b) = (corners[k], corners[(k + 1) % corners.len()]);
+            let color = match across {
+                None => palette::NAVMESH,
+                // The portal once, from its lower-numbered polygon.
+                Some(q) if (q as usize) < p => continue,
+                Some(_) => palette::NAVMESH_PORTAL,
+            };
+            out.push(WideLine::new(a, b, CONTACT_WIDTH_PX, color));
+        }
+    }
+    out
+}
+
 /// The paper's surface samples as [`SAMPLE_PX`] squares, thinned to
 /// [`MAX_SAMPLES`]; also how many there are in all.
 #[must_use]
@@ -237,6 +260,8 @@ pub struct FrameData {
     pub contacts: Vec<WideLine>,
     /// Sample points.
     pub samples: Vec<WideLine>,
+    /// A walker's navigation mesh.
+    pub navmesh: Vec<WideLine>,
     /// Paths and markers.
     pub paths: Vec<WideLine>,
 }
@@ -253,6 +278,7 @@ impl FrameData {
             boxes: Vec::new(),
             contacts: Vec::new(),
             samples: Vec::new(),
+            navmesh: Vec::new(),
             paths: Vec::new(),
         }
     }

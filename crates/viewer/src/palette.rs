@@ -19,6 +19,10 @@ pub const GRAY_LEAF: Rgba = [255, 150, 0, 255];
 pub const CONTACT: Rgba = [255, 240, 0, 255];
 /// Surface samples of the paper's sampled mode.
 pub const SAMPLE: Rgba = [0, 255, 170, 255];
+/// A walker's navigation mesh: polygon borders.
+pub const NAVMESH: Rgba = [0, 120, 140, 255];
+/// A walker's navigation mesh: the shared edges between polygons.
+pub const NAVMESH_PORTAL: Rgba = [120, 255, 0, 255];
 /// The start marker.
 pub const START: Rgba = [0, 230, 0, 255];
 /// The goal marker.
@@ -88,7 +92,16 @@ mod tests {
         let overlays: Vec<Rgba> = PATHS
             .iter()
             .copied()
-            .chain([EMPTY_LEAF, GRAY_LEAF, CONTACT, SAMPLE, START, GOAL])
+            .chain([
+                EMPTY_LEAF,
+                GRAY_LEAF,
+                CONTACT,
+                SAMPLE,
+                NAVMESH,
+                NAVMESH_PORTAL,
+                START,
+                GOAL,
+            ])
             .collect();
         for index in 0..500 {
             let base = object_color(index);

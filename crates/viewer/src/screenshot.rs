@@ -53,6 +53,9 @@ pub struct ScreenshotOptions {
     pub contacts_layer: bool,
     /// Draw the paper's surface samples for the character's size.
     pub samples_layer: bool,
+    /// Walkers: draw the navigation mesh (shown only: the path is the
+    /// planner's default answer, as `planner plan` without `--navmesh`).
+    pub navmesh_layer: bool,
     /// Flyers: levels below the 2/3 rule near geometry.
     pub refine: u8,
     /// Render this many more frames and report their median time.
@@ -105,6 +108,7 @@ pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
         boxes: options.octree_layer,
         contacts: options.contacts_layer,
         samples: options.samples_layer,
+        navmesh: options.navmesh_layer,
         ..Layers::default()
     };
     let pool = planner::octree_build::pool(None).map_err(|e| e.to_string())?;
@@ -149,6 +153,9 @@ fn check_without_character(options: &ScreenshotOptions) -> Result<(), String> {
     if options.samples_layer {
         return Err("--samples-layer needs --character (the sample spacing)".to_owned());
     }
+    if options.navmesh_layer {
+        return Err("--navmesh-layer needs --character (a walker)".to_owned());
+    }
     Ok(())
 }
 
@@ -166,7 +173,7 @@ fn endpoints(options: &ScreenshotOptions, scene: &Scene) -> Result<Option<(DVec3
 }
 
 /// Builds the character `name` and draws into `frame` what it asks for:
-/// its octree leaves, its sample points, its path.
+/// its octree leaves, its sample points, its navigation mesh, its path.
 fn character_layers(
     options: &ScreenshotOptions,
     name: &str,
@@ -188,6 +195,14 @@ fn character_layers(
     let model =
         session::build_character(scene, options.up, character, options.refine, pool, limits)?;
     let mut drawn = CharacterLayers::default();
+    if options.navmesh_layer {
+        if character.role != planner::character::Role::Walk {
+            return Err(format!(
+                "--navmesh-layer: {name:?} is not a walker (navigation meshes are for walkers)"
+            ));
+        }
+        frame.navmesh = navmesh_lines(scene, character)?;
+    }
     drawn.notes.extend(model.note.clone());
     if options.octree_layer {
         // Over the cap, cells near the screenshot camera are drawn finer.
@@ -221,6 +236,24 @@ fn character_layers(
         drawn.plan = Some(output);
     }
     Ok(drawn)
+}
+
+/// The lines of `walker`'s first navigation mesh over `scene` (the one
+/// most of its `--navmesh` paths come from).
+///
+/// # Errors
+/// A build that fails (Recast's pipeline gives up on some contours).
+pub fn navmesh_lines(
+    scene: &Scene,
+    walker: &planner::character::Character,
+) -> Result<Vec<draw_data::WideLine>, String> {
+    let meshes = planner::navmesh::WalkerMeshes::build(scene, walker)
+        .map_err(|e| format!("navigation mesh: {e}"))?;
+    Ok(meshes
+        .meshes
+        .first()
+        .map(draw_data::navmesh_lines)
+        .unwrap_or_default())
 }
 
 /// The contact lines of `scene` (through a triangle octree).

@@ -45,6 +45,7 @@ fn options(octree: bool) -> ScreenshotOptions {
         max_boxes: MAX_BOXES,
         contacts_layer: false,
         samples_layer: false,
+        navmesh_layer: false,
         refine: planner::flight::DEFAULT_REFINE,
         bench_frames: 0,
         timeout: std::time::Duration::from_mins(2),
@@ -155,6 +156,7 @@ fn boxes_only() -> Layers {
         boxes: true,
         contacts: false,
         samples: false,
+        navmesh: false,
         paths: false,
     }
 }
@@ -250,6 +252,7 @@ fn contacts_are_drawn_where_the_test_projects_them() {
         boxes: false,
         contacts: true,
         samples: false,
+        navmesh: false,
         paths: false,
     };
     let image = screenshot::render_image(&gpu, &prepared.frame, &contacts_only, W, H).unwrap();
@@ -275,6 +278,82 @@ fn contacts_are_drawn_where_the_test_projects_them() {
     };
     let image = screenshot::render_image(&gpu, &prepared.frame, &off, W, H).unwrap();
     assert_eq!(count_color(&image, palette::CONTACT), 0);
+}
+
+#[test]
+fn the_navigation_mesh_is_drawn_where_the_test_projects_it() {
+    let Some(gpu) = software_gpu("render navmesh") else {
+        return;
+    };
+    let mut with_mesh = options(true);
+    with_mesh.octree_layer = false;
+    with_mesh.navmesh_layer = true;
+    let prepared = screenshot::prepare(&with_mesh).unwrap();
+    assert!(prepared.layers.navmesh);
+    // The test's own mesh: the rabbit's first, built here.
+    let scene = viewer::demo::demo_scene();
+    let profiles =
+        planner::character::Profiles::load(viewer::session::default_profiles_path()).unwrap();
+    let rabbit = profiles.get("rabbit").unwrap();
+    let meshes = planner::navmesh::WalkerMeshes::build(&scene, rabbit).unwrap();
+    let mesh = &meshes.meshes[0];
+    let (mut borders, mut portals) = (Vec::new(), Vec::new());
+    for p in 0..mesh.polygon_count() {
+        let corners: Vec<DVec3> = mesh.polygon(p).map(glam::Vec3::as_dvec3).collect();
+        for (k, across) in mesh.neighbours(p).enumerate() {
+            let edge = (corners[k], corners[(k + 1) % corners.len()]);
+            if across.is_some() {
+                portals.push(edge);
+            } else {
+                borders.push(edge);
+            }
+        }
+    }
+    assert!(
+        borders.len() > 10 && portals.len() > 10,
+        "{} {}",
+        borders.len(),
+        portals.len()
+    );
+    let camera = camera_of(&scene);
+    let mesh_only = Layers {
+        mesh: false,
+        grid: false,
+        boxes: false,
+        contacts: false,
+        samples: false,
+        navmesh: true,
+        paths: false,
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &mesh_only, W, H).unwrap();
+    for (segments, color, what) in [
+        (&borders, palette::NAVMESH, "border"),
+        (&portals, palette::NAVMESH_PORTAL, "portal"),
+    ] {
+        let points: Vec<_> = segments
+            .iter()
+            .flat_map(|&(a, b)| samples(&camera, a, b, 3.0))
+            .collect();
+        let ratio = hit_ratio(&image, &points, color);
+        assert!(
+            ratio >= 0.9,
+            "{what} colour near {:.1}% of samples",
+            ratio * 100.0
+        );
+        let (share, pixels) = Mask::around(&camera, segments, 2).share_of(&image, color);
+        assert!(
+            pixels > 100 && share >= 0.98,
+            "{pixels} {what} pixels, {:.1}% near",
+            share * 100.0
+        );
+    }
+    let off = Layers {
+        navmesh: false,
+        ..prepared.layers
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &off, W, H).unwrap();
+    assert_eq!(count_color(&image, palette::NAVMESH), 0);
+    assert_eq!(count_color(&image, palette::NAVMESH_PORTAL), 0);
 }
 
 #[test]
@@ -313,6 +392,7 @@ fn sample_points_are_drawn_where_the_test_projects_them() {
         boxes: false,
         contacts: false,
         samples: true,
+        navmesh: false,
         paths: false,
     };
     let image = screenshot::render_image(&gpu, &prepared.frame, &only, W, H).unwrap();

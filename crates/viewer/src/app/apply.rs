@@ -229,8 +229,8 @@ impl ViewerApp {
         }
     }
 
-    /// Asks the worker for the boxes, contacts and samples the layers need
-    /// and do not have.
+    /// Asks the worker for the boxes, contacts, samples and navigation
+    /// mesh the layers need and do not have.
     pub(super) fn sync_overlays(&mut self) {
         if self.session.scene.is_none() {
             return;
@@ -257,6 +257,24 @@ impl ViewerApp {
         {
             jobs.samples_for = Some(edge.to_bits());
             asked.push(Job::Samples(edge));
+        }
+        // A walker's mesh; another role draws none.
+        let walker = layers
+            .navmesh
+            .then(|| {
+                self.character()
+                    .filter(|c| c.role == planner::character::Role::Walk)
+            })
+            .flatten();
+        let jobs = &mut self.handles.jobs;
+        if let Some(walker) = walker {
+            if jobs.navmesh_for.as_ref() != Some(&walker) {
+                jobs.navmesh_for = Some(walker.clone());
+                asked.push(Job::Navmesh(Box::new(walker)));
+            }
+        } else if layers.navmesh && jobs.navmesh_for.take().is_some() {
+            self.session.stats.navmesh = None;
+            self.handles.with_viewport(|v| v.set_navmesh(&[]));
         }
         for job in asked {
             self.handles.send(job);

@@ -36,6 +36,8 @@ pub struct Jobs {
     /// The character size the drawn samples were asked for (bits of the
     /// f32).
     pub samples_for: Option<u32>,
+    /// The walker the drawn navigation mesh was asked for.
+    pub navmesh_for: Option<planner::character::Character>,
 }
 
 impl Jobs {
@@ -45,6 +47,7 @@ impl Jobs {
         self.boxes_eye = None;
         self.contacts_asked = false;
         self.samples_for = None;
+        self.navmesh_for = None;
     }
 }
 

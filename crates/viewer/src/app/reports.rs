@@ -50,23 +50,10 @@ impl ViewerApp {
                 self.ui.status = note
                     .unwrap_or_else(|| format!("built {character}'s octree in {build_ms:.0} ms"));
             }
-            Report::Boxes(selection) => {
-                self.session.stats.boxes_matching = selection.matching;
-                self.session.stats.boxes_drawn = selection.boxes.len();
-                self.session.stats.boxes_level = selection.merged_levels;
-                self.session.stats.boxes_eye = selection.eye;
-                self.handles
-                    .with_viewport(|v| v.set_boxes(&selection.boxes));
-            }
-            Report::Contacts { lines, ms } => {
-                self.session.stats.contact_lines = Some(lines.len());
-                self.session.stats.contacts_ms = Some(ms);
-                self.handles.with_viewport(|v| v.set_contacts(&lines));
-            }
-            Report::Samples { points, total } => {
-                self.session.stats.samples = Some((total, points.len()));
-                self.handles.with_viewport(|v| v.set_samples(&points));
-            }
+            overlay @ (Report::Boxes(_)
+            | Report::Contacts { .. }
+            | Report::Samples { .. }
+            | Report::Navmesh { .. }) => self.on_overlay(overlay),
             Report::Planned { character, output } => self.on_planned(character, *output),
             Report::ForbiddenRead {
                 character,
@@ -94,6 +81,39 @@ impl ViewerApp {
         }
     }
 
+    /// An overlay the worker made: boxes, contacts, samples or a
+    /// navigation mesh.
+    fn on_overlay(&mut self, report: Report) {
+        match report {
+            Report::Boxes(selection) => {
+                self.session.stats.boxes_matching = selection.matching;
+                self.session.stats.boxes_drawn = selection.boxes.len();
+                self.session.stats.boxes_level = selection.merged_levels;
+                self.session.stats.boxes_eye = selection.eye;
+                self.handles
+                    .with_viewport(|v| v.set_boxes(&selection.boxes));
+            }
+            Report::Contacts { lines, ms } => {
+                self.session.stats.contact_lines = Some(lines.len());
+                self.session.stats.contacts_ms = Some(ms);
+                self.handles.with_viewport(|v| v.set_contacts(&lines));
+            }
+            Report::Samples { points, total } => {
+                self.session.stats.samples = Some((total, points.len()));
+                self.handles.with_viewport(|v| v.set_samples(&points));
+            }
+            Report::Navmesh {
+                lines,
+                polygons,
+                ms,
+            } => {
+                self.session.stats.navmesh = Some((polygons, ms));
+                self.handles.with_viewport(|v| v.set_navmesh(&lines));
+            }
+            _ => {}
+        }
+    }
+
     /// A new scene: reset everything that belonged to the old one (the
     /// caller then builds the character over it).
     fn on_loaded(
@@ -116,6 +136,7 @@ impl ViewerApp {
             v.set_boxes(&[]);
             v.set_contacts(&[]);
             v.set_samples(&[]);
+            v.set_navmesh(&[]);
         });
         self.ui.camera = OrbitCamera::screenshot(&scene.bounds(), self.ui.aspect);
         self.ui.camera_moved_at = Some(f64::NEG_INFINITY);

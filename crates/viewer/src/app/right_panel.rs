@@ -27,15 +27,26 @@ fn layers_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
     ui.heading("Layers");
     let mut layers = app.settings.layers;
     let mut changed = false;
-    changed |= ui.checkbox(&mut layers.mesh, "scene").changed();
-    changed |= ui.checkbox(&mut layers.grid, "ground grid").changed();
-    changed |= ui.checkbox(&mut layers.boxes, "octree leaves").changed();
-    changed |= ui.checkbox(&mut layers.contacts, "contacts").changed();
-    changed |= ui
-        .checkbox(&mut layers.samples, "sample points")
-        .on_hover_text("The paper's surface samples, spaced for the character's box")
-        .changed();
-    changed |= ui.checkbox(&mut layers.paths, "paths").changed();
+    // Two a row, so the panel stays short.
+    egui::Grid::new("layers").num_columns(2).show(ui, |ui| {
+        changed |= ui.checkbox(&mut layers.mesh, "scene").changed();
+        changed |= ui.checkbox(&mut layers.grid, "ground grid").changed();
+        ui.end_row();
+        changed |= ui.checkbox(&mut layers.boxes, "octree leaves").changed();
+        changed |= ui.checkbox(&mut layers.contacts, "contacts").changed();
+        ui.end_row();
+        changed |= ui
+            .checkbox(&mut layers.samples, "sample points")
+            .on_hover_text("The paper's surface samples, spaced for the character's box")
+            .changed();
+        changed |= ui
+            .checkbox(&mut layers.navmesh, "navigation mesh")
+            .on_hover_text("Walkers: where the body fits, as Recast builds it (planner --navmesh)")
+            .changed();
+        ui.end_row();
+        changed |= ui.checkbox(&mut layers.paths, "paths").changed();
+        ui.end_row();
+    });
     if changed {
         app.push(Command::SetLayers(layers));
     }
@@ -209,6 +220,13 @@ fn stats_section(app: &ViewerApp, ui: &mut egui::Ui) {
             s.samples.map_or_else(
                 || "-".to_owned(),
                 |(all, drawn)| format!("{drawn} of {all}"),
+            ),
+        ),
+        (
+            "navmesh",
+            s.navmesh.map_or_else(
+                || "-".to_owned(),
+                |(polygons, ms)| format!("{polygons} polygons, {ms:.0} ms"),
             ),
         ),
         ("plan", ms(plan.map(|p| p.plan_ms))),

@@ -48,6 +48,8 @@ pub struct Stats {
     pub contacts_ms: Option<f64>,
     /// Sample points of the paper's sampled mode (all, drawn).
     pub samples: Option<(usize, usize)>,
+    /// The navigation mesh drawn: polygons and build time, milliseconds.
+    pub navmesh: Option<(usize, f64)>,
 }
 
 /// Edits made since the last build, applied by

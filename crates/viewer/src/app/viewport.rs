@@ -63,6 +63,12 @@ impl Viewport3d {
         self.version += 1;
     }
 
+    /// Replaces the navigation mesh's lines.
+    pub fn set_navmesh(&mut self, lines: &[WideLine]) {
+        self.renderer.set_navmesh(&self.device, lines);
+        self.version += 1;
+    }
+
     /// Replaces the sample points.
     pub fn set_samples(&mut self, points: &[WideLine]) {
         self.renderer.set_samples(&self.device, points);

@@ -60,6 +60,8 @@ pub enum Job {
     /// Sample the surfaces as the paper does for a character whose largest
     /// box edge is this many metres.
     Samples(f32),
+    /// Build a walker's navigation mesh (to draw it).
+    Navmesh(Box<Character>),
     /// Plan from start to goal (scene frame).
     Plan {
         /// Start.
@@ -99,6 +101,8 @@ pub enum JobKind {
     Contacts,
     /// [`Job::Samples`].
     Samples,
+    /// [`Job::Navmesh`].
+    Navmesh,
     /// [`Job::Plan`].
     Plan,
     /// [`Job::ReadForbidden`].
@@ -127,6 +131,7 @@ impl Job {
             Self::Boxes(..) => JobKind::Boxes,
             Self::Contacts => JobKind::Contacts,
             Self::Samples(_) => JobKind::Samples,
+            Self::Navmesh(_) => JobKind::Navmesh,
             Self::Plan { .. } => JobKind::Plan,
             Self::ReadForbidden { .. } => JobKind::ReadForbidden,
             Self::WriteForbidden { .. } => JobKind::WriteForbidden,
@@ -173,6 +178,8 @@ pub enum Stage {
     Contacts,
     /// Sampling the surfaces.
     Samples,
+    /// Building a walker's navigation mesh.
+    Navmesh,
     /// Planning for this character (`None`: none built yet).
     Plan(Option<String>),
 }
@@ -184,7 +191,7 @@ impl Stage {
         match self {
             Self::Start | Self::Load | Self::NoScene => 0.1,
             Self::Build(_) => 0.4,
-            Self::Boxes | Self::Contacts | Self::Samples => 0.7,
+            Self::Boxes | Self::Contacts | Self::Samples | Self::Navmesh => 0.7,
             Self::Plan(_) => 0.9,
         }
     }
@@ -200,6 +207,7 @@ impl Stage {
             Self::Boxes => "selecting octree boxes".to_owned(),
             Self::Contacts => "finding contacts".to_owned(),
             Self::Samples => "sampling the surfaces".to_owned(),
+            Self::Navmesh => "building the navigation mesh".to_owned(),
             Self::Plan(Some(c)) => format!("planning for {c}"),
             Self::Plan(None) => "planning".to_owned(),
         }
@@ -217,6 +225,7 @@ impl fmt::Display for Stage {
             Self::Boxes => f.write_str("boxes"),
             Self::Contacts => f.write_str("contacts"),
             Self::Samples => f.write_str("samples"),
+            Self::Navmesh => f.write_str("navigation mesh"),
             Self::Plan(Some(c)) => write!(f, "plan for {c}"),
             Self::Plan(None) => f.write_str("plan"),
         }
@@ -273,6 +282,15 @@ pub enum Report {
         points: Vec<WideLine>,
         /// Samples in all.
         total: usize,
+    },
+    /// A walker's navigation mesh built.
+    Navmesh {
+        /// Lines to draw.
+        lines: Vec<WideLine>,
+        /// Its polygons.
+        polygons: usize,
+        /// Build time, milliseconds.
+        ms: f64,
     },
     /// A plan finished.
     Planned {

@@ -187,6 +187,7 @@ impl Thread<'_> {
                 Job::Boxes(filter, eye) => self.boxes(model.as_ref(), &filter, eye),
                 Job::Contacts => self.contacts(scene),
                 Job::Samples(agent_size) => self.samples(scene, agent_size),
+                Job::Navmesh(walker) => self.navmesh(scene, &walker),
                 Job::Plan {
                     start,
                     goal,
@@ -320,6 +321,28 @@ impl Thread<'_> {
                 },
             },
         );
+    }
+
+    fn navmesh(&self, scene: &Scene, walker: &Character) {
+        (self.send)(Report::Started(Stage::Navmesh));
+        let clock = Instant::now();
+        let built = self
+            .pool
+            .install(|| planner::navmesh::WalkerMeshes::build(scene, walker));
+        (self.send)(match built {
+            Ok(meshes) => {
+                let first = meshes.meshes.first();
+                Report::Navmesh {
+                    lines: first.map(draw_data::navmesh_lines).unwrap_or_default(),
+                    polygons: first.map_or(0, planner::navmesh::WalkMesh::polygon_count),
+                    ms: ms_since(clock),
+                }
+            }
+            Err(e) => Report::Failed {
+                stage: Stage::Navmesh,
+                message: e.to_string(),
+            },
+        });
     }
 
     fn plan(&self, model: Option<&Model<'_>>, start: DVec3, goal: DVec3, options: &PlanOptions) {

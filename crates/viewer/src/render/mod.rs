@@ -34,6 +34,10 @@ pub struct Layers {
     /// Surface samples of the paper's sampled mode.
     #[serde(default)]
     pub samples: bool,
+    /// A walker's navigation mesh: polygon borders and the shared edges
+    /// (portals) between polygons.
+    #[serde(default)]
+    pub navmesh: bool,
     /// Paths and their markers.
     pub paths: bool,
 }
@@ -46,6 +50,7 @@ impl Default for Layers {
             boxes: false,
             contacts: false,
             samples: false,
+            navmesh: false,
             paths: true,
         }
     }
@@ -251,6 +256,7 @@ pub struct Renderer {
     boxes: Option<Buffer>,
     contacts: Option<Buffer>,
     samples: Option<Buffer>,
+    navmesh: Option<Buffer>,
     overlay: Option<Buffer>,
 }
 
@@ -313,6 +319,7 @@ impl Renderer {
             boxes: None,
             contacts: None,
             samples: None,
+            navmesh: None,
             overlay: None,
         }
     }
@@ -347,6 +354,11 @@ impl Renderer {
         self.overlay = upload(device, "paths", lines);
     }
 
+    /// Replaces the navigation mesh's lines.
+    pub fn set_navmesh(&mut self, device: &wgpu::Device, lines: &[WideLine]) {
+        self.navmesh = upload(device, "navmesh", lines);
+    }
+
     /// Uploads every array of `frame`.
     pub fn upload(&mut self, device: &wgpu::Device, frame: &FrameData) {
         self.set_mesh(device, &frame.mesh);
@@ -354,6 +366,7 @@ impl Renderer {
         self.set_boxes(device, &frame.boxes);
         self.set_contacts(device, &frame.contacts);
         self.set_samples(device, &frame.samples);
+        self.set_navmesh(device, &frame.navmesh);
         self.set_paths(device, &frame.paths);
     }
 
@@ -376,7 +389,7 @@ impl Renderer {
         queue.write_buffer(&self.uniform, 0, bytemuck::bytes_of(&uniform));
         let mut pass = begin_pass(encoder, target);
         pass.set_bind_group(0, &self.bind_group, &[]);
-        let steps: [(bool, &wgpu::RenderPipeline, Option<&Buffer>, u32, bool); 6] = [
+        let steps: [(bool, &wgpu::RenderPipeline, Option<&Buffer>, u32, bool); 7] = [
             (
                 layers.mesh,
                 &self.mesh_pipeline,
@@ -409,6 +422,13 @@ impl Renderer {
                 layers.samples,
                 &self.contact_pipeline,
                 self.samples.as_ref(),
+                6,
+                true,
+            ),
+            (
+                layers.navmesh,
+                &self.contact_pipeline,
+                self.navmesh.as_ref(),
                 6,
                 true,
             ),

@@ -517,3 +517,33 @@ fn ui_opens_the_bundled_paper_scene_without_arguments() {
     assert!(app.session.stats.build_ms.is_some(), "{}", app.ui.status);
     assert!(app.settings.last_scene.is_none(), "not a file");
 }
+
+#[test]
+fn ui_draws_a_walkers_navigation_mesh() {
+    let Some(mut h) = harness(false) else {
+        return;
+    };
+    settle(&mut h);
+    // A flyer has none: the layer on asks for nothing.
+    h.get_by_label("navigation mesh").click();
+    settle(&mut h);
+    assert!(h.state().settings.layers.navmesh);
+    assert_eq!(h.state().session.stats.navmesh, None);
+    // The rabbit's: the polygons of its first mesh, built here too.
+    h.get_by_label("profile").click();
+    h.run_steps(2);
+    h.get_by_label("rabbit").click();
+    settle(&mut h);
+    let rabbit = h.state().character().expect("the rabbit");
+    let scene = viewer::demo::demo_scene();
+    let meshes = planner::navmesh::WalkerMeshes::build(&scene, &rabbit).unwrap();
+    let (polygons, _) = h.state().session.stats.navmesh.expect("a mesh drawn");
+    assert_eq!(polygons, meshes.meshes[0].polygon_count());
+    assert!(polygons > 10, "{polygons}");
+    // Back to the eagle: the rabbit's mesh goes.
+    h.get_by_label("profile").click();
+    h.run_steps(2);
+    h.get_by_label("eagle").click();
+    settle(&mut h);
+    assert_eq!(h.state().session.stats.navmesh, None);
+}
