@@ -12,8 +12,8 @@
 //! its ends on the polygons, runs A* over them (each polygon entered at
 //! the point of the shared edge nearest the line to the goal, so costs
 //! follow the final path), then pulls the string through the shared edges
-//! (the funnel). So far the planner's walkers still search the surface
-//! graph; this mesh is what they will use.
+//! (the funnel). `Planner::attach_navmesh` (`--navmesh`) puts a walker's
+//! pair of meshes ([`WalkerMeshes`]) in front of the surface graph.
 //!
 //! The module's parts: the build (here), `query` (locating, the search,
 //! the funnel), `saved` (the mesh as the store keeps it) and `walker` (the

@@ -133,8 +133,9 @@ pub(crate) fn build(args: &BuildArgs) -> Result<(), CliError> {
     let meshes = match &walker {
         Some(character) => {
             let clock = Instant::now();
+            let pool = planner::octree_build::pool(args.threads)?;
             let built = with_progress(!args.json, "building the navigation meshes", || {
-                WalkerMeshes::build(&loaded, character)
+                pool.install(|| WalkerMeshes::build(&loaded, character))
             })
             .map_err(|source| CliError::Navmesh {
                 scene: args.scene.clone(),
@@ -344,7 +345,7 @@ impl Session {
         // contours) leaves the walkers on the surface graph, with a warning.
         // A saved mesh that is damaged is an error, as a damaged octree is.
         if args.navmesh {
-            match planner.attach_navmesh() {
+            match self.pool.install(|| planner.attach_navmesh()) {
                 Ok(_) => {}
                 Err(e @ PlanError::Navmesh(_)) => planner
                     .setup
