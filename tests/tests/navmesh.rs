@@ -244,3 +244,70 @@ fn a_laid_mesh_path_steps_onto_a_platform() {
         assert!(len < start.distance(goal) * 1.01, "{len}");
     }
 }
+
+/// With the character's `recast_filters` on, the surface graph keeps off
+/// what Recast erodes (ledges, the feet of slopes too steep to stand on):
+/// on a spread of Detour's rows, none it leaves partial is found (without
+/// the filters the graph finds 244 of all 1,847, all through one stretch
+/// between steep slopes), and nearly all it completes still are.
+#[test]
+fn recast_filters_drop_the_rows_detour_leaves_partial() {
+    let Some(assets) = tests::shared_assets() else {
+        return;
+    };
+    let recast = assets.join("recast");
+    let scene =
+        load(recast.join("dungeon.obj"), &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let profiles = Profiles::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../assets/characters.toml"
+    ))
+    .unwrap_or_else(|e| panic!("{e}"));
+    let mut agent = profiles.get("recast-agent").unwrap().clone();
+    agent.recast_filters = true;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    let planner = tests::planner(&scene, &agent, &pool);
+    let options = planner::plan::PlanOptions {
+        surface: planner::surface::SurfaceOptions {
+            snap: Some(1.0),
+            ..planner::surface::SurfaceOptions::default()
+        },
+        ..planner::plan::PlanOptions::default()
+    };
+    let rows = std::fs::read_to_string(recast.join("detour_dungeon.csv")).unwrap();
+    let (mut complete, mut found, mut partial) = (0, 0, 0);
+    for line in rows
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .step_by(10)
+    {
+        let f: Vec<&str> = line.split(',').collect();
+        let n: Vec<f64> = f[..6].iter().map(|x| x.parse().unwrap()).collect();
+        let out = planner
+            .plan(
+                DVec3::new(n[0], n[1], n[2]),
+                DVec3::new(n[3], n[4], n[5]),
+                &options,
+            )
+            .unwrap_or_else(|e| panic!("{line}: {e}"));
+        if f[6] == "complete" {
+            complete += 1;
+            found += usize::from(out.status == Status::Found);
+        } else {
+            partial += 1;
+            assert_ne!(
+                out.status,
+                Status::Found,
+                "{line}: Detour's partial row found"
+            );
+        }
+    }
+    assert!(partial > 100, "{partial}");
+    assert!(
+        found * 1000 >= complete * 985,
+        "{found} of {complete} complete rows found"
+    );
+}

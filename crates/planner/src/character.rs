@@ -7,6 +7,7 @@
 //! radius = 0.15             # optional: a sphere or cylinder instead of the box
 //! max_slope_deg = 30        # walkers (default 45)
 //! max_step = 0.1            # walkers: highest step (default a quarter of the height)
+//! recast_filters = true     # walkers: stand only where Recast would (default false)
 //! speed = 1.5               # m/s, for exported animation (default 1)
 //! forbidden = ["river*"]    # object names or globs
 //! forbidden_file = "forbidden/rabbit.txt"   # the paper's text format, relative to this file
@@ -68,6 +69,14 @@ pub struct Character {
     pub max_slope_rad: f32,
     /// Highest step between faces or objects (walkers), at least 0.
     pub max_step: f32,
+    /// Walkers: stand only where Recast's walkability filters and erosion
+    /// would keep a walkable span: never within the footprint's half width
+    /// of a ledge (a drop deeper than `max_step`) or of a face the
+    /// character may not stand on (too steep, or forbidden) between a step
+    /// below the feet and the top of the box. (Recast's low-height filter
+    /// is the box's clearance already.) Off by default: the box alone
+    /// decides, and squeezes past steep slopes that Recast erodes round.
+    pub recast_filters: bool,
     /// Speed for exported animation, m/s, positive.
     pub speed: f32,
     /// Names or globs (`*`, `?`) of objects it may not touch: the profile's
@@ -86,6 +95,7 @@ impl Character {
             radius: None,
             max_slope_rad: 45f32.to_radians(),
             max_step: size.y / 4.0,
+            recast_filters: false,
             speed: 1.0,
             forbidden: Vec::new(),
         }
@@ -183,6 +193,7 @@ struct RawCharacter {
     radius: Option<f32>,
     max_slope_deg: Option<f32>,
     max_step: Option<f32>,
+    recast_filters: Option<bool>,
     speed: Option<f32>,
     forbidden: Option<Vec<String>>,
     forbidden_file: Option<String>,
@@ -281,6 +292,7 @@ impl Profiles {
             }
             character.max_step = step;
         }
+        character.recast_filters = raw.recast_filters.unwrap_or(false);
         if let Some(speed) = raw.speed {
             character.speed = positive("speed", speed)?;
         }

@@ -20,6 +20,8 @@ pub(super) struct Body {
     pub(super) heights: [f32; 3],
     pub(super) cos_slope: f32,
     pub(super) max_step: f32,
+    /// Walkers: Recast's filters ([`Character::recast_filters`]).
+    pub(super) recast_filters: bool,
     /// Walkers: horizontal reach of a step link; crawlers: the largest gap
     /// bridged.
     pub(super) reach: f32,
@@ -52,6 +54,7 @@ impl Body {
             ],
             cos_slope,
             max_step: character.max_step,
+            recast_filters: !crawl && character.recast_filters,
             reach: if crawl {
                 (0.05 * s.y).max(4.0 * eps)
             } else {

@@ -8,6 +8,19 @@ use glam::Vec3;
 
 use super::{MarkerSearch, NONE, SurfaceModel};
 use crate::collide::segment_crosses;
+use crate::navmesh::xz;
+
+/// The least normal y of a face the Recast filters treat as a surface
+/// (about 84 degrees from level): steeper ones are walls.
+const UPWARD: f32 = 0.1;
+
+/// How far from the foot point, as a share of the footprint's half width,
+/// the Recast filters look for a ledge or an unwalkable face: Recast
+/// erodes by the radius from the cells next to them, and a cell (half the
+/// radius across, as the navigation mesh's) may hold the border anywhere
+/// in it. (On dungeon's Detour rows 0.5 and 1 find the same rows; 0.5
+/// keeps the lengths.)
+const RECAST_REACH: f32 = 0.5;
 
 /// [`SurfaceModel::move_cache`]: not tested yet.
 pub(super) const MOVE_UNKNOWN: u8 = 0;
@@ -97,7 +110,89 @@ impl SurfaceModel<'_> {
         } else {
             let c = p + Vec3::Y * self.body.lift_centre;
             !self.bvh.sweep_hits(c, c, self.body.half)
+                && !(self.body.recast_filters && (self.near_unwalkable(p) || self.near_ledge(p)))
         }
+    }
+
+    /// Whether an upward face the walker may not stand on (too steep,
+    /// forbidden) meets the box [`RECAST_REACH`] of the footprint's half
+    /// width round the foot point `p`, from a step below it to the top of
+    /// the body: Recast erodes the walkable area by the radius from such
+    /// spans, where the lifted box alone passes over a steep slope's foot.
+    fn near_unwalkable(&self, p: Vec3) -> bool {
+        let step = self.body.max_step;
+        let top = self.body.lift_centre + self.body.half.y;
+        let reach = RECAST_REACH * self.body.foot;
+        let lo = p - Vec3::new(reach, step, reach);
+        let hi = p + Vec3::new(reach, top, reach);
+        let (centre, half) = (
+            0.5 * (lo + hi),
+            (0.5 * (hi - lo) - self.eps).max(Vec3::ZERO),
+        );
+        let (c, h) = (centre.as_dvec3(), half.as_dvec3());
+        self.bvh.any_in_box(lo, hi, |t| {
+            // An upward face it may not stand on: a walkable span's top
+            // in Recast, unwalkable. (Walls and risers are the box's, or
+            // a step's.)
+            !self.allowed[t as usize]
+                && self.normal[t as usize].y > UPWARD
+                && octree_core::predicates::triangle_box_overlap(
+                    self.scene.triangle(t as usize).map(Vec3::as_dvec3),
+                    c,
+                    h,
+                )
+        })
+    }
+
+    /// Whether the ground drops by more than a step within [`RECAST_REACH`]
+    /// of the footprint's half width of `p` (a walker's foot point), as
+    /// Recast's ledge filter and erosion find: in one of 16 directions, at
+    /// that distance, no face lies between a step above and a step below,
+    /// and no triangle stands between (a wall is not a ledge).
+    fn near_ledge(&self, p: Vec3) -> bool {
+        let step = self.body.max_step + 4.0 * self.eps;
+        let reach = RECAST_REACH * self.body.foot;
+        let lift = Vec3::Y * (0.5 * step);
+        (0..16).any(|i| {
+            let a = i as f32 * std::f32::consts::TAU / 16.0;
+            let q = p + Vec3::new(a.cos(), 0.0, a.sin()) * reach;
+            !self.ground_near(q, step) && !self.crosses_any(p + lift, q + lift)
+        })
+    }
+
+    /// Whether a face (not seen edge-on from above) lies over or under
+    /// `q` within `window` of its height.
+    fn ground_near(&self, q: Vec3, window: f32) -> bool {
+        let (e, w) = (self.eps, window);
+        self.bvh
+            .any_in_box(q - Vec3::new(e, w, e), q + Vec3::new(e, w, e), |t| {
+                let [a, b, c] = self.scene.triangle(t as usize);
+                let n = (b - a).cross(c - a);
+                if n.y.abs() < 1e-6 * n.length() {
+                    return false;
+                }
+                let (pa, pb, pc) = (xz(a), xz(b), xz(c));
+                let z = xz(q);
+                let area = (pb - pa).perp_dot(pc - pa);
+                let u = (pb - z).perp_dot(pc - z) / area;
+                let v = (pc - z).perp_dot(pa - z) / area;
+                let w = 1.0 - u - v;
+                let tol = 1e-4;
+                u >= -tol
+                    && v >= -tol
+                    && w >= -tol
+                    && (u * a.y + v * b.y + w * c.y - q.y).abs() <= window
+            })
+    }
+
+    /// Whether the segment `a..b` crosses any triangle.
+    fn crosses_any(&self, a: Vec3, b: Vec3) -> bool {
+        let (da, db, e) = (a.as_dvec3(), b.as_dvec3(), f64::from(self.eps));
+        self.bvh
+            .any_in_box(a.min(b) - self.eps, a.max(b) + self.eps, |t| {
+                let tri = self.scene.triangle(t as usize).map(Vec3::as_dvec3);
+                segment_crosses(da, db, tri, e, e)
+            })
     }
 
     /// Whether the move from `p` (node `pn`) to `q` (node `qn`) on face
