@@ -14,9 +14,11 @@ use planner::surface::SurfaceModel;
 /// pipeline (through `rerecast`) must return a mesh or a typed error, the
 /// mesh's polygons must be convex with symmetric links, a found path must
 /// be finite with its length the sum of its legs, and the path laid on
-/// the faces (`SurfaceModel::drape`) may fail the body check only by a
-/// collision (every waypoint on an allowed face, every link within the
-/// step).
+/// the faces (`SurfaceModel::drape`, by the edge walk and by the BVH
+/// alone) may fail the body check only by a collision (every waypoint on
+/// an allowed face, every link within the step); an input of odd length
+/// turns the walker's `recast_filters` on (for the graph the drape lays
+/// on).
 ///
 /// Input layout: bytes 1-3 the size (0.1 m + b / 64 m each), 4 the step
 /// (b / 255 m), 5 the slope (b / 255 * 1.5 rad), 6-17 six little-endian
@@ -34,6 +36,7 @@ pub fn navmesh_api(data: &[u8]) {
     let mut walker = Character::new("w", Role::Walk, size);
     walker.max_step = byte(4) / 255.0;
     walker.max_slope_rad = byte(5) / 255.0 * 1.5;
+    walker.recast_filters = data.len() % 2 == 1;
     let forbidden = ForbiddenSet::resolve(&scene, &[]);
     let Ok(mesh) = WalkMesh::build(&scene, &walker, &forbidden) else {
         return;
@@ -69,14 +72,18 @@ pub fn navmesh_api(data: &[u8]) {
         memory_budget: 64 << 20,
         cancel: None,
     };
-    let Ok(model) = SurfaceModel::build(&scene, tree, &walker, &forbidden, 50_000, &limits) else {
+    let Ok(mut model) = SurfaceModel::build(&scene, tree, &walker, &forbidden, 50_000, &limits)
+    else {
         return;
     };
-    if let Some(laid) = model.drape(&found.waypoints) {
-        assert!(laid.waypoints.iter().all(|p| p.is_finite()));
-        match model.check_path(&laid) {
-            Ok(()) | Err(planner::surface::PathFault::Collision { .. }) => {}
-            Err(fault) => panic!("a laid path fails its check: {fault}"),
+    model.prepare_drape();
+    for walk in [true, false] {
+        if let Some(laid) = model.drape_with(&found.waypoints, walk) {
+            assert!(laid.waypoints.iter().all(|p| p.is_finite()));
+            match model.check_path(&laid) {
+                Ok(()) | Err(planner::surface::PathFault::Collision { .. }) => {}
+                Err(fault) => panic!("a laid path (walk {walk}) fails its check: {fault}"),
+            }
         }
     }
 }
