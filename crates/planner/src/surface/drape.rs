@@ -67,7 +67,7 @@ impl SurfaceModel<'_> {
 
     /// The part of the xz segment `a..b` over face `t` (seen from
     /// above), as fractions of the way: `None` when it only touches.
-    fn span_over(&self, t: u32, a: Vec2, b: Vec2) -> Option<(f32, f32)> {
+    pub(super) fn span_over(&self, t: u32, a: Vec2, b: Vec2) -> Option<(f32, f32)> {
         let [p, q, r] = self.scene.triangle(t as usize).map(xz);
         let s = (q - p).perp_dot(r - p).signum();
         let d = b - a;

@@ -25,12 +25,14 @@ pub(super) struct Ground {
     /// across, or [`NONE`] (a border, several faces, or a face not
     /// allowed).
     across: Vec<[u32; 3]>,
-    /// Per face: whether another allowed face lies over part of it (seen
-    /// from above), above it by more than the tolerance somewhere and at
-    /// most a step: the general drape may climb onto it. (Faces in one
+    /// Per face, the allowed faces over part of it (seen from above),
+    /// above it by more than the tolerance somewhere and at most a step:
+    /// the general drape may climb onto one where the segment runs under
+    /// it (`covers[cover_start[t]..cover_start[t + 1]]`). (Faces in one
     /// plane within the tolerance, such as two objects' floors overlapping
     /// at a seam, are one ground.)
-    covered: Vec<bool>,
+    cover_start: Vec<u32>,
+    covers: Vec<u32>,
 }
 
 /// Whether triangles `p` and `q` (xz) share interior points: no edge
@@ -100,11 +102,12 @@ impl Ground {
             .collect();
         let eps = model.eps;
         let step = model.body.max_step + 4.0 * eps;
-        let covered: Vec<bool> = (0..n)
+        let over: Vec<Vec<u32>> = (0..n)
             .into_par_iter()
             .map(|t| {
+                let mut found = Vec::new();
                 if !allowed[t] {
-                    return false;
+                    return found;
                 }
                 let tri = scene.triangle(t);
                 let lo = tri[0].min(tri[1]).min(tri[2]);
@@ -118,23 +121,41 @@ impl Ground {
                             return false;
                         }
                         let other = scene.triangle(g as usize);
-                        interiors_overlap(flat, other.map(xz), eps)
+                        if interiors_overlap(flat, other.map(xz), eps)
                             && rises_above(model, g, t as u32, tri.iter().chain(&other), eps)
+                        {
+                            found.push(g);
+                        }
+                        false
                     },
-                )
+                );
+                found.sort_unstable();
+                found
             })
             .collect();
-        Self { across, covered }
+        let mut cover_start = Vec::with_capacity(n + 1);
+        cover_start.push(0);
+        let mut covers = Vec::new();
+        for list in over {
+            covers.extend(list);
+            cover_start.push(covers.len() as u32);
+        }
+        Self {
+            across,
+            cover_start,
+            covers,
+        }
     }
 
-    /// Whether face `t` has allowed ground over part of it within a step.
-    pub(super) fn covered(&self, t: u32) -> bool {
-        self.covered[t as usize]
+    /// The allowed faces with ground over part of face `t` within a step.
+    fn covers(&self, t: u32) -> &[u32] {
+        &self.covers
+            [self.cover_start[t as usize] as usize..self.cover_start[t as usize + 1] as usize]
     }
 
     /// Heap bytes held.
     pub(super) fn heap_bytes(&self) -> usize {
-        self.across.len() * 12 + self.covered.len()
+        self.across.len() * 12 + (self.cover_start.len() + self.covers.len()) * 4
     }
 
     /// Lays the xz segment `a..b` from `at` on face `face` (with `xz(at)`
@@ -154,9 +175,6 @@ impl Ground {
         let mut t = 0.0f32;
         let mut crossed = false;
         loop {
-            if self.covered(face) {
-                return None;
-            }
             let corners = model.scene.triangle(face as usize).map(xz);
             let s = (corners[1] - corners[0])
                 .perp_dot(corners[2] - corners[0])
@@ -182,6 +200,18 @@ impl Ground {
                 return None;
             }
             let tol = eps / d.length().max(eps);
+            // Under ground over this face (a ramp under stairs) the general
+            // drape may climb: only where none lies over this stretch does
+            // the walk go on.
+            let stretch = (t, te.min(1.0));
+            let climbs = self.covers(face).iter().any(|&g| {
+                model
+                    .span_over(g, a, b)
+                    .is_some_and(|(lo, hi)| hi.min(stretch.1) - lo.max(stretch.0) > tol)
+            });
+            if climbs {
+                return None;
+            }
             if te >= 1.0 - tol {
                 let end = Vec3::new(b.x, model.height_on(face, b)?, b.y);
                 if end.distance(at) > eps {
