@@ -31,6 +31,42 @@ pub fn shared_assets() -> Option<PathBuf> {
     None
 }
 
+/// Recast's test mesh `name` (`dungeon`, `nav_test` or `undulating`) from
+/// the shared assets folder `assets`, loaded as the command line loads it.
+///
+/// # Panics
+/// When it does not load.
+#[must_use]
+pub fn recast_mesh(assets: &std::path::Path, name: &str) -> octree_core::Scene {
+    let path = assets.join("recast").join(format!("{name}.obj"));
+    octree_core::load(&path, &octree_core::LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// A rayon pool of `threads` workers.
+///
+/// # Panics
+/// When it cannot start.
+#[must_use]
+pub fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The project's character profiles (`assets/characters.toml`).
+///
+/// # Panics
+/// When the file does not load: the tests that call it expect it to.
+#[must_use]
+pub fn profiles() -> planner::character::Profiles {
+    planner::character::Profiles::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../assets/characters.toml"
+    ))
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// The planner of `who` on `scene` as the command line builds it (the
 /// default refinement, no saved octree, default limits), on `pool`.
 ///

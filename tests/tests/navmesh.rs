@@ -7,7 +7,6 @@
 
 use glam::DVec3;
 use octree_core::{LoadOptions, UpAxis, load};
-use planner::character::Profiles;
 use planner::forbidden::ForbiddenSet;
 use planner::navmesh::WalkMesh;
 use planner::outcome::Status;
@@ -23,11 +22,7 @@ fn dungeon_mesh_and_paths_match_recast_and_detour() {
         cancel: None,
     };
     let scene = load(recast.join("dungeon.obj"), &options).unwrap_or_else(|e| panic!("{e}"));
-    let profiles = Profiles::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../assets/characters.toml"
-    ))
-    .unwrap_or_else(|e| panic!("{e}"));
+    let profiles = tests::profiles();
     let agent = profiles.get("recast-agent").unwrap();
     let mesh = WalkMesh::build(&scene, agent, &ForbiddenSet::resolve(&scene, &[]))
         .unwrap_or_else(|e| panic!("{e}"));
@@ -99,24 +94,28 @@ fn dungeon_mesh_and_paths_match_recast_and_detour() {
 /// finds is lost (the graph answers where the meshes cannot), and the
 /// lengths stay near Detour's (the corners the box needs moved out, and
 /// the path follows the ground: README, "The walker's navigation mesh").
+/// Plan options with a 1 m snap: Detour's query points lie on its detail
+/// mesh, up to about a metre off the triangles.
+fn snapped() -> planner::plan::PlanOptions {
+    planner::plan::PlanOptions {
+        surface: planner::surface::SurfaceOptions {
+            snap: Some(1.0),
+            ..planner::surface::SurfaceOptions::default()
+        },
+        ..planner::plan::PlanOptions::default()
+    }
+}
+
 #[test]
 fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
     let Some(assets) = tests::shared_assets() else {
         return;
     };
     let recast = assets.join("recast");
-    let scene =
-        load(recast.join("dungeon.obj"), &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
-    let profiles = Profiles::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../assets/characters.toml"
-    ))
-    .unwrap_or_else(|e| panic!("{e}"));
+    let scene = tests::recast_mesh(&assets, "dungeon");
+    let profiles = tests::profiles();
     let agent = profiles.get("recast-agent").unwrap();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
+    let pool = tests::pool(1);
     let graph = tests::planner(&scene, agent, &pool);
     let mut meshed = tests::planner(&scene, agent, &pool);
     assert!(meshed.attach_navmesh().unwrap());
@@ -125,13 +124,7 @@ fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
         "{:?}",
         meshed.setup
     );
-    let options = planner::plan::PlanOptions {
-        surface: planner::surface::SurfaceOptions {
-            snap: Some(1.0),
-            ..planner::surface::SurfaceOptions::default()
-        },
-        ..planner::plan::PlanOptions::default()
-    };
+    let options = snapped();
     let rows = std::fs::read_to_string(recast.join("detour_dungeon.csv")).unwrap();
     let (mut complete, mut on_mesh, mut ratios) = (0, 0, Vec::new());
     for line in rows
@@ -203,10 +196,7 @@ fn a_laid_mesh_path_steps_onto_a_platform() {
     )
     .unwrap();
     let scene = b.build().unwrap();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
+    let pool = tests::pool(1);
     let (start, goal) = (DVec3::new(-6.0, 0.0, 0.5), DVec3::new(6.0, 0.25, -0.5));
     for (step, reachable) in [(0.3, true), (0.2, false)] {
         let mut walker = Character::new("w", Role::Walk, glam::Vec3::new(0.6, 1.8, 0.6));
@@ -256,27 +246,13 @@ fn recast_filters_drop_the_rows_detour_leaves_partial() {
         return;
     };
     let recast = assets.join("recast");
-    let scene =
-        load(recast.join("dungeon.obj"), &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
-    let profiles = Profiles::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../assets/characters.toml"
-    ))
-    .unwrap_or_else(|e| panic!("{e}"));
+    let scene = tests::recast_mesh(&assets, "dungeon");
+    let profiles = tests::profiles();
     let mut agent = profiles.get("recast-agent").unwrap().clone();
     agent.recast_filters = true;
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(2)
-        .build()
-        .unwrap();
+    let pool = tests::pool(2);
     let planner = tests::planner(&scene, &agent, &pool);
-    let options = planner::plan::PlanOptions {
-        surface: planner::surface::SurfaceOptions {
-            snap: Some(1.0),
-            ..planner::surface::SurfaceOptions::default()
-        },
-        ..planner::plan::PlanOptions::default()
-    };
+    let options = snapped();
     let rows = std::fs::read_to_string(recast.join("detour_dungeon.csv")).unwrap();
     let (mut complete, mut found, mut partial) = (0, 0, 0);
     for line in rows

@@ -8,8 +8,7 @@
 //! it.)
 
 use glam::{DVec3, Vec2, Vec3};
-use octree_core::{LoadOptions, Scene, load};
-use planner::character::Profiles;
+use octree_core::Scene;
 use planner::outcome::Status;
 
 /// The scene's triangles bucketed by the 1 m xz cells their bounds
@@ -108,21 +107,10 @@ fn walks_over_rolling_ground_follow_the_draped_straight_line() {
     let Some(assets) = tests::shared_assets() else {
         return;
     };
-    let scene = load(
-        assets.join("recast/undulating.obj"),
-        &LoadOptions::default(),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
-    let profiles = Profiles::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../assets/characters.toml"
-    ))
-    .unwrap_or_else(|e| panic!("{e}"));
+    let scene = tests::recast_mesh(&assets, "undulating");
+    let profiles = tests::profiles();
     let agent = profiles.get("recast-agent").unwrap();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .unwrap();
+    let pool = tests::pool(1);
     let mut planner = tests::planner(&scene, agent, &pool);
     assert!(planner.attach_navmesh().unwrap());
     // Recast's contours fail for the second mesh (half-diagonal erosion)

@@ -22,11 +22,7 @@ use tests::surface_check::{
 };
 
 fn profiles() -> Profiles {
-    Profiles::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../assets/characters.toml"
-    ))
-    .unwrap_or_else(|e| panic!("{e}"))
+    tests::profiles()
 }
 
 /// The path of `p`'s character from `s` to `g` (local frame).

@@ -15,11 +15,7 @@ use planner::plan::{PlanOptions, Planner};
 use planner::surface::SurfaceOptions;
 
 fn profiles() -> Profiles {
-    Profiles::load(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../assets/characters.toml"
-    ))
-    .unwrap_or_else(|e| panic!("{e}"))
+    tests::profiles()
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {

@@ -107,6 +107,22 @@ fn plan(scene: &str, profiles: &str, character: &str, extra: &[&str]) -> Value {
     ok_json(&args)
 }
 
+/// `build --character walker --navmesh --out file --json`.
+fn build_walker(scene: &str, profiles: &str, file: &str) -> Value {
+    ok_json(&[
+        "build",
+        scene,
+        "--profiles",
+        profiles,
+        "--character",
+        "walker",
+        "--navmesh",
+        "--out",
+        file,
+        "--json",
+    ])
+}
+
 #[test]
 fn saved_meshes_are_read_back_rebuilt_and_written() {
     let dir = tempfile::tempdir().unwrap();
@@ -120,18 +136,7 @@ fn saved_meshes_are_read_back_rebuilt_and_written() {
     assert!(length > 16.3 && length < 20.0, "{length}");
 
     let file = dir.path().join("walker.oct").display().to_string();
-    let built = ok_json(&[
-        "build",
-        &scene,
-        "--profiles",
-        &profiles,
-        "--character",
-        "walker",
-        "--navmesh",
-        "--out",
-        &file,
-        "--json",
-    ]);
+    let built = build_walker(&scene, &profiles, &file);
     assert_eq!(
         built["navmesh"]["polygons"].as_u64(),
         fresh["setup"]["navmesh_polygons"].as_u64()
@@ -191,18 +196,7 @@ fn bad_requests_and_damaged_meshes_are_one_line_errors() {
     // whose checksum is right: refused when it is read, naming the file.
     let file = dir.path().join("walker.oct");
     let name = file.display().to_string();
-    ok_json(&[
-        "build",
-        &scene,
-        "--profiles",
-        &profiles,
-        "--character",
-        "walker",
-        "--navmesh",
-        "--out",
-        &name,
-        "--json",
-    ]);
+    build_walker(&scene, &profiles, &name);
     let stored = planner::store::read(&file).unwrap();
     let parts = stored.parts(12).unwrap();
     let mut navmesh = parts.navmesh.unwrap();
