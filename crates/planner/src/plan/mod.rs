@@ -247,9 +247,10 @@ impl<'s> Planner<'s> {
 
     /// Walkers: builds the navigation meshes ([`WalkMesh`]) that queries
     /// try before the surface graph, and notes their time, polygons and
-    /// bytes in [`Planner::setup`]: the two meshes of [`WalkerMeshes`],
-    /// and the faces' edge walk that lays their paths ([`SurfaceModel::prepare_drape`], in the time and
-    /// bytes). A query takes the first mesh's path laid on the faces
+    /// bytes in [`Planner::setup`]: the meshes of [`WalkerMeshes`] (up to
+    /// two), and the faces' edge walk that lays their paths
+    /// ([`SurfaceModel::prepare_drape`], in the time and bytes). A query
+    /// takes the first mesh's path laid on the faces
     /// ([`SurfaceModel::lay_checked`]: where the box meets a wall,
     /// the corners move out of their bends, [`NAVMESH_PUSH`] at a time, up
     /// to [`NAVMESH_ROUNDS`] times), else the second mesh's, else the
