@@ -1,7 +1,10 @@
 //! The walker's navigation mesh (Recast's pipeline through `rerecast`):
 //! its build on dungeon.obj and munich.glb for Recast's agent, and queries
 //! on dungeon between the 50 point pairs of Detour's query file that the
-//! surface benchmark uses (every 200th row).
+//! surface benchmark uses (every 200th row): the mesh's own search, and
+//! the planner's walks with `--navmesh` (the search, the path laid on the
+//! faces and checked; the surface graph where no mesh answers, its move
+//! cache warm after the first pass).
 #![allow(
     missing_docs,
     reason = "criterion's macros generate undocumented items"
@@ -39,6 +42,38 @@ fn navmesh(c: &mut Criterion) {
                 pairs
                     .iter()
                     .map(|&(s, g)| mesh.find_path(s, g, 1.0, 4096).waypoints.len())
+                    .sum::<usize>()
+            });
+        });
+        let pool = planner::octree_build::pool(Some(1)).expect("a pool");
+        let mut walker = planner::plan::Planner::new(
+            &scene,
+            octree_core::UpAxis::Y,
+            agent,
+            planner::flight::DEFAULT_REFINE,
+            None,
+            &pool,
+            &octree_core::BuildLimits::default(),
+        )
+        .expect("the planner builds");
+        pool.install(|| walker.attach_navmesh())
+            .expect("the meshes build");
+        let options = planner::plan::PlanOptions {
+            surface: planner::surface::SurfaceOptions {
+                snap: Some(1.0),
+                ..planner::surface::SurfaceOptions::default()
+            },
+            ..planner::plan::PlanOptions::default()
+        };
+        let world: Vec<_> = pairs
+            .iter()
+            .map(|&(s, g)| (scene.to_world(s), scene.to_world(g)))
+            .collect();
+        group.bench_function(format!("walks/dungeon/{}-pairs", world.len()), |b| {
+            b.iter(|| {
+                world
+                    .iter()
+                    .map(|&(s, g)| walker.plan(s, g, &options).expect("plans").waypoints.len())
                     .sum::<usize>()
             });
         });
