@@ -19,7 +19,7 @@ impl SurfaceModel<'_> {
     }
 
     /// Whether `q` (xz) lies in face `t` seen from above, within `tol`.
-    fn over_face(&self, t: u32, q: Vec2, tol: f32) -> bool {
+    pub(super) fn over_face(&self, t: u32, q: Vec2, tol: f32) -> bool {
         let [a, b, c] = self.scene.triangle(t as usize).map(xz);
         let area = (b - a).perp_dot(c - a);
         if area.abs() < 1e-12 {

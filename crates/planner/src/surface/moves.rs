@@ -163,26 +163,17 @@ impl SurfaceModel<'_> {
     /// Whether a face (not seen edge-on from above) lies over or under
     /// `q` within `window` of its height.
     fn ground_near(&self, q: Vec3, window: f32) -> bool {
-        let (e, w) = (self.eps, window);
-        self.bvh
-            .any_in_box(q - Vec3::new(e, w, e), q + Vec3::new(e, w, e), |t| {
-                let [a, b, c] = self.scene.triangle(t as usize);
-                let n = (b - a).cross(c - a);
-                if n.y.abs() < 1e-6 * n.length() {
-                    return false;
-                }
-                let (pa, pb, pc) = (xz(a), xz(b), xz(c));
-                let z = xz(q);
-                let area = (pb - pa).perp_dot(pc - pa);
-                let u = (pb - z).perp_dot(pc - z) / area;
-                let v = (pc - z).perp_dot(pa - z) / area;
-                let w = 1.0 - u - v;
-                let tol = 1e-4;
-                u >= -tol
-                    && v >= -tol
-                    && w >= -tol
-                    && (u * a.y + v * b.y + w * c.y - q.y).abs() <= window
-            })
+        let (e, z) = (self.eps, xz(q));
+        self.bvh.any_in_box(
+            q - Vec3::new(e, window, e),
+            q + Vec3::new(e, window, e),
+            |t| {
+                self.over_face(t, z, e)
+                    && self
+                        .height_on(t, z)
+                        .is_some_and(|h| (h - q.y).abs() <= window)
+            },
+        )
     }
 
     /// Whether the segment `a..b` crosses any triangle.
