@@ -79,11 +79,12 @@ fn scene(dir: &Path) -> String {
     path.display().to_string()
 }
 
-/// Two walkers of different widths and a flyer.
+/// Two walkers of different widths, a flyer and a crawler.
 fn profiles(dir: &Path) -> String {
     let text = "[characters.walker]\nrole = \"walk\"\nsize = [0.6, 1.8, 0.6]\nmax_step = 0.3\n\
                 [characters.wide]\nrole = \"walk\"\nsize = [1.0, 1.8, 1.0]\nmax_step = 0.3\n\
-                [characters.bird]\nrole = \"fly\"\nsize = [0.5, 0.5, 0.5]\n";
+                [characters.bird]\nrole = \"fly\"\nsize = [0.5, 0.5, 0.5]\n\
+                [characters.gecko]\nrole = \"crawl\"\nsize = [0.25, 0.25, 0.25]\n";
     let path = dir.join("characters.toml");
     std::fs::write(&path, text).unwrap();
     path.display().to_string()
@@ -121,6 +122,42 @@ fn build_walker(scene: &str, profiles: &str, file: &str) -> Value {
         file,
         "--json",
     ])
+}
+
+#[test]
+fn a_crawler_plans_on_its_mesh_over_the_block() {
+    let dir = tempfile::tempdir().unwrap();
+    let (scene, profiles) = (scene(dir.path()), profiles(dir.path()));
+    let meshed = plan(&scene, &profiles, "gecko", &[]);
+    assert_eq!(meshed["status"], "found", "{meshed}");
+    assert_eq!(meshed["navmesh"], true, "{meshed}");
+    assert_eq!(meshed["validated"], "surface_body");
+    assert_eq!(meshed["setup"]["navmesh_cache"], "built");
+    assert!(meshed["setup"]["navmesh_polygons"].as_u64().unwrap() > 0);
+    // Over the 2 m block (the way round is longer): up 2, across 4, down
+    // 2 and 4 + 4 on the floor, the ends 0.5 m apart across; the graph
+    // finds the same within 0.5 %.
+    let graph = ok_json(&[
+        "plan",
+        &scene,
+        "--profiles",
+        &profiles,
+        "--character",
+        "gecko",
+        "--from=-8,0,0",
+        "--to=8,0,0.5",
+        "--json",
+    ]);
+    assert!(graph.get("navmesh").is_none());
+    let (a, b) = (
+        meshed["length"].as_f64().unwrap(),
+        graph["length"].as_f64().unwrap(),
+    );
+    let unfolded = 16f64.hypot(0.5);
+    assert!(
+        a >= unfolded * (1.0 - 1e-4) && a <= b * 1.005,
+        "{a} {b} {unfolded}"
+    );
 }
 
 #[test]

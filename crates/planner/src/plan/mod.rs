@@ -27,7 +27,7 @@ use crate::octree_build::{BuildError, BuildRequest, build_tree};
 use crate::outcome::{Answer, Status};
 use crate::store::{self, StoreError, StoreHeader, StoredParts};
 use crate::surface::{
-    DEFAULT_MAX_NODES, DEFAULT_WALK_SNAP, PathFault, SurfaceModel, SurfaceOptions,
+    CrawlMesh, DEFAULT_MAX_NODES, DEFAULT_WALK_SNAP, PathFault, SurfaceModel, SurfaceOptions,
 };
 
 pub use endpoint::{Endpoint, EndpointError};
@@ -144,6 +144,8 @@ pub struct Planner<'s> {
     /// Walkers: the navigation meshes tried, in order, before the surface
     /// graph (empty without).
     navmesh: Vec<WalkMesh>,
+    /// Crawlers: the navigation mesh tried before the surface graph.
+    crawl_mesh: Option<CrawlMesh>,
     /// The saved octree asked for, and what it was built for: walkers'
     /// navigation meshes are saved with it when they are built.
     saved_at: Option<PathBuf>,
@@ -238,6 +240,7 @@ impl<'s> Planner<'s> {
             character: character.clone(),
             model,
             navmesh: Vec::new(),
+            crawl_mesh: None,
             saved_at: saved.map(Path::to_path_buf),
             header,
             stored_navmesh,
@@ -256,14 +259,18 @@ impl<'s> Planner<'s> {
     /// to [`NAVMESH_ROUNDS`] times), else the second mesh's, else the
     /// surface graph's. With a saved octree the meshes are read from it
     /// when they are this walker's (same sizes and forbidden objects),
-    /// else built and saved with it ([`Setup::navmesh_cache`]). Returns
-    /// whether the planner has meshes (walkers only).
+    /// else built and saved with it ([`Setup::navmesh_cache`]). Crawlers
+    /// get their own mesh instead ([`CrawlMesh`], built each time).
+    /// Returns whether the planner has meshes (walkers and crawlers).
     ///
     /// # Errors
     /// [`PlanError::Navmesh`] when a mesh cannot be built;
     /// [`PlanError::Store`] when the saved octree's meshes are damaged or
     /// the file cannot be written.
     pub fn attach_navmesh(&mut self) -> Result<bool, PlanError> {
+        if self.character.role == Role::Crawl {
+            return Ok(self.attach_crawl_mesh());
+        }
         if self.character.role != Role::Walk {
             return Ok(false);
         }
@@ -311,6 +318,32 @@ impl<'s> Planner<'s> {
             Some(meshes.iter().map(WalkMesh::heap_bytes).sum::<usize>() + ground);
         self.navmesh = meshes;
         Ok(true)
+    }
+
+    /// Crawlers: builds the navigation mesh ([`CrawlMesh`]) queries try
+    /// before the surface graph, and notes its time, cells and bytes in
+    /// [`Planner::setup`]. It is built each time (not saved with an
+    /// octree yet). A query takes the mesh's path when it passes
+    /// [`SurfaceModel::check_path`], else the graph's.
+    fn attach_crawl_mesh(&mut self) -> bool {
+        let Model::Surface(model) = &self.model else {
+            return false;
+        };
+        let Some(mesh) = model.build_crawl_mesh() else {
+            return false;
+        };
+        self.setup.navmesh_ms = Some(mesh.stats.build_ms);
+        self.setup.navmesh_cache = Some(CacheUse::Built);
+        self.setup.navmesh_polygons = Some(mesh.stats.cells);
+        self.setup.navmesh_bytes = Some(mesh.stats.bytes);
+        self.crawl_mesh = Some(mesh);
+        true
+    }
+
+    /// Crawlers: the navigation mesh, when attached.
+    #[must_use]
+    pub fn crawl_mesh(&self) -> Option<&CrawlMesh> {
+        self.crawl_mesh.as_ref()
     }
 
     /// The navigation meshes, when attached: eroded by the footprint's
@@ -446,7 +479,18 @@ impl<'s> Planner<'s> {
                 break;
             }
         }
-        let navmesh = (!self.navmesh.is_empty()).then_some(from_mesh.is_some());
+        if let Some(mesh) = &self.crawl_mesh
+            && let Some(mut path) = model.plan_on_crawl_mesh(mesh, s, g, options)
+        {
+            let check = Instant::now();
+            if model.check_path(&path).is_ok() {
+                validate_ms = check.elapsed().as_secs_f64() * 1e3;
+                path.plan_ms = clock.elapsed().as_secs_f64() * 1e3 - validate_ms;
+                from_mesh = Some(path);
+            }
+        }
+        let has_mesh = !self.navmesh.is_empty() || self.crawl_mesh.is_some();
+        let navmesh = has_mesh.then_some(from_mesh.is_some());
         let (path, check) = if let Some(path) = from_mesh {
             let check = Check {
                 validated: Some(CHECK_SURFACE_BODY),

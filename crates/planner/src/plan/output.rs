@@ -55,19 +55,20 @@ pub struct Setup {
     pub landmarks_ms: Option<f64>,
     /// Flyers: the landmarks' heap bytes.
     pub landmarks_bytes: Option<usize>,
-    /// Walkers: building the navigation meshes, or reading them from the
-    /// saved octree, milliseconds (`None` without them).
+    /// Walkers and crawlers: building the navigation meshes, or reading
+    /// them from the saved octree (walkers), milliseconds (`None` without
+    /// them).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub navmesh_ms: Option<f64>,
-    /// Walkers: how the navigation meshes were obtained (`hit`: read from
-    /// the saved octree; `written`, `rebuilt`: built and saved with it;
-    /// `built`: no saved octree).
+    /// How the navigation meshes were obtained (`hit`: read from the
+    /// saved octree; `written`, `rebuilt`: built and saved with it;
+    /// `built`: no saved octree, or a crawler's, which is not saved).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub navmesh_cache: Option<CacheUse>,
-    /// Walkers: the navigation mesh's polygons.
+    /// The navigation mesh's polygons (a crawler's: its cells).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub navmesh_polygons: Option<usize>,
-    /// Walkers: the navigation meshes' heap bytes (with the faces' edge
+    /// The navigation meshes' heap bytes (walkers': with the faces' edge
     /// walk that lays their paths).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub navmesh_bytes: Option<usize>,
@@ -178,8 +179,8 @@ pub struct PlanOutput {
     /// there was no path to check. [`CHECK_SWEPT_BOX`] for flyers;
     /// [`CHECK_SURFACE_BODY`] for walkers and crawlers.
     pub validated: Option<&'static str>,
-    /// Walkers with a navigation mesh ([`Planner::attach_navmesh`](super::Planner::attach_navmesh)):
-    /// whether the answer is the mesh's path laid on the faces (`true`)
+    /// Walkers and crawlers with a navigation mesh ([`Planner::attach_navmesh`](super::Planner::attach_navmesh)):
+    /// whether the answer is the mesh's path on the faces (`true`)
     /// or, where the mesh had no path or its path failed the check, the
     /// surface graph's (`false`); `None` without a mesh.
     #[serde(skip_serializing_if = "Option::is_none")]

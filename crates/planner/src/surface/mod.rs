@@ -34,6 +34,7 @@
 
 mod body;
 mod check;
+mod crawl;
 mod drape;
 mod graph;
 mod ground;
@@ -57,6 +58,7 @@ use crate::outcome::{Answer, Status};
 use crate::search::DenseTable;
 
 pub use check::PathFault;
+pub use crawl::{CrawlMesh, CrawlMeshStats};
 pub use mesh::SurfaceMesh;
 
 use body::Body;

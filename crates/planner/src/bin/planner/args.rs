@@ -120,7 +120,8 @@ pub(crate) struct PlanArgs {
     /// free leaves each at setup; 0: none).
     #[arg(long, default_value_t = DEFAULT_LANDMARKS)]
     pub(crate) landmarks: usize,
-    /// Walkers: try a navigation mesh (Recast's pipeline) before the
+    /// Walkers and crawlers: try a navigation mesh (walkers: Recast's
+    /// pipeline; crawlers: the faces cut where the body fits) before the
     /// surface graph; its path is the answer when it passes the check.
     #[arg(long)]
     pub(crate) navmesh: bool,
