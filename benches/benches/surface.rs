@@ -1,6 +1,7 @@
 //! Surface planning: the contact pass and the surface graph on dungeon.obj
 //! (Recast's agent) and munich.glb (the rabbit), and walk and crawl
-//! queries on dungeon between points of Detour's query file.
+//! queries on dungeon between points of Detour's query file; for the
+//! crawler also its navigation mesh (the build, the same queries on it).
 #![allow(
     missing_docs,
     reason = "criterion's macros generate undocumented items"
@@ -80,6 +81,25 @@ fn queries(c: &mut Criterion) {
     group.sample_size(10);
     for who in [all.get("recast-agent").expect("profile").clone(), gecko] {
         let model = graph(&scene, &tree, &who);
+        // A crawler's navigation mesh: its build, and the same queries
+        // on it (no move tests; the pairs it cannot answer return early).
+        if let Some(mesh) = model.build_crawl_mesh() {
+            group.bench_function(format!("dungeon/{}/crawl-mesh-build", who.name), |b| {
+                b.iter(|| model.build_crawl_mesh().map(|m| m.stats.cells));
+            });
+            group.bench_function(
+                format!("dungeon/{}/{}-queries-crawl-mesh", who.name, pairs.len()),
+                |b| {
+                    b.iter(|| {
+                        pairs
+                            .iter()
+                            .filter_map(|&(s, g)| model.plan_on_crawl_mesh(&mesh, s, g, &options))
+                            .map(|p| p.expanded)
+                            .sum::<usize>()
+                    });
+                },
+            );
+        }
         // Cold: every move tested again (as the first queries on a new
         // model); warm: the moves earlier iterations tested are reused.
         for (kind, forget) in [("cold", true), ("warm", false)] {

@@ -10,15 +10,15 @@ use planner::forbidden::ForbiddenSet;
 use planner::outcome::Status;
 use planner::surface::SurfaceModel;
 
-/// The walker's navigation mesh on arbitrary small triangle sets: Recast's
-/// pipeline (through `rerecast`) must return a mesh or a typed error, the
+/// The walker's and the crawler's navigation meshes on arbitrary small
+/// triangle sets. The walker's: Recast's pipeline (through `rerecast`) must return a mesh or a typed error, the
 /// mesh's polygons must be convex with symmetric links, a found path must
 /// be finite with its length the sum of its legs, and the path laid on
 /// the faces (`SurfaceModel::drape`, by the edge walk and by the BVH
 /// alone) may fail the body check only by a collision (every waypoint on
 /// an allowed face, every link within the step); an input of odd length
 /// turns the walker's `recast_filters` on (for the graph the drape lays
-/// on).
+/// on). The crawler's: see [`crawler_mesh`].
 ///
 /// Input layout: bytes 1-3 the size (0.1 m + b / 64 m each), 4 the step
 /// (b / 255 m), 5 the slope (b / 255 * 1.5 rad), 6-17 six little-endian
@@ -27,18 +27,86 @@ use planner::surface::SurfaceModel;
 /// (mod 25) that follow from byte 19, nine `u16` each (x and z over
 /// -1..11 m, y over -1..5 m), on a 10 m floor.
 pub fn navmesh_api(data: &[u8]) {
-    use planner::navmesh::WalkMesh;
-    let byte = |i: usize| f32::from(data.get(i).copied().unwrap_or(0));
     let Some(scene) = navmesh_scene(data) else {
         return;
     };
+    walker_mesh(&scene, data);
+    crawler_mesh(&scene, data);
+}
+
+/// The size, start and goal of `navmesh_api`'s input.
+fn character_and_ends(
+    scene: &octree_core::Scene,
+    data: &[u8],
+    role: Role,
+) -> (Character, Vec3, Vec3) {
+    let byte = |i: usize| f32::from(data.get(i).copied().unwrap_or(0));
+    let size = Vec3::new(byte(1), byte(2), byte(3)) / 64.0 + 0.1;
+    let local = |i: usize| {
+        scene.to_local(DVec3::new(
+            -1.0 + 12.0 * word_at(data, i),
+            -1.0 + 6.0 * word_at(data, i + 2),
+            -1.0 + 12.0 * word_at(data, i + 4),
+        ))
+    };
+    (Character::new("c", role, size), local(6), local(12))
+}
+
+/// The crawler's navigation mesh on the same scene (the input's size): a
+/// path it gives is finite, its length the sum of its legs, one face per
+/// waypoint, and it may fail the body check only by a collision (the
+/// planner then answers with the graph).
+fn crawler_mesh(scene: &octree_core::Scene, data: &[u8]) {
+    let (crawler, start, goal) = character_and_ends(scene, data, Role::Crawl);
+    let Ok(tree) = LinearOctree::build_triangles(scene, &TriangleParams::default()) else {
+        return;
+    };
+    let limits = BuildLimits {
+        memory_budget: 64 << 20,
+        cancel: None,
+    };
+    let forbidden = ForbiddenSet::resolve(scene, &[]);
+    let Ok(model) = SurfaceModel::build(scene, tree, &crawler, &forbidden, 50_000, &limits) else {
+        return;
+    };
+    let mesh = model.build_crawl_mesh().expect("a crawler has a mesh");
+    let options = planner::surface::SurfaceOptions {
+        node_budget: 10_000,
+        ..planner::surface::SurfaceOptions::default()
+    };
+    let Some(found) = model.plan_on_crawl_mesh(&mesh, start, goal, &options) else {
+        return;
+    };
+    assert_eq!(found.status, Status::Found);
+    assert_eq!(found.waypoints.len(), found.faces.len());
+    assert!(found.waypoints.iter().all(|p| p.is_finite()));
+    let sum: f64 = found
+        .waypoints
+        .windows(2)
+        .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
+        .sum();
+    let length = found.length.expect("a found path has a length");
+    assert!(
+        (sum - length).abs() <= 1e-9 * length.max(1.0),
+        "{sum} {length}"
+    );
+    match model.check_path(&found) {
+        Ok(()) | Err(planner::surface::PathFault::Collision { .. }) => {}
+        Err(fault) => panic!("a crawler's mesh path fails its check: {fault}"),
+    }
+}
+
+/// The walker's part of `navmesh_api`.
+fn walker_mesh(scene: &octree_core::Scene, data: &[u8]) {
+    use planner::navmesh::WalkMesh;
+    let byte = |i: usize| f32::from(data.get(i).copied().unwrap_or(0));
     let size = Vec3::new(byte(1), byte(2), byte(3)) / 64.0 + 0.1;
     let mut walker = Character::new("w", Role::Walk, size);
     walker.max_step = byte(4) / 255.0;
     walker.max_slope_rad = byte(5) / 255.0 * 1.5;
     walker.recast_filters = data.len() % 2 == 1;
-    let forbidden = ForbiddenSet::resolve(&scene, &[]);
-    let Ok(mesh) = WalkMesh::build(&scene, &walker, &forbidden) else {
+    let forbidden = ForbiddenSet::resolve(scene, &[]);
+    let Ok(mesh) = WalkMesh::build(scene, &walker, &forbidden) else {
         return;
     };
     check_polygons(&mesh);
@@ -65,14 +133,14 @@ pub fn navmesh_api(data: &[u8]) {
         (sum - length).abs() <= 1e-9 * length.max(1.0),
         "{sum} {length}"
     );
-    let Ok(tree) = LinearOctree::build_triangles(&scene, &TriangleParams::default()) else {
+    let Ok(tree) = LinearOctree::build_triangles(scene, &TriangleParams::default()) else {
         return;
     };
     let limits = BuildLimits {
         memory_budget: 64 << 20,
         cancel: None,
     };
-    let Ok(mut model) = SurfaceModel::build(&scene, tree, &walker, &forbidden, 50_000, &limits)
+    let Ok(mut model) = SurfaceModel::build(scene, tree, &walker, &forbidden, 50_000, &limits)
     else {
         return;
     };
@@ -82,7 +150,10 @@ pub fn navmesh_api(data: &[u8]) {
             assert!(laid.waypoints.iter().all(|p| p.is_finite()));
             match model.check_path(&laid) {
                 Ok(()) | Err(planner::surface::PathFault::Collision { .. }) => {}
-                Err(fault) => panic!("a laid path (walk {walk}) fails its check: {fault}"),
+                Err(fault) => panic!(
+                    "a laid path (walk {walk}) fails its check: {fault}\n{:?}\n{:?}\n{:?}\nfrom {:?}\nwalker {:?}",
+                    laid.waypoints, laid.links, laid.faces, found.waypoints, walker
+                ),
             }
         }
     }

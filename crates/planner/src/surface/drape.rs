@@ -258,7 +258,10 @@ impl SurfaceModel<'_> {
             }
             let (t0, t1) = (cuts[k].max(done), cuts[k + 1]);
             let q0 = a.lerp(b, t0);
-            let (h0, next) = self.highest_over(&spans, (a, b), (t0, t1), at.y, step)?;
+            // From the height where the path is when the stretch starts
+            // (it may have climbed since the last waypoint).
+            let y0 = self.height_on(face, q0).unwrap_or(at.y);
+            let (h0, next) = self.highest_over(&spans, (a, b), (t0, t1), y0, step)?;
             if next == face {
                 continue;
             }
