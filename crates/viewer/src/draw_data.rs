@@ -199,6 +199,23 @@ pub fn navmesh_lines(mesh: &WalkMesh) -> Vec<WideLine> {
     out
 }
 
+/// A crawler's navigation mesh as lines (local frame): its cells' edges
+/// where the mesh ends in [`palette::NAVMESH`], its portals between faces
+/// (across edges and contacts) in [`palette::NAVMESH_PORTAL`].
+#[must_use]
+pub fn crawl_mesh_lines(mesh: &planner::surface::CrawlMesh) -> Vec<WideLine> {
+    let (borders, portals) = mesh.outline();
+    borders
+        .iter()
+        .map(|&[a, b]| WideLine::new(a, b, CONTACT_WIDTH_PX, palette::NAVMESH))
+        .chain(
+            portals
+                .iter()
+                .map(|&[a, b]| WideLine::new(a, b, CONTACT_WIDTH_PX, palette::NAVMESH_PORTAL)),
+        )
+        .collect()
+}
+
 /// The paper's surface samples as [`SAMPLE_PX`] squares, thinned to
 /// [`MAX_SAMPLES`]; also how many there are in all.
 #[must_use]

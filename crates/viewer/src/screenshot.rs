@@ -154,7 +154,7 @@ fn check_without_character(options: &ScreenshotOptions) -> Result<(), String> {
         return Err("--samples-layer needs --character (the sample spacing)".to_owned());
     }
     if options.navmesh_layer {
-        return Err("--navmesh-layer needs --character (a walker)".to_owned());
+        return Err("--navmesh-layer needs --character (a walker or crawler)".to_owned());
     }
     Ok(())
 }
@@ -196,12 +196,15 @@ fn character_layers(
         session::build_character(scene, options.up, character, options.refine, pool, limits)?;
     let mut drawn = CharacterLayers::default();
     if options.navmesh_layer {
-        if character.role != planner::character::Role::Walk {
-            return Err(format!(
-                "--navmesh-layer: {name:?} is not a walker (navigation meshes are for walkers)"
-            ));
-        }
-        frame.navmesh = navmesh_lines(scene, character)?;
+        frame.navmesh = match character.role {
+            planner::character::Role::Walk => navmesh_lines(scene, character)?,
+            planner::character::Role::Crawl => crawl_mesh_lines(&model.planner, pool),
+            planner::character::Role::Fly => {
+                return Err(format!(
+                    "--navmesh-layer: {name:?} flies (navigation meshes are for walkers and crawlers)"
+                ));
+            }
+        };
     }
     drawn.notes.extend(model.note.clone());
     if options.octree_layer {
@@ -254,6 +257,20 @@ pub fn navmesh_lines(
         .first()
         .map(draw_data::navmesh_lines)
         .unwrap_or_default())
+}
+
+/// The lines of a crawler's navigation mesh (built on `pool` over the
+/// planner's surface graph; none for other roles).
+#[must_use]
+pub fn crawl_mesh_lines(
+    planner: &planner::plan::Planner<'_>,
+    pool: &rayon::ThreadPool,
+) -> Vec<draw_data::WideLine> {
+    planner
+        .surface_model()
+        .and_then(|m| pool.install(|| m.build_crawl_mesh()))
+        .map(|mesh| draw_data::crawl_mesh_lines(&mesh))
+        .unwrap_or_default()
 }
 
 /// The contact lines of `scene` (through a triangle octree).

@@ -357,6 +357,82 @@ fn the_navigation_mesh_is_drawn_where_the_test_projects_it() {
 }
 
 #[test]
+fn a_crawlers_navigation_mesh_is_drawn_where_the_test_projects_it() {
+    let Some(gpu) = software_gpu("render crawler navmesh") else {
+        return;
+    };
+    let mut with_mesh = options(true);
+    with_mesh.octree_layer = false;
+    with_mesh.navmesh_layer = true;
+    with_mesh.character = Some("squirrel".to_owned());
+    let prepared = screenshot::prepare(&with_mesh).unwrap();
+    assert!(prepared.layers.navmesh);
+    // The test's own mesh: the squirrel's, over its surface graph.
+    let scene = viewer::demo::demo_scene();
+    let profiles =
+        planner::character::Profiles::load(viewer::session::default_profiles_path()).unwrap();
+    let squirrel = profiles.get("squirrel").unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let model = viewer::session::build_character(
+        &scene,
+        octree_core::UpAxis::Y,
+        squirrel,
+        planner::flight::DEFAULT_REFINE,
+        &pool,
+        &BuildLimits::default(),
+    )
+    .unwrap();
+    let mesh = model
+        .planner
+        .surface_model()
+        .unwrap()
+        .build_crawl_mesh()
+        .unwrap();
+    let (borders, portals) = mesh.outline();
+    let pairs = |s: &[[glam::Vec3; 2]]| -> Vec<(DVec3, DVec3)> {
+        s.iter()
+            .map(|[a, b]| (a.as_dvec3(), b.as_dvec3()))
+            .collect()
+    };
+    let (borders, portals) = (pairs(&borders), pairs(&portals));
+    assert!(borders.len() > 10 && portals.len() > 10);
+    let camera = camera_of(&scene);
+    let mesh_only = Layers {
+        mesh: false,
+        grid: false,
+        boxes: false,
+        contacts: false,
+        samples: false,
+        navmesh: true,
+        paths: false,
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &mesh_only, W, H).unwrap();
+    // Borders and portals overlap on screen (a fan's diagonal over a wall
+    // seen edge-on): each colour drawn, and only near its own segments.
+    for (segments, color, what) in [
+        (&borders, palette::NAVMESH, "border"),
+        (&portals, palette::NAVMESH_PORTAL, "portal"),
+    ] {
+        let (share, pixels) = Mask::around(&camera, segments, 2).share_of(&image, color);
+        assert!(
+            pixels > 100 && share >= 0.98,
+            "{pixels} {what} pixels, {:.1}% near",
+            share * 100.0
+        );
+    }
+    let off = Layers {
+        navmesh: false,
+        ..prepared.layers
+    };
+    let image = screenshot::render_image(&gpu, &prepared.frame, &off, W, H).unwrap();
+    assert_eq!(count_color(&image, palette::NAVMESH), 0);
+    assert_eq!(count_color(&image, palette::NAVMESH_PORTAL), 0);
+}
+
+#[test]
 fn sample_points_are_drawn_where_the_test_projects_them() {
     let Some(gpu) = software_gpu("render samples") else {
         return;

@@ -258,12 +258,12 @@ impl ViewerApp {
             jobs.samples_for = Some(edge.to_bits());
             asked.push(Job::Samples(edge));
         }
-        // A walker's mesh; another role draws none.
+        // A walker's or crawler's mesh; a flyer draws none.
         let walker = layers
             .navmesh
             .then(|| {
                 self.character()
-                    .filter(|c| c.role == planner::character::Role::Walk)
+                    .filter(|c| c.role != planner::character::Role::Fly)
             })
             .flatten();
         let jobs = &mut self.handles.jobs;

@@ -41,7 +41,7 @@ fn layers_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
             .changed();
         changed |= ui
             .checkbox(&mut layers.navmesh, "navigation mesh")
-            .on_hover_text("Walkers: where the body fits, as Recast builds it (planner --navmesh)")
+            .on_hover_text("Walkers and crawlers: where the body fits (walkers: as Recast builds it; planner --navmesh)")
             .changed();
         ui.end_row();
         changed |= ui.checkbox(&mut layers.paths, "paths").changed();

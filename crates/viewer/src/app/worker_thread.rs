@@ -187,7 +187,7 @@ impl Thread<'_> {
                 Job::Boxes(filter, eye) => self.boxes(model.as_ref(), &filter, eye),
                 Job::Contacts => self.contacts(scene),
                 Job::Samples(agent_size) => self.samples(scene, agent_size),
-                Job::Navmesh(walker) => self.navmesh(scene, &walker),
+                Job::Navmesh(character) => self.navmesh(scene, &character, model.as_ref()),
                 Job::Plan {
                     start,
                     goal,
@@ -323,9 +323,26 @@ impl Thread<'_> {
         );
     }
 
-    fn navmesh(&self, scene: &Scene, walker: &Character) {
+    fn navmesh(&self, scene: &Scene, walker: &Character, model: Option<&Model<'_>>) {
         (self.send)(Report::Started(Stage::Navmesh));
         let clock = Instant::now();
+        if walker.role == planner::character::Role::Crawl {
+            (self.send)(match self.crawl_mesh(scene, walker, model) {
+                Ok(mesh) => Report::Navmesh {
+                    lines: mesh
+                        .as_ref()
+                        .map(draw_data::crawl_mesh_lines)
+                        .unwrap_or_default(),
+                    polygons: mesh.map_or(0, |m| m.stats.cells),
+                    ms: ms_since(clock),
+                },
+                Err(message) => Report::Failed {
+                    stage: Stage::Navmesh,
+                    message,
+                },
+            });
+            return;
+        }
         let built = self
             .pool
             .install(|| planner::navmesh::WalkerMeshes::build(scene, walker));
@@ -343,6 +360,32 @@ impl Thread<'_> {
                 message: e.to_string(),
             },
         });
+    }
+
+    /// A crawler's navigation mesh, over its surface graph: the model
+    /// built for it, else one built here.
+    fn crawl_mesh(
+        &self,
+        scene: &Scene,
+        crawler: &Character,
+        model: Option<&Model<'_>>,
+    ) -> Result<Option<planner::surface::CrawlMesh>, String> {
+        let mesh = |p: &planner::plan::Planner<'_>| {
+            p.surface_model()
+                .and_then(|m| self.pool.install(|| m.build_crawl_mesh()))
+        };
+        if let Some(m) = model.filter(|m| m.name == crawler.name) {
+            return Ok(mesh(&m.model.planner));
+        }
+        let built = session::build_character(
+            scene,
+            UpAxis::Y,
+            crawler,
+            planner::flight::DEFAULT_REFINE,
+            &self.pool,
+            &self.limits,
+        )?;
+        Ok(mesh(&built.planner))
     }
 
     fn plan(&self, model: Option<&Model<'_>>, start: DVec3, goal: DVec3, options: &PlanOptions) {

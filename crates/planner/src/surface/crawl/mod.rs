@@ -340,6 +340,35 @@ impl CrawlMesh {
         self.face.iter().copied().zip(self.corners.iter().copied())
     }
 
+    /// What to draw: the cells' edges no portal runs along (where the
+    /// mesh ends: walls, ledges, blocked ground), and every portal between
+    /// faces once (those within a face would cover the faces).
+    #[must_use]
+    pub fn outline(&self) -> (Vec<[Vec3; 2]>, Vec<[Vec3; 2]>) {
+        let mut borders = Vec::new();
+        for c in 0..self.corners.len() as u32 {
+            let [a, b, d] = self.corners[c as usize];
+            for edge in [[a, b], [b, d], [d, a]] {
+                let len = edge[0].distance(edge[1]);
+                let tol = 1e-4 * len.max(1e-3);
+                let covered = self.portals(c).any(|(_, [p, q])| {
+                    portals::along(edge, [p, q], tol).is_some() && p.distance(q) >= 0.5 * len
+                });
+                if !covered {
+                    borders.push(edge);
+                }
+            }
+        }
+        let between = (0..self.corners.len() as u32)
+            .flat_map(|c| {
+                self.portals(c)
+                    .filter(move |&(d, _)| d > c && self.face[d as usize] != self.face[c as usize])
+                    .map(|(_, s)| s)
+            })
+            .collect();
+        (borders, between)
+    }
+
     /// Every portal once: its shared segment.
     #[must_use]
     pub fn portal_segments(&self) -> Vec<[Vec3; 2]> {
