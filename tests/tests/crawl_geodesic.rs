@@ -3,10 +3,9 @@
 //! geodesic between the same two vertices: the MMP algorithm through
 //! pygeodesic (`tests/scripts/geodesic.py`, run over the mesh this test
 //! writes). The answers, with the crawler's navigation mesh attached
-//! (`--navmesh`), are at most 1.01 of it at the median (the issue's bar)
-//! and 1.04 at the 95th percentile (measured 1.034; the issue asks 1.03:
-//! A* over the cells keeps the crossing point each closed with, and now
-//! and then a longer corridor), and never shorter.
+//! (`--navmesh`), are within the issue's bars of it (at most 1.01 at the
+//! median and 1.03 at the 95th percentile; measured 1.0043 and 1.0224)
+//! and never shorter.
 //!
 //! The oracle needs Python with pygeodesic (`GEODESIC_PYTHON`, else
 //! `python3`); `.ci/run` installs it in a virtual environment. Without

@@ -3,7 +3,8 @@
 //! portal on the shortest way from where its parent was entered to the
 //! goal), then the funnel through the portals unfolded into the plane of
 //! the first cell (each face turned about the portal into the previous
-//! one), and the path folded back onto the faces.
+//! one), and the path folded back onto the faces; all of it from both
+//! ends, the shorter path kept.
 
 use std::time::Instant;
 
@@ -211,6 +212,43 @@ impl SurfaceModel<'_> {
         if mesh.component[sc as usize] != mesh.component[gc as usize] {
             return None;
         }
+        // A* keeps the crossing point each cell closed with, so now and
+        // then a longer corridor wins; searched from both ends, the
+        // shorter path is far less often one of those (on undulating's
+        // geodesic pairs the 95th percentile goes 1.034 -> 1.022).
+        let (mut waypoints, mut faces, mut expanded) =
+            self.search_and_funnel(mesh, (s, sc), (g, gc), options)?;
+        if let Some((w2, f2, e2)) = self.search_and_funnel(mesh, (g, gc), (s, sc), options) {
+            expanded += e2;
+            if polyline_length(&w2) < polyline_length(&waypoints) {
+                let n = w2.len();
+                waypoints = w2.into_iter().rev().collect();
+                faces = std::iter::once(f2[n - 1])
+                    .chain((1..n).map(|i| f2[n - i]))
+                    .collect();
+            }
+        }
+        let mut out = Answer::new(Status::Found);
+        out.length = Some(polyline_length(&waypoints));
+        out.links = vec![false; waypoints.len()];
+        out.waypoints = waypoints;
+        out.faces = faces;
+        out.start_snap = sd;
+        out.goal_snap = gd;
+        out.expanded = expanded;
+        out.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
+        Some(out)
+    }
+
+    /// A* over `mesh`'s cells from `s` (in cell `sc`) to `g` (in `gc`),
+    /// then the funnel: the waypoints, their faces and the cells expanded.
+    fn search_and_funnel(
+        &self,
+        mesh: &CrawlMesh,
+        (s, sc): (Vec3, u32),
+        (g, gc): (Vec3, u32),
+        options: &SurfaceOptions,
+    ) -> Option<(Vec<Vec3>, Vec<u32>, usize)> {
         let mut space = Cells {
             mesh,
             goal: g,
@@ -235,18 +273,8 @@ impl SurfaceModel<'_> {
             .filter(|_| outcome.status == Status::Found)
             .map(|end| search::walk_back(&mut table, end));
         mesh.scratch.give((table, open));
-        let chain = chain?;
-        let (waypoints, faces) = self.unfolded_funnel(mesh, &chain, s, g);
-        let mut out = Answer::new(Status::Found);
-        out.length = Some(polyline_length(&waypoints));
-        out.links = vec![false; waypoints.len()];
-        out.waypoints = waypoints;
-        out.faces = faces;
-        out.start_snap = sd;
-        out.goal_snap = gd;
-        out.expanded = outcome.expanded;
-        out.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
-        Some(out)
+        let (waypoints, faces) = self.unfolded_funnel(mesh, &chain?, s, g);
+        Some((waypoints, faces, outcome.expanded))
     }
 
     /// The shortest path from `s` to `g` through the portals of the cell
