@@ -80,16 +80,7 @@ fn crawler_mesh(scene: &octree_core::Scene, data: &[u8]) {
     assert_eq!(found.status, Status::Found);
     assert_eq!(found.waypoints.len(), found.faces.len());
     assert!(found.waypoints.iter().all(|p| p.is_finite()));
-    let sum: f64 = found
-        .waypoints
-        .windows(2)
-        .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
-        .sum();
-    let length = found.length.expect("a found path has a length");
-    assert!(
-        (sum - length).abs() <= 1e-9 * length.max(1.0),
-        "{sum} {length}"
-    );
+    assert_length_is_its_legs(&found);
     match model.check_path(&found) {
         Ok(()) | Err(planner::surface::PathFault::Collision { .. }) => {}
         Err(fault) => panic!("a crawler's mesh path fails its check: {fault}"),
@@ -123,16 +114,7 @@ fn walker_mesh(scene: &octree_core::Scene, data: &[u8]) {
     if found.status != Status::Found {
         return;
     }
-    let sum: f64 = found
-        .waypoints
-        .windows(2)
-        .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
-        .sum();
-    let length = found.length.expect("a found path has a length");
-    assert!(
-        (sum - length).abs() <= 1e-9 * length.max(1.0),
-        "{sum} {length}"
-    );
+    assert_length_is_its_legs(&found);
     let Ok(tree) = LinearOctree::build_triangles(scene, &TriangleParams::default()) else {
         return;
     };
@@ -157,6 +139,20 @@ fn walker_mesh(scene: &octree_core::Scene, data: &[u8]) {
             }
         }
     }
+}
+
+/// A found path's length is the sum of its legs.
+fn assert_length_is_its_legs(found: &planner::outcome::Answer) {
+    let sum: f64 = found
+        .waypoints
+        .windows(2)
+        .map(|w| w[0].as_dvec3().distance(w[1].as_dvec3()))
+        .sum();
+    let length = found.length.expect("a found path has a length");
+    assert!(
+        (sum - length).abs() <= 1e-9 * length.max(1.0),
+        "{sum} {length}"
+    );
 }
 
 /// The `i`-th and next byte of `data` as a little-endian `u16` over

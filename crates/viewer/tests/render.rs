@@ -280,6 +280,64 @@ fn contacts_are_drawn_where_the_test_projects_them() {
     assert_eq!(count_color(&image, palette::CONTACT), 0);
 }
 
+/// Segments to find on screen (scene frame).
+type Segments<'a> = &'a [(DVec3, DVec3)];
+
+/// Renders `prepared`'s navigation-mesh layer alone: each colour drawn
+/// only near its own segments (borders, portals), and with `hits` on at
+/// least that share of points sampled along them; with the layer off,
+/// neither colour.
+fn assert_navmesh_layer(
+    gpu: &viewer::gpu::Gpu,
+    prepared: &screenshot::Prepared,
+    camera: &TestCamera,
+    (borders, portals): (Segments<'_>, Segments<'_>),
+    hits: Option<f64>,
+) {
+    let mesh_only = Layers {
+        mesh: false,
+        grid: false,
+        boxes: false,
+        contacts: false,
+        samples: false,
+        navmesh: true,
+        paths: false,
+    };
+    let image = screenshot::render_image(gpu, &prepared.frame, &mesh_only, W, H)
+        .unwrap_or_else(|e| panic!("{e}"));
+    for (segments, color, what) in [
+        (borders, palette::NAVMESH, "border"),
+        (portals, palette::NAVMESH_PORTAL, "portal"),
+    ] {
+        if let Some(least) = hits {
+            let points: Vec<_> = segments
+                .iter()
+                .flat_map(|&(a, b)| samples(camera, a, b, 3.0))
+                .collect();
+            let ratio = hit_ratio(&image, &points, color);
+            assert!(
+                ratio >= least,
+                "{what} colour near {:.1}% of samples",
+                ratio * 100.0
+            );
+        }
+        let (share, pixels) = Mask::around(camera, segments, 2).share_of(&image, color);
+        assert!(
+            pixels > 100 && share >= 0.98,
+            "{pixels} {what} pixels, {:.1}% near",
+            share * 100.0
+        );
+    }
+    let off = Layers {
+        navmesh: false,
+        ..prepared.layers
+    };
+    let image = screenshot::render_image(gpu, &prepared.frame, &off, W, H)
+        .unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(count_color(&image, palette::NAVMESH), 0);
+    assert_eq!(count_color(&image, palette::NAVMESH_PORTAL), 0);
+}
+
 #[test]
 fn the_navigation_mesh_is_drawn_where_the_test_projects_it() {
     let Some(gpu) = software_gpu("render navmesh") else {
@@ -315,45 +373,13 @@ fn the_navigation_mesh_is_drawn_where_the_test_projects_it() {
         borders.len(),
         portals.len()
     );
-    let camera = camera_of(&scene);
-    let mesh_only = Layers {
-        mesh: false,
-        grid: false,
-        boxes: false,
-        contacts: false,
-        samples: false,
-        navmesh: true,
-        paths: false,
-    };
-    let image = screenshot::render_image(&gpu, &prepared.frame, &mesh_only, W, H).unwrap();
-    for (segments, color, what) in [
-        (&borders, palette::NAVMESH, "border"),
-        (&portals, palette::NAVMESH_PORTAL, "portal"),
-    ] {
-        let points: Vec<_> = segments
-            .iter()
-            .flat_map(|&(a, b)| samples(&camera, a, b, 3.0))
-            .collect();
-        let ratio = hit_ratio(&image, &points, color);
-        assert!(
-            ratio >= 0.9,
-            "{what} colour near {:.1}% of samples",
-            ratio * 100.0
-        );
-        let (share, pixels) = Mask::around(&camera, segments, 2).share_of(&image, color);
-        assert!(
-            pixels > 100 && share >= 0.98,
-            "{pixels} {what} pixels, {:.1}% near",
-            share * 100.0
-        );
-    }
-    let off = Layers {
-        navmesh: false,
-        ..prepared.layers
-    };
-    let image = screenshot::render_image(&gpu, &prepared.frame, &off, W, H).unwrap();
-    assert_eq!(count_color(&image, palette::NAVMESH), 0);
-    assert_eq!(count_color(&image, palette::NAVMESH_PORTAL), 0);
+    assert_navmesh_layer(
+        &gpu,
+        &prepared,
+        &camera_of(&scene),
+        (&borders, &portals),
+        Some(0.9),
+    );
 }
 
 #[test]
@@ -399,37 +425,15 @@ fn a_crawlers_navigation_mesh_is_drawn_where_the_test_projects_it() {
     };
     let (borders, portals) = (pairs(&borders), pairs(&portals));
     assert!(borders.len() > 10 && portals.len() > 10);
-    let camera = camera_of(&scene);
-    let mesh_only = Layers {
-        mesh: false,
-        grid: false,
-        boxes: false,
-        contacts: false,
-        samples: false,
-        navmesh: true,
-        paths: false,
-    };
-    let image = screenshot::render_image(&gpu, &prepared.frame, &mesh_only, W, H).unwrap();
-    // Borders and portals overlap on screen (a fan's diagonal over a wall
-    // seen edge-on): each colour drawn, and only near its own segments.
-    for (segments, color, what) in [
-        (&borders, palette::NAVMESH, "border"),
-        (&portals, palette::NAVMESH_PORTAL, "portal"),
-    ] {
-        let (share, pixels) = Mask::around(&camera, segments, 2).share_of(&image, color);
-        assert!(
-            pixels > 100 && share >= 0.98,
-            "{pixels} {what} pixels, {:.1}% near",
-            share * 100.0
-        );
-    }
-    let off = Layers {
-        navmesh: false,
-        ..prepared.layers
-    };
-    let image = screenshot::render_image(&gpu, &prepared.frame, &off, W, H).unwrap();
-    assert_eq!(count_color(&image, palette::NAVMESH), 0);
-    assert_eq!(count_color(&image, palette::NAVMESH_PORTAL), 0);
+    // Borders and portals overlap on screen (a portal over a wall seen
+    // edge-on): each colour only near its own segments.
+    assert_navmesh_layer(
+        &gpu,
+        &prepared,
+        &camera_of(&scene),
+        (&borders, &portals),
+        None,
+    );
 }
 
 #[test]

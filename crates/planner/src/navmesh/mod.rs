@@ -183,7 +183,7 @@ pub struct WalkMesh {
     bounds: Vec<[Vec2; 2]>,
     /// Buckets of polygons by the grid cells their bounds overlap.
     grid: query::Buckets,
-    scratch: query::Scratch,
+    scratch: crate::search::Scratch,
     params: NavmeshParams,
     stats: NavmeshStats,
 }
@@ -407,7 +407,7 @@ impl WalkMesh {
             detail,
             bounds,
             grid,
-            scratch: query::Scratch::default(),
+            scratch: crate::search::Scratch::default(),
             params,
             stats: NavmeshStats {
                 build_ms: 0.0,

@@ -7,7 +7,7 @@ use glam::{Vec2, Vec3};
 
 use super::{NONE, WalkMesh, xz};
 use crate::outcome::{Answer, Reason, Status, polyline_length};
-use crate::search::{self, BinaryOpen, DenseTable, Limits, Settled, Space, Step};
+use crate::search::{self, Limits, Settled, Space, Step};
 
 /// Polygons bucketed by the square cells of a grid over the xz plane that
 /// their bounds overlap.
@@ -92,43 +92,6 @@ impl Buckets {
 
     pub(super) fn heap_bytes(&self) -> usize {
         (self.start.len() + self.items.len()) * size_of::<u32>()
-    }
-}
-
-/// One query's search records and open list.
-type Records = (DenseTable<Vec3, f64>, BinaryOpen<f64, Settled<u32>>);
-
-/// Search records kept between queries, one set per query running at
-/// once (a clone starts with none).
-#[derive(Default)]
-pub(super) struct Scratch(std::sync::Mutex<Vec<Records>>);
-
-impl Clone for Scratch {
-    fn clone(&self) -> Self {
-        Self::default()
-    }
-}
-
-impl std::fmt::Debug for Scratch {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("Scratch")
-    }
-}
-
-impl Scratch {
-    fn take(&self) -> Records {
-        self.0
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .pop()
-            .unwrap_or_default()
-    }
-
-    fn give(&self, parts: Records) {
-        self.0
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .push(parts);
     }
 }
 

@@ -35,6 +35,47 @@ pub use table::{DenseTable, HashTable, PagedTable, Record, Table};
 
 use crate::outcome::Status;
 
+/// One query's search records and open list.
+pub(crate) type Records = (DenseTable<glam::Vec3, f64>, BinaryOpen<f64, Settled<u32>>);
+
+/// Search records kept between queries over a polygon or cell mesh (the
+/// walker's and the crawler's navigation meshes: nodes are `u32`, labels
+/// the points they are entered at), one set per query running at once (a
+/// clone starts with none).
+#[derive(Default)]
+pub(crate) struct Scratch(std::sync::Mutex<Vec<Records>>);
+
+impl Clone for Scratch {
+    fn clone(&self) -> Self {
+        Self::default()
+    }
+}
+
+impl std::fmt::Debug for Scratch {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("Scratch")
+    }
+}
+
+impl Scratch {
+    /// A set of records (a new one when none is free).
+    pub(crate) fn take(&self) -> Records {
+        self.0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .pop()
+            .unwrap_or_default()
+    }
+
+    /// Gives a set back for the next query.
+    pub(crate) fn give(&self, parts: Records) {
+        self.0
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .push(parts);
+    }
+}
+
 /// A path cost: `f32` (the surface graph) or `f64`.
 pub trait Cost: Copy + PartialOrd + Add<Output = Self> {
     /// No cost.

@@ -65,7 +65,7 @@ pub struct CrawlMesh {
     portal_seg: Vec<[Vec3; 2]>,
     /// Per cell: its connected component.
     component: Vec<u32>,
-    scratch: query::Scratch,
+    scratch: crate::search::Scratch,
     /// What it holds and how long it took.
     pub stats: CrawlMeshStats,
 }
@@ -295,7 +295,7 @@ impl CrawlMesh {
             portal_to: directed.iter().map(|p| p.1).collect(),
             portal_seg: directed.iter().map(|p| p.2).collect(),
             component,
-            scratch: query::Scratch::default(),
+            scratch: crate::search::Scratch::default(),
             stats: CrawlMeshStats {
                 components,
                 ..CrawlMeshStats::default()

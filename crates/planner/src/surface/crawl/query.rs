@@ -12,39 +12,8 @@ use glam::{DMat3, DVec2, DVec3, Vec3};
 
 use super::CrawlMesh;
 use crate::outcome::{Answer, Status, polyline_length};
-use crate::search::{self, BinaryOpen, DenseTable, Limits, Settled, Space, Step};
+use crate::search::{self, Limits, Settled, Space, Step};
 use crate::surface::{SurfaceModel, SurfaceOptions};
-
-/// One query's search records and open list.
-type Records = (DenseTable<Vec3, f64>, BinaryOpen<f64, Settled<u32>>);
-
-/// Search records kept between queries, one set per query running at
-/// once.
-#[derive(Default)]
-pub(super) struct Scratch(std::sync::Mutex<Vec<Records>>);
-
-impl std::fmt::Debug for Scratch {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("Scratch")
-    }
-}
-
-impl Scratch {
-    fn take(&self) -> Records {
-        self.0
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .pop()
-            .unwrap_or_default()
-    }
-
-    fn give(&self, parts: Records) {
-        self.0
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner)
-            .push(parts);
-    }
-}
 
 /// The point of segment `a..b` on the shortest way from `p` to `q`
 /// through it (the segment's line unfolded between them).
