@@ -7,7 +7,7 @@ use glam::{Vec2, Vec3};
 
 use super::{NONE, WalkMesh, xz};
 use crate::outcome::{Answer, Reason, Status, polyline_length};
-use crate::search::{self, Limits, Settled, Space, Step};
+use crate::search::{Space, Step};
 
 /// Polygons bucketed by the square cells of a grid over the xz plane that
 /// their bounds overlap.
@@ -284,29 +284,15 @@ impl WalkMesh {
             goal: g.point,
             goal_polygon: g.polygon,
         };
-        let (mut table, mut open) = self.scratch.take();
-        table.reset(self.polygon_count());
-        open.clear();
-        let limits = Limits {
-            budget: node_budget,
-            partial: false,
-        };
-        let outcome = search::run::<_, _, _, Settled<u32>>(
+        let (outcome, chain) = self.scratch.search(
             &mut space,
-            &mut table,
-            &mut open,
+            self.polygon_count(),
             (s.polygon, s.point),
-            &limits,
+            node_budget,
         );
         path.expanded = outcome.expanded;
         path.status = outcome.status;
-        let chain: Option<Vec<u32>> = outcome.end.map(|end| {
-            search::walk_back(&mut table, end)
-                .into_iter()
-                .map(|(p, _)| p)
-                .collect()
-        });
-        self.scratch.give((table, open));
+        let chain: Option<Vec<u32>> = chain.map(|c| c.into_iter().map(|(p, _)| p).collect());
         let Some(chain) = chain else {
             return finish(path);
         };

@@ -59,7 +59,7 @@ impl std::fmt::Debug for Scratch {
 
 impl Scratch {
     /// A set of records (a new one when none is free).
-    pub(crate) fn take(&self) -> Records {
+    fn take(&self) -> Records {
         self.0
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)
@@ -67,8 +67,38 @@ impl Scratch {
             .unwrap_or_default()
     }
 
+    /// A* over `space` (nodes `0..nodes`, eager) from `start` within
+    /// `budget` expansions, on a pooled set of records: how it ended, and
+    /// the path's nodes with the points they were entered at when it
+    /// found one.
+    pub(crate) fn search<S>(
+        &self,
+        space: &mut S,
+        nodes: usize,
+        start: (u32, glam::Vec3),
+        budget: usize,
+    ) -> (Outcome<u32>, Option<Vec<(u32, glam::Vec3)>>)
+    where
+        S: Space<Node = u32, Label = glam::Vec3, Cost = f64>,
+    {
+        let (mut table, mut open) = self.take();
+        table.reset(nodes);
+        open.clear();
+        let limits = Limits {
+            budget,
+            partial: false,
+        };
+        let outcome = run::<_, _, _, Settled<u32>>(space, &mut table, &mut open, start, &limits);
+        let chain = outcome
+            .end
+            .filter(|_| outcome.status == Status::Found)
+            .map(|end| walk_back(&mut table, end));
+        self.give((table, open));
+        (outcome, chain)
+    }
+
     /// Gives a set back for the next query.
-    pub(crate) fn give(&self, parts: Records) {
+    fn give(&self, parts: Records) {
         self.0
             .lock()
             .unwrap_or_else(std::sync::PoisonError::into_inner)

@@ -12,7 +12,7 @@ use glam::{DMat3, DVec2, DVec3, Vec3};
 
 use super::CrawlMesh;
 use crate::outcome::{Answer, Status, polyline_length};
-use crate::search::{self, Limits, Settled, Space, Step};
+use crate::search::{Space, Step};
 use crate::surface::{SurfaceModel, SurfaceOptions};
 
 /// The point of segment `a..b` on the shortest way from `p` to `q`
@@ -223,25 +223,9 @@ impl SurfaceModel<'_> {
             goal: g,
             goal_cell: gc,
         };
-        let (mut table, mut open) = mesh.scratch.take();
-        table.reset(mesh.corners.len());
-        open.clear();
-        let limits = Limits {
-            budget: options.node_budget,
-            partial: false,
-        };
-        let outcome = search::run::<_, _, _, Settled<u32>>(
-            &mut space,
-            &mut table,
-            &mut open,
-            (sc, s),
-            &limits,
-        );
-        let chain = outcome
-            .end
-            .filter(|_| outcome.status == Status::Found)
-            .map(|end| search::walk_back(&mut table, end));
-        mesh.scratch.give((table, open));
+        let (outcome, chain) =
+            mesh.scratch
+                .search(&mut space, mesh.corners.len(), (sc, s), options.node_budget);
         let (waypoints, faces) = self.unfolded_funnel(mesh, &chain?, s, g);
         Some((waypoints, faces, outcome.expanded))
     }

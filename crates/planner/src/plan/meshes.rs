@@ -1,0 +1,155 @@
+//! The planner's navigation meshes: attaching a walker's (Recast's, read
+//! from or saved with the octree) or a crawler's, and trying them before
+//! the surface graph.
+
+use std::time::Instant;
+
+use glam::Vec3;
+
+use super::{CacheUse, Model, NAVMESH_PUSH, NAVMESH_ROUNDS, PlanError, Planner};
+use crate::character::Role;
+use crate::navmesh::{WalkMesh, WalkerMeshes};
+use crate::outcome::{Answer, Status};
+use crate::store::{self, StoreError};
+use crate::surface::{CrawlMesh, DEFAULT_WALK_SNAP, SurfaceModel, SurfaceOptions};
+
+impl<'s> Planner<'s> {
+    /// Walkers: builds the navigation meshes ([`WalkMesh`]) that queries
+    /// try before the surface graph, and notes their time, polygons and
+    /// bytes in [`Planner::setup`]: the meshes of [`WalkerMeshes`] (up to
+    /// two), and the faces' edge walk that lays their paths
+    /// ([`SurfaceModel::prepare_drape`], in the time and bytes). A query
+    /// takes the first mesh's path laid on the faces
+    /// ([`SurfaceModel::lay_checked`]: where the box meets a wall,
+    /// the corners move out of their bends, [`NAVMESH_PUSH`] at a time, up
+    /// to [`NAVMESH_ROUNDS`] times), else the second mesh's, else the
+    /// surface graph's. With a saved octree the meshes are read from it
+    /// when they are this walker's (same sizes and forbidden objects),
+    /// else built and saved with it ([`Setup::navmesh_cache`](super::Setup::navmesh_cache)). Crawlers
+    /// get their own mesh instead ([`CrawlMesh`], built each time).
+    /// Returns whether the planner has meshes (walkers and crawlers).
+    ///
+    /// # Errors
+    /// [`PlanError::Navmesh`] when a mesh cannot be built;
+    /// [`PlanError::Store`] when the saved octree's meshes are damaged or
+    /// the file cannot be written.
+    pub fn attach_navmesh(&mut self) -> Result<bool, PlanError> {
+        if self.character.role == Role::Crawl {
+            return Ok(self.attach_crawl_mesh());
+        }
+        if self.character.role != Role::Walk {
+            return Ok(false);
+        }
+        let clock = Instant::now();
+        // The saved octree's meshes when they are this walker's.
+        let saved = self.stored_navmesh.take();
+        let had_meshes = saved.is_some();
+        let stored = match (saved, &self.saved_at) {
+            (Some(saved), Some(path)) => {
+                WalkerMeshes::from_saved(saved, self.scene, &self.character).map_err(|e| {
+                    StoreError::Bad {
+                        path: path.clone(),
+                        message: e.to_string(),
+                    }
+                })?
+            }
+            _ => None,
+        };
+        let read = stored.is_some();
+        let walker = match stored {
+            Some(walker) => walker,
+            None => WalkerMeshes::build(self.scene, &self.character)?,
+        };
+        let ground = match &mut self.model {
+            Model::Surface(model) => model.prepare_drape(),
+            Model::Flight(..) => 0,
+        };
+        self.setup.navmesh_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
+        self.setup.navmesh_cache = Some(match (&self.saved_at, read, had_meshes) {
+            (None, ..) => CacheUse::Built,
+            (Some(_), true, _) => CacheUse::Hit,
+            (Some(_), false, true) => CacheUse::Rebuilt,
+            (Some(_), false, false) => CacheUse::Written,
+        });
+        if let (Some(path), false) = (&self.saved_at, read) {
+            let write = Instant::now();
+            let saved = walker.to_saved();
+            store::save(path, &self.header, self.tree(), None, Some(&saved))?;
+            let ms = write.elapsed().as_secs_f64() * 1e3;
+            self.setup.store_write_ms = Some(self.setup.store_write_ms.unwrap_or(0.0) + ms);
+        }
+        let meshes = walker.meshes;
+        self.setup.navmesh_polygons = Some(meshes.iter().map(WalkMesh::polygon_count).sum());
+        self.setup.navmesh_bytes =
+            Some(meshes.iter().map(WalkMesh::heap_bytes).sum::<usize>() + ground);
+        self.navmesh = meshes;
+        Ok(true)
+    }
+
+    /// Crawlers: builds the navigation mesh ([`CrawlMesh`]) queries try
+    /// before the surface graph, and notes its time, cells and bytes in
+    /// [`Planner::setup`]. It is built each time (not saved with an
+    /// octree yet). A query takes the mesh's path when it passes
+    /// [`SurfaceModel::check_path`], else the graph's.
+    fn attach_crawl_mesh(&mut self) -> bool {
+        let Model::Surface(model) = &self.model else {
+            return false;
+        };
+        let Some(mesh) = model.build_crawl_mesh() else {
+            return false;
+        };
+        self.setup.navmesh_ms = Some(mesh.stats.build_ms);
+        self.setup.navmesh_cache = Some(CacheUse::Built);
+        self.setup.navmesh_polygons = Some(mesh.stats.cells);
+        self.setup.navmesh_bytes = Some(mesh.stats.bytes);
+        self.crawl_mesh = Some(mesh);
+        true
+    }
+
+    /// Crawlers: the navigation mesh, when attached.
+    #[must_use]
+    pub fn crawl_mesh(&self) -> Option<&CrawlMesh> {
+        self.crawl_mesh.as_ref()
+    }
+
+    /// The navigation meshes, when attached: eroded by the footprint's
+    /// half width, then by its half diagonal.
+    #[must_use]
+    pub fn navmeshes(&self) -> &[WalkMesh] {
+        &self.navmesh
+    }
+
+    /// The first navigation mesh's path that passes the check (a walker's
+    /// laid on the faces), with the milliseconds its check took; `None`
+    /// without meshes or where none does. `clock` started with the query.
+    pub(super) fn plan_on_meshes(
+        &self,
+        model: &SurfaceModel<'s>,
+        (s, g): (Vec3, Vec3),
+        options: &SurfaceOptions,
+        clock: Instant,
+    ) -> Option<(Answer, f64)> {
+        let snap = options.snap.unwrap_or(DEFAULT_WALK_SNAP);
+        for mesh in &self.navmesh {
+            let found = mesh.find_path(s, g, snap, options.node_budget);
+            if found.status != Status::Found {
+                continue;
+            }
+            if let Some((mut laid, check_ms)) =
+                model.lay_checked(&found.waypoints, NAVMESH_PUSH, NAVMESH_ROUNDS)
+            {
+                laid.start_snap = laid.waypoints[0].distance(s);
+                laid.goal_snap = laid.waypoints[laid.waypoints.len() - 1].distance(g);
+                laid.expanded = found.expanded;
+                laid.plan_ms = clock.elapsed().as_secs_f64() * 1e3 - check_ms;
+                return Some((laid, check_ms));
+            }
+        }
+        let mut path = model.plan_on_crawl_mesh(self.crawl_mesh.as_ref()?, s, g, options)?;
+        let check = Instant::now();
+        model.check_path(&path).ok()?;
+        let check_ms = check.elapsed().as_secs_f64() * 1e3;
+        path.plan_ms = clock.elapsed().as_secs_f64() * 1e3 - check_ms;
+        Some((path, check_ms))
+    }
+}
