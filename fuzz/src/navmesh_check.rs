@@ -100,15 +100,22 @@ fn walker_mesh(scene: &octree_core::Scene, data: &[u8]) {
     let Ok(mesh) = WalkMesh::build(scene, &walker, &forbidden) else {
         return;
     };
-    check_polygons(&mesh);
-    let local = |i: usize| {
-        scene.to_local(DVec3::new(
-            -1.0 + 12.0 * word_at(data, i),
-            -1.0 + 6.0 * word_at(data, i + 2),
-            -1.0 + 12.0 * word_at(data, i + 4),
-        ))
-    };
-    let (start, goal) = (local(6), local(12));
+    check_polygons(&mesh, false);
+    let (_, start, goal) = character_and_ends(scene, data, Role::Walk);
+    // The same in tiles of 4 to 51 cells, joined across their edges
+    // (where the tiles split an edge, its two sides' corners meet in the
+    // ground plane, at heights of their own).
+    if let Ok(params) = planner::navmesh::NavmeshParams::for_character(&walker) {
+        let tile = 4 + (data.len() % 48) as u16;
+        if let Ok(tiled) = WalkMesh::build_tiled(scene, &params, &forbidden, tile) {
+            check_polygons(&tiled, true);
+            let found = tiled.find_path(start, goal, byte(18) / 64.0, 10_000);
+            assert!(found.waypoints.iter().all(|p| p.is_finite()));
+            if found.status == Status::Found {
+                assert_length_is_its_legs(&found);
+            }
+        }
+    }
     let found = mesh.find_path(start, goal, byte(18) / 64.0, 10_000);
     assert!(found.waypoints.iter().all(|p| p.is_finite()));
     if found.status != Status::Found {
@@ -191,15 +198,23 @@ fn navmesh_scene(data: &[u8]) -> Option<octree_core::Scene> {
 }
 
 /// Every polygon of `mesh` has 3 or more corners and shares the edge it
-/// links across with the polygon there.
-fn check_polygons(mesh: &planner::navmesh::WalkMesh) {
+/// links across with the polygon there: the same corners, or with
+/// `ground_plane` the same corners' x and z.
+fn check_polygons(mesh: &planner::navmesh::WalkMesh, ground_plane: bool) {
+    let flat = |v: Vec3| {
+        if ground_plane {
+            Vec3::new(v.x, 0.0, v.z)
+        } else {
+            v
+        }
+    };
     for p in 0..mesh.polygon_count() {
-        let ring: Vec<Vec3> = mesh.polygon(p).collect();
+        let ring: Vec<Vec3> = mesh.polygon(p).map(flat).collect();
         let n = ring.len();
         assert!(n >= 3, "polygon {p} has {n} corners");
         for (k, q) in mesh.neighbours(p).enumerate() {
             let Some(q) = q else { continue };
-            let back: Vec<Vec3> = mesh.polygon(q as usize).collect();
+            let back: Vec<Vec3> = mesh.polygon(q as usize).map(flat).collect();
             let (a, c) = (ring[k], ring[(k + 1) % n]);
             assert!(
                 back.contains(&a) && back.contains(&c),

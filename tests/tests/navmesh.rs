@@ -8,7 +8,7 @@
 use glam::DVec3;
 use octree_core::{LoadOptions, UpAxis, load};
 use planner::forbidden::ForbiddenSet;
-use planner::navmesh::WalkMesh;
+use planner::navmesh::{NavmeshParams, WalkMesh};
 use planner::outcome::Status;
 
 #[test]
@@ -85,6 +85,86 @@ fn dungeon_mesh_and_paths_match_recast_and_detour() {
         "{} {}",
         ratios[0],
         at(1.0)
+    );
+}
+
+/// Dungeon built in tiles of 64 cells (4 x 6 tiles, Recast's tiled
+/// build, joined across the tile edges) answers Detour's rows as the mesh
+/// of one tile does: every complete row found, every partial one
+/// `unreachable`, lengths near Detour's; each link has its way back over
+/// the same stretch of edge; and the build is the same on 1 and 2
+/// threads.
+#[test]
+fn dungeon_in_tiles_answers_as_one_tile() {
+    let Some(assets) = tests::shared_assets() else {
+        return;
+    };
+    let recast = assets.join("recast");
+    let options = LoadOptions {
+        up: UpAxis::Y,
+        cancel: None,
+    };
+    let scene = load(recast.join("dungeon.obj"), &options).unwrap_or_else(|e| panic!("{e}"));
+    let profiles = tests::profiles();
+    let agent = profiles.get("recast-agent").unwrap();
+    let params = NavmeshParams::for_character(agent).unwrap();
+    let none = ForbiddenSet::resolve(&scene, &[]);
+    let build = |threads: usize| {
+        tests::pool(threads)
+            .install(|| WalkMesh::build_tiled(&scene, &params, &none, 64))
+            .unwrap_or_else(|e| panic!("{e}"))
+    };
+    let mesh = build(2);
+    let one = build(1);
+    assert_eq!(mesh.polygon_count(), one.polygon_count());
+    for p in 0..mesh.polygon_count() {
+        assert!(mesh.polygon(p).eq(one.polygon(p)), "polygon {p}");
+        assert!(mesh.neighbours(p).eq(one.neighbours(p)), "links of {p}");
+        assert_eq!(mesh.detail_triangles(p), one.detail_triangles(p));
+    }
+    // Links both ways, over edges that meet in the ground plane.
+    let xz = |v: glam::Vec3| glam::Vec2::new(v.x, v.z);
+    for p in 0..mesh.polygon_count() {
+        let ring: Vec<_> = mesh.polygon(p).collect();
+        for (k, q) in mesh.neighbours(p).enumerate() {
+            let Some(q) = q else { continue };
+            let (a, b) = (xz(ring[k]), xz(ring[(k + 1) % ring.len()]));
+            let back: Vec<_> = mesh.polygon(q as usize).collect();
+            let found = mesh.neighbours(q as usize).enumerate().any(|(j, r)| {
+                let (c, d) = (xz(back[j]), xz(back[(j + 1) % back.len()]));
+                r == Some(p as u32) && a.distance(d) < 1e-3 && b.distance(c) < 1e-3
+            });
+            assert!(found, "polygon {p} edge {k} -> {q} has no way back");
+        }
+    }
+    let rows = std::fs::read_to_string(recast.join("detour_dungeon.csv")).unwrap();
+    let mut ratios = Vec::new();
+    for line in rows
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+    {
+        let f: Vec<&str> = line.split(',').collect();
+        let n: Vec<f64> = f[..6].iter().map(|x| x.parse().unwrap()).collect();
+        let start = scene.to_local(DVec3::new(n[0], n[1], n[2]));
+        let goal = scene.to_local(DVec3::new(n[3], n[4], n[5]));
+        let path = mesh.find_path(start, goal, 1.0, 4096);
+        if f[6] == "complete" {
+            assert_eq!(path.status, Status::Found, "{line}: {path:?}");
+            ratios.push(path.length.unwrap() / f[7].parse::<f64>().unwrap());
+        } else {
+            assert_eq!(path.status, Status::Unreachable, "{line}: {path:?}");
+        }
+    }
+    ratios.sort_by(f64::total_cmp);
+    let at = |q: f64| ratios[((ratios.len() - 1) as f64 * q) as usize];
+    // One tile's figures: median within 1e-3, 5th to 95th percentile
+    // within 1 %; the tiles' edges add polygons and so corridors.
+    assert!((at(0.5) - 1.0).abs() < 2e-3, "median {}", at(0.5));
+    assert!(
+        at(0.95) < 1.015 && at(0.05) > 0.985,
+        "{} {}",
+        at(0.05),
+        at(0.95)
     );
 }
 

@@ -9,7 +9,7 @@
 //! | 8 | magic number [`MAGIC`] |
 //! | 4 | format version [`FORMAT_VERSION`] |
 //! | 8 | body length `n` |
-//! | `n` | body: postcard of the [`StoreHeader`] and of the octree's shape (root, depth, payload kind, array lengths), then the arrays as raw little-endian numbers (the gray leaves as keys, or as 4x4x4 block indices and masks; payload; samples); then the free leaves' components (flight builds; a postcard shape, then raw arrays) or a zero byte; then a walker's navigation meshes (postcard of a [`SavedNavmesh`]) or a zero byte |
+//! | `n` | body: postcard of the [`StoreHeader`] and of the octree's shape (root, depth, payload kind, array lengths), then the arrays as raw little-endian numbers (the gray leaves as keys, or as 4x4x4 block indices and masks; payload; samples); then the free leaves' components (flight builds; a postcard shape, then raw arrays) or a zero byte; then a walker's navigation meshes or a crawler's (postcard of a [`SavedNavmesh`]) or a zero byte |
 //! | 8 | FNV-1a 64 of everything before, taken a 64-bit word at a time |
 //!
 //! The checksum catches any single changed word, so any flipped byte
@@ -34,7 +34,7 @@ use crate::navmesh::SavedNavmesh;
 pub const MAGIC: [u8; 8] = *b"OCTPLAN\x1a";
 
 /// The layout version this planner writes and reads.
-pub const FORMAT_VERSION: u32 = 4;
+pub const FORMAT_VERSION: u32 = 5;
 
 const PREFIX: usize = 8 + 4 + 8;
 

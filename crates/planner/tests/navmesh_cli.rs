@@ -84,7 +84,8 @@ fn profiles(dir: &Path) -> String {
     let text = "[characters.walker]\nrole = \"walk\"\nsize = [0.6, 1.8, 0.6]\nmax_step = 0.3\n\
                 [characters.wide]\nrole = \"walk\"\nsize = [1.0, 1.8, 1.0]\nmax_step = 0.3\n\
                 [characters.bird]\nrole = \"fly\"\nsize = [0.5, 0.5, 0.5]\n\
-                [characters.gecko]\nrole = \"crawl\"\nsize = [0.25, 0.25, 0.25]\n";
+                [characters.gecko]\nrole = \"crawl\"\nsize = [0.25, 0.25, 0.25]\n\
+                [characters.beetle]\nrole = \"crawl\"\nsize = [0.4, 0.4, 0.4]\n";
     let path = dir.join("characters.toml");
     std::fs::write(&path, text).unwrap();
     path.display().to_string()
@@ -212,6 +213,72 @@ fn saved_meshes_are_read_back_rebuilt_and_written() {
     assert_eq!(second["waypoints"], fresh["waypoints"]);
 }
 
+/// A crawler's mesh saved by `build --navmesh` answers as the one built
+/// in place; another crawler's size rebuilds it; one with a portal to no
+/// cell is refused naming the file.
+#[test]
+fn a_crawlers_saved_mesh_is_read_back_and_checked() {
+    let dir = tempfile::tempdir().unwrap();
+    let (scene, profiles) = (scene(dir.path()), profiles(dir.path()));
+    let fresh = plan(&scene, &profiles, "gecko", &[]);
+    assert_eq!(fresh["navmesh"], true, "{fresh}");
+    let file = dir.path().join("gecko.oct");
+    let name = file.display().to_string();
+    let built = ok_json(&[
+        "build",
+        &scene,
+        "--profiles",
+        &profiles,
+        "--character",
+        "gecko",
+        "--navmesh",
+        "--out",
+        &name,
+        "--json",
+    ]);
+    assert_eq!(
+        built["navmesh"]["polygons"],
+        fresh["setup"]["navmesh_polygons"]
+    );
+    let read = plan(&scene, &profiles, "gecko", &["--octree", &name]);
+    assert_eq!(read["setup"]["navmesh_cache"], "hit", "{read}");
+    assert_eq!(read["waypoints"], fresh["waypoints"]);
+    assert_eq!(
+        read["setup"]["navmesh_bytes"],
+        fresh["setup"]["navmesh_bytes"]
+    );
+    let beetle = plan(&scene, &profiles, "beetle", &["--octree", &name]);
+    assert_eq!(beetle["setup"]["navmesh_cache"], "rebuilt", "{beetle}");
+    let again = plan(&scene, &profiles, "beetle", &["--octree", &name]);
+    assert_eq!(again["setup"]["navmesh_cache"], "hit");
+    assert_eq!(again["waypoints"], beetle["waypoints"]);
+    let gecko = plan(&scene, &profiles, "gecko", &["--octree", &name]);
+    assert_eq!(gecko["setup"]["navmesh_cache"], "rebuilt");
+
+    // A portal to a cell that does not exist, checksum right.
+    let stored = planner::store::read(&file).unwrap();
+    let parts = stored.parts(12).unwrap();
+    let mut navmesh = parts.navmesh.unwrap();
+    let crawl = navmesh.crawl.as_mut().unwrap();
+    crawl.portal_to[0] = u32::MAX;
+    let bytes = planner::store::encode(&stored.header, &parts.tree, None, Some(&navmesh)).unwrap();
+    std::fs::write(&file, bytes).unwrap();
+    let e = one_error(&[
+        "plan",
+        &scene,
+        "--profiles",
+        &profiles,
+        "--character",
+        "gecko",
+        "--from=-8,0,0",
+        "--to=8,0,0.5",
+        "--navmesh",
+        "--octree",
+        &name,
+    ]);
+    assert!(e.contains(&name) && e.contains("portal"), "{e}");
+}
+
 #[test]
 fn bad_requests_and_damaged_meshes_are_one_line_errors() {
     let dir = tempfile::tempdir().unwrap();
@@ -227,7 +294,17 @@ fn bad_requests_and_damaged_meshes_are_one_line_errors() {
         "bird",
         "--navmesh",
     ]);
-    assert!(e.contains("\"bird\" is not a walker"), "{e}");
+    assert!(e.contains("\"bird\" flies"), "{e}");
+    let e = one_error(&[
+        "build",
+        &scene,
+        "--profiles",
+        &profiles,
+        "--character",
+        "gecko",
+        "--navmesh",
+    ]);
+    assert!(e.contains("needs --out"), "{e}");
 
     // A mesh whose link names a polygon that does not exist, in a file
     // whose checksum is right: refused when it is read, naming the file.

@@ -21,6 +21,7 @@
 
 mod query;
 mod saved;
+mod tiles;
 mod walker;
 
 pub use saved::{RawWalkMesh, SavedNavmesh};
@@ -31,8 +32,8 @@ use std::time::Instant;
 use glam::{UVec3, Vec2, Vec3, Vec3A};
 use octree_core::Scene;
 use rerecast::{
-    AreaType, BuildContoursFlags, CompactHeightfield, DetailNavmesh, HeightfieldBuilder,
-    PolygonNavmesh, RegionId, TriMesh,
+    Aabb3d, AreaType, BuildContoursFlags, CompactHeightfield, DetailNavmesh, HeightfieldBuilder,
+    PolygonNavmesh, RegionId, RegionVertexId, TriMesh,
 };
 
 use crate::character::Character;
@@ -40,6 +41,9 @@ use crate::forbidden::ForbiddenSet;
 
 /// "No polygon" in a link slot.
 const NONE: u32 = u32::MAX;
+
+/// "Not on a tile's outer edge" in a corner slot's side.
+const NO_SIDE: u8 = u8::MAX;
 
 /// Why a navigation mesh could not be built.
 #[derive(Debug, thiserror::Error)]
@@ -233,86 +237,46 @@ impl WalkMesh {
         let clock = Instant::now();
         let params = *params;
         params.check()?;
-        let mut trimesh = TriMesh {
-            vertices: scene.positions().iter().map(|&p| Vec3A::from(p)).collect(),
-            indices: scene
-                .triangles()
-                .iter()
-                .map(|&t| UVec3::from_array(t))
-                .collect(),
-            area_types: vec![AreaType::NOT_WALKABLE; scene.triangles().len()],
-        };
-        trimesh.mark_walkable_triangles(params.max_slope);
-        for (area, object) in trimesh.area_types.iter_mut().zip(scene.triangle_objects()) {
-            if forbidden.contains(object.0 as usize) {
-                *area = AreaType::NOT_WALKABLE;
-            }
-        }
+        let trimesh = walkable_trimesh(scene, &params, forbidden);
         let aabb = trimesh.compute_aabb().ok_or(NavmeshError::EmptyScene)?;
-        let stage = |stage: &'static str| {
-            move |e: &dyn std::fmt::Display| NavmeshError::Stage {
-                stage,
-                message: e.to_string(),
-            }
-        };
-        let cells = |metres: f32, cell: f32, round: fn(f32) -> f32| {
-            u16::try_from(round(metres / cell) as i64).map_err(|_| NavmeshError::Stage {
-                stage: "heightfield",
-                message: format!("{metres} m is over 65,535 cells of {cell} m"),
-            })
-        };
-        let walkable_height = cells(params.height, params.cell_height, f32::ceil)?;
-        let walkable_climb = cells(params.climb, params.cell_height, f32::floor)?;
-        let walkable_radius = cells(params.radius, params.cell_size, f32::ceil)?;
-        let mut heightfield = HeightfieldBuilder {
-            aabb,
-            cell_size: params.cell_size,
-            cell_height: params.cell_height,
-        }
-        .build()
-        .map_err(|e| stage("heightfield")(&e))?;
-        heightfield
-            .rasterize_triangles(&trimesh, walkable_climb)
-            .map_err(|e| stage("rasterize")(&e))?;
-        heightfield.filter_low_hanging_walkable_obstacles(walkable_climb);
-        heightfield.filter_ledge_spans(walkable_height, walkable_climb);
-        heightfield.filter_walkable_low_height_spans(walkable_height);
-        let mut compact = heightfield
-            .into_compact(walkable_height, walkable_climb)
-            .map_err(|e| stage("compact")(&e))?;
-        compact.erode_walkable_area(walkable_radius);
-        compact.build_distance_field();
-        // Recast demo's region sizes (8 and 20 cells a side), no border (one
-        // tile).
-        compact
-            .build_regions(0, 8 * 8, 20 * 20)
-            .map_err(|e| stage("regions")(&e))?;
-        let max_edge = cells(12.0 * params.radius / 0.6, params.cell_size, f32::floor)?;
-        let contours =
-            compact.build_contours(params.edge_error, max_edge, BuildContoursFlags::default());
-        let polygons = contours
-            .into_polygon_mesh(6)
-            .map_err(|e| stage("polygons")(&e))?;
-        // Without a detail mesh a polygon's height is its corners' mean.
-        // The port's detail stage unwraps in places where Recast's C++ logs
-        // and goes on: a panic there (past the case `detail_is_safe` rules
-        // out) costs the heights, not the build. (A fuzz run aborts on the
-        // panic before it unwinds, so it still reports such inputs.)
-        let detail = if detail_is_safe(&polygons, &compact) {
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                DetailNavmesh::new(
-                    &polygons,
-                    &compact,
-                    params.cell_size * 6.0,
-                    params.cell_height,
-                )
-            }))
-            .unwrap_or_else(|_| Ok(DetailNavmesh::default()))
-            .map_err(|e| stage("detail")(&e))?
+        let voxels = Voxels::new(&params)?;
+        let across = |extent: f32| (extent / params.cell_size + 0.5) as u64;
+        let wide = across(aabb.max.x - aabb.min.x).max(across(aabb.max.z - aabb.min.z));
+        let mut mesh = if wide > u64::from(SOLO_CELLS) {
+            tiles::build(&trimesh, aabb, &params, &voxels, TILE_CELLS)?
         } else {
-            DetailNavmesh::default()
+            let (polygons, detail) = voxels.polygons(&trimesh, aabb, &params, 0)?;
+            Self::from_recast(&polygons, &detail, params)
         };
-        let mut mesh = Self::from_recast(&polygons, &detail, params);
+        mesh.stats.build_ms = clock.elapsed().as_secs_f64() * 1e3;
+        Ok(mesh)
+    }
+
+    /// [`WalkMesh::build_with`] in square tiles of `tile_cells` cells a
+    /// side (Recast's tiled build: each tile voxelised with a border of
+    /// the radius and 3 cells, on the rayon pool), the tiles' polygons
+    /// joined into one mesh across the tile edges. `build_with` does this
+    /// with tiles of 256 cells for a scene over 512 cells across, where
+    /// one tile's regions cost far more than its tiles' together.
+    ///
+    /// # Errors
+    /// As [`WalkMesh::build_with`], with [`NavmeshError::BadParams`] for
+    /// `tile_cells` 0.
+    pub fn build_tiled(
+        scene: &Scene,
+        params: &NavmeshParams,
+        forbidden: &ForbiddenSet,
+        tile_cells: u16,
+    ) -> Result<Self, NavmeshError> {
+        let clock = Instant::now();
+        if tile_cells == 0 {
+            return Err(NavmeshError::BadParams("tiles of 0 cells".into()));
+        }
+        params.check()?;
+        let trimesh = walkable_trimesh(scene, params, forbidden);
+        let aabb = trimesh.compute_aabb().ok_or(NavmeshError::EmptyScene)?;
+        let voxels = Voxels::new(params)?;
+        let mut mesh = tiles::build(&trimesh, aabb, params, &voxels, tile_cells)?;
         mesh.stats.build_ms = clock.elapsed().as_secs_f64() * 1e3;
         Ok(mesh)
     }
@@ -333,30 +297,9 @@ impl WalkMesh {
                     )
             })
             .collect();
-        let count = poly.polygon_count();
-        let (start, corners, links) = rings(poly, &vertices);
-        let mut detail_start = vec![0u32];
-        let mut triangles = Vec::new();
-        for sub in detail.meshes.iter().take(count) {
-            let verts =
-                &detail.vertices[sub.base_vertex_index as usize..][..sub.vertex_count as usize];
-            let tris = &detail.triangles[sub.base_triangle_index as usize..]
-                [..sub.triangle_count as usize];
-            triangles.extend(tris.iter().map(|t| t.map(|i| verts[usize::from(i)])));
-            detail_start.push(triangles.len() as u32);
-        }
-        detail_start.resize(count + 1, triangles.len() as u32);
-        Self::assemble(
-            Rings {
-                vertices,
-                start,
-                corners,
-                links,
-            },
-            detail_start,
-            triangles,
-            params,
-        )
+        let (rings, _) = rings(poly, vertices);
+        let (detail_start, triangles) = detail_rows(detail, poly.polygon_count());
+        Self::assemble(rings, detail_start, triangles, params)
     }
 
     /// The mesh of polygons `rings` with detail triangles `detail` (polygon
@@ -489,6 +432,138 @@ impl WalkMesh {
     }
 }
 
+/// Scenes up to this many cells across are built as one tile (as
+/// Recast's "solo" mesh); wider ones in tiles of [`TILE_CELLS`].
+const SOLO_CELLS: u16 = 512;
+
+/// The side of a tile, in cells, where a scene is built in tiles.
+const TILE_CELLS: u16 = 256;
+
+/// The scene's triangles as Recast takes them: faces within `max_slope`
+/// walkable, unless a forbidden object's.
+fn walkable_trimesh(scene: &Scene, params: &NavmeshParams, forbidden: &ForbiddenSet) -> TriMesh {
+    let mut trimesh = TriMesh {
+        vertices: scene.positions().iter().map(|&p| Vec3A::from(p)).collect(),
+        indices: scene
+            .triangles()
+            .iter()
+            .map(|&t| UVec3::from_array(t))
+            .collect(),
+        area_types: vec![AreaType::NOT_WALKABLE; scene.triangles().len()],
+    };
+    trimesh.mark_walkable_triangles(params.max_slope);
+    for (area, object) in trimesh.area_types.iter_mut().zip(scene.triangle_objects()) {
+        if forbidden.contains(object.0 as usize) {
+            *area = AreaType::NOT_WALKABLE;
+        }
+    }
+    trimesh
+}
+
+/// A build's agent figures in cells (Recast's `walkable*` settings).
+struct Voxels {
+    height: u16,
+    climb: u16,
+    radius: u16,
+    max_edge: u16,
+}
+
+impl Voxels {
+    fn new(params: &NavmeshParams) -> Result<Self, NavmeshError> {
+        let cells = |metres: f32, cell: f32, round: fn(f32) -> f32| {
+            u16::try_from(round(metres / cell) as i64).map_err(|_| NavmeshError::Stage {
+                stage: "heightfield",
+                message: format!("{metres} m is over 65,535 cells of {cell} m"),
+            })
+        };
+        Ok(Self {
+            height: cells(params.height, params.cell_height, f32::ceil)?,
+            climb: cells(params.climb, params.cell_height, f32::floor)?,
+            radius: cells(params.radius, params.cell_size, f32::ceil)?,
+            max_edge: cells(12.0 * params.radius / 0.6, params.cell_size, f32::floor)?,
+        })
+    }
+
+    /// Recast's pipeline over the heightfield of bounds `aabb` (a tile's
+    /// with a `border` of cells round it, or the scene's with none):
+    /// the polygons and their detail mesh.
+    fn polygons(
+        &self,
+        trimesh: &TriMesh,
+        aabb: Aabb3d,
+        params: &NavmeshParams,
+        border: u16,
+    ) -> Result<(PolygonNavmesh, DetailNavmesh), NavmeshError> {
+        let stage = |stage: &'static str| {
+            move |e: &dyn std::fmt::Display| NavmeshError::Stage {
+                stage,
+                message: e.to_string(),
+            }
+        };
+        let mut heightfield = HeightfieldBuilder {
+            aabb,
+            cell_size: params.cell_size,
+            cell_height: params.cell_height,
+        }
+        .build()
+        .map_err(|e| stage("heightfield")(&e))?;
+        heightfield
+            .rasterize_triangles(trimesh, self.climb)
+            .map_err(|e| stage("rasterize")(&e))?;
+        heightfield.filter_low_hanging_walkable_obstacles(self.climb);
+        heightfield.filter_ledge_spans(self.height, self.climb);
+        heightfield.filter_walkable_low_height_spans(self.height);
+        let mut compact = heightfield
+            .into_compact(self.height, self.climb)
+            .map_err(|e| stage("compact")(&e))?;
+        compact.erode_walkable_area(self.radius);
+        compact.build_distance_field();
+        // Recast demo's region sizes (8 and 20 cells a side).
+        compact
+            .build_regions(border, 8 * 8, 20 * 20)
+            .map_err(|e| stage("regions")(&e))?;
+        let mut contours = compact.build_contours(
+            params.edge_error,
+            self.max_edge,
+            BuildContoursFlags::default(),
+        );
+        if border > 0 {
+            // Recast removes the corners where regions meet a tile's edge
+            // from the polygons; the port's removal loops forever where the
+            // hole's edges come out of order (found by the `navmesh_api`
+            // fuzz target), so they stay: a corner more on the edge.
+            for contour in &mut contours.contours {
+                for (_, flags) in &mut contour.vertices {
+                    *flags &= !RegionVertexId::BORDER_VERTEX.bits();
+                }
+            }
+        }
+        let polygons = contours
+            .into_polygon_mesh(6)
+            .map_err(|e| stage("polygons")(&e))?;
+        // Without a detail mesh a polygon's height is its corners' mean.
+        // The port's detail stage unwraps in places where Recast's C++ logs
+        // and goes on: a panic there (past the case `detail_is_safe` rules
+        // out) costs the heights, not the build. (A fuzz run aborts on the
+        // panic before it unwinds, so it still reports such inputs.)
+        let detail = if detail_is_safe(&polygons, &compact) {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                DetailNavmesh::new(
+                    &polygons,
+                    &compact,
+                    params.cell_size * 6.0,
+                    params.cell_height,
+                )
+            }))
+            .unwrap_or_else(|_| Ok(DetailNavmesh::default()))
+            .map_err(|e| stage("detail")(&e))?
+        } else {
+            DetailNavmesh::default()
+        };
+        Ok((polygons, detail))
+    }
+}
+
 /// Whether `rerecast`'s detail mesh can be built over `poly`: every
 /// polygon has a region and a span of it under its cells. Otherwise the
 /// port seeds the polygon's heights from its centre, reading the corners
@@ -530,16 +605,36 @@ fn detail_is_safe(poly: &PolygonNavmesh, chf: &CompactHeightfield) -> bool {
     })
 }
 
+/// The detail mesh's triangles as rows, one per polygon of the first
+/// `count` (empty rows where it has none): the row starts and the
+/// triangles in world space.
+fn detail_rows(detail: &DetailNavmesh, count: usize) -> (Vec<u32>, Vec<[Vec3; 3]>) {
+    let mut start = vec![0u32];
+    let mut triangles = Vec::new();
+    for sub in detail.meshes.iter().take(count) {
+        let verts = &detail.vertices[sub.base_vertex_index as usize..][..sub.vertex_count as usize];
+        let tris =
+            &detail.triangles[sub.base_triangle_index as usize..][..sub.triangle_count as usize];
+        triangles.extend(tris.iter().map(|t| t.map(|i| verts[usize::from(i)])));
+        start.push(triangles.len() as u32);
+    }
+    start.resize(count + 1, triangles.len() as u32);
+    (start, triangles)
+}
+
 /// Recast's polygons as rows: each polygon's corner indices (reversed
 /// where its signed xz area over `vertices` is negative) and, per corner
-/// slot, the polygon across the edge to the next corner or [`NONE`];
-/// returns the row starts, the corners and the links.
-fn rings(poly: &PolygonNavmesh, vertices: &[Vec3]) -> (Vec<u32>, Vec<u32>, Vec<u32>) {
+/// slot, the polygon across the edge to the next corner or [`NONE`], and
+/// the side of the tile the edge lies on where it is a tile's outer edge
+/// (Recast's portal flag: 0 for x = 0, 1 for z at the tile's end, 2 for
+/// x at its end, 3 for z = 0), else [`NO_SIDE`].
+fn rings(poly: &PolygonNavmesh, vertices: Vec<Vec3>) -> (Rings, Vec<u8>) {
     let nvp = usize::from(poly.max_vertices_per_polygon);
     let count = poly.polygon_count();
     let mut start = vec![0u32];
     let mut corners = Vec::new();
     let mut links = Vec::new();
+    let mut sides = Vec::new();
     for p in 0..count {
         let slots = &poly.polygons[p * nvp..(p + 1) * nvp];
         let n = slots
@@ -549,7 +644,8 @@ fn rings(poly: &PolygonNavmesh, vertices: &[Vec3]) -> (Vec<u32>, Vec<u32>, Vec<u
         let mut ring: Vec<u32> = slots[..n].iter().map(|&i| u32::from(i)).collect();
         // Recast marks a border edge with the high bit set; only an index
         // below the polygon count is a neighbour.
-        let mut across: Vec<u32> = poly.polygon_neighbors[p * nvp..p * nvp + n]
+        let raw = &poly.polygon_neighbors[p * nvp..p * nvp + n];
+        let mut across: Vec<u32> = raw
             .iter()
             .map(|&q| {
                 if usize::from(q) < count {
@@ -557,6 +653,14 @@ fn rings(poly: &PolygonNavmesh, vertices: &[Vec3]) -> (Vec<u32>, Vec<u32>, Vec<u
                 } else {
                     NONE
                 }
+            })
+            .collect();
+        let mut side: Vec<u8> = raw
+            .iter()
+            .map(|&q| {
+                let portal =
+                    q != PolygonNavmesh::NO_CONNECTION && q & RegionId::BORDER_REGION.bits() != 0;
+                if portal { (q & 3) as u8 } else { NO_SIDE }
             })
             .collect();
         let area: f32 = (0..n)
@@ -568,16 +672,26 @@ fn rings(poly: &PolygonNavmesh, vertices: &[Vec3]) -> (Vec<u32>, Vec<u32>, Vec<u
             // Reversed, edge k (corner k to k + 1) is the original edge
             // n - 2 - k.
             ring.reverse();
-            let old = across.clone();
-            for (k, slot) in across.iter_mut().enumerate() {
-                *slot = old[(2 * n - 2 - k) % n];
+            let (old, old_side) = (across.clone(), side.clone());
+            for k in 0..n {
+                across[k] = old[(2 * n - 2 - k) % n];
+                side[k] = old_side[(2 * n - 2 - k) % n];
             }
         }
         corners.extend(ring);
         links.extend(across);
+        sides.extend(side);
         start.push(corners.len() as u32);
     }
-    (start, corners, links)
+    (
+        Rings {
+            vertices,
+            start,
+            corners,
+            links,
+        },
+        sides,
+    )
 }
 
 #[cfg(test)]

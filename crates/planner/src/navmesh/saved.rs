@@ -133,4 +133,6 @@ pub struct SavedNavmesh {
     pub forbidden: Vec<u32>,
     /// The meshes, in the order queries try them.
     pub meshes: Vec<RawWalkMesh>,
+    /// A crawler's mesh (then `meshes` is empty).
+    pub crawl: Option<crate::surface::RawCrawlMesh>,
 }

@@ -110,6 +110,69 @@ fn polygons_are_convex_and_links_are_symmetric() {
     }
 }
 
+/// The room in tiles of 32 cells (5 x 5 tiles of 4.8 m): polygons
+/// convex (with corners added where the tile edges were split), links
+/// both ways over the same edge in the ground plane, and the way round
+/// the block as the one tile's.
+#[test]
+fn tiles_join_into_one_mesh() {
+    let (lo, hi) = (DVec3::new(-2.0, 0.0, -2.0), DVec3::new(2.0, 3.0, 2.0));
+    let scene = room(&[(lo, hi)]);
+    let params = NavmeshParams::for_character(&walker()).unwrap();
+    let none = ForbiddenSet::resolve(&scene, &[]);
+    let m = WalkMesh::build_tiled(&scene, &params, &none, 32).unwrap();
+    let solo = mesh(&scene);
+    assert!(m.polygon_count() > solo.polygon_count(), "{:?}", m.stats());
+    for p in 0..m.polygon_count() {
+        let ring: Vec<Vec2> = m.polygon(p).map(xz).collect();
+        let n = ring.len();
+        for k in 0..n {
+            let (a, b, c) = (ring[k], ring[(k + 1) % n], ring[(k + 2) % n]);
+            assert!(
+                (b - a).perp_dot(c - b) >= -1e-4,
+                "polygon {p} is not convex"
+            );
+        }
+        for (k, q) in m.neighbours(p).enumerate() {
+            let Some(q) = q else { continue };
+            let back = m.slot_to(q as usize, p as u32).unwrap();
+            let (a, b) = m.edge(q as usize, back);
+            assert_eq!((xz(a), xz(b)), (ring[(k + 1) % n], ring[k]), "{p} - {q}");
+        }
+    }
+    let o = origin(&scene);
+    let (start, goal) = (o + Vec3::new(-8.0, 0.0, 0.0), o + Vec3::new(8.0, 0.0, 0.0));
+    let path = m.find_path(start, goal, 0.5, 10_000);
+    let one = solo.find_path(start, goal, 0.5, 10_000);
+    assert_eq!(path.status, Status::Found, "{path:?}");
+    // Round the block grown by `r`, corner to corner; the path keeps at
+    // least `CLEAR` and is near the one tile's.
+    let taut = |r: f64| 2.0 * (6.0 - r).hypot(2.0 + r) + 4.0 + 2.0 * r;
+    let len = path.length.unwrap();
+    assert!(
+        len >= taut(f64::from(CLEAR)) && len <= taut(0.3) * 1.04,
+        "{len} against {}",
+        taut(0.3)
+    );
+    assert!((len - one.length.unwrap()).abs() < 0.1, "{path:?} {one:?}");
+    let (blo, bhi) = (xz(o) + Vec2::new(-2.0, -2.0), xz(o) + Vec2::new(2.0, 2.0));
+    assert!(clearance(&path.waypoints, blo, bhi) >= CLEAR, "{path:?}");
+}
+
+/// A tile wider than the scene is cut to the scene (a heightfield holds a
+/// column a cell: 65,535 cells a side would ask for tens of gigabytes);
+/// tiles of no cells are refused.
+#[test]
+fn a_tile_wider_than_the_scene_is_the_scene() {
+    let scene = room(&[]);
+    let params = NavmeshParams::for_character(&walker()).unwrap();
+    let none = ForbiddenSet::resolve(&scene, &[]);
+    let wide = WalkMesh::build_tiled(&scene, &params, &none, u16::MAX).unwrap();
+    assert!(wide.polygon_count() > 0);
+    let err = WalkMesh::build_tiled(&scene, &params, &none, 0).unwrap_err();
+    assert!(matches!(err, NavmeshError::BadParams(_)), "{err}");
+}
+
 #[test]
 fn a_path_goes_round_a_block_with_the_radius_clear() {
     let (lo, hi) = (DVec3::new(-2.0, 0.0, -2.0), DVec3::new(2.0, 3.0, 2.0));

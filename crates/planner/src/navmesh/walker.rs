@@ -126,6 +126,7 @@ impl WalkerMeshes {
         SavedNavmesh {
             forbidden: self.forbidden.clone(),
             meshes: self.meshes.iter().map(WalkMesh::to_raw).collect(),
+            crawl: None,
         }
     }
 

@@ -8,7 +8,7 @@ use glam::Vec3;
 
 use super::{CacheUse, Model, NAVMESH_PUSH, NAVMESH_ROUNDS, PlanError, Planner};
 use crate::character::Role;
-use crate::navmesh::{WalkMesh, WalkerMeshes};
+use crate::navmesh::{SavedNavmesh, WalkMesh, WalkerMeshes};
 use crate::outcome::{Answer, Status};
 use crate::store::{self, StoreError};
 use crate::surface::{CrawlMesh, DEFAULT_WALK_SNAP, SurfaceModel, SurfaceOptions};
@@ -26,7 +26,8 @@ impl<'s> Planner<'s> {
     /// surface graph's. With a saved octree the meshes are read from it
     /// when they are this walker's (same sizes and forbidden objects),
     /// else built and saved with it ([`Setup::navmesh_cache`](super::Setup::navmesh_cache)). Crawlers
-    /// get their own mesh instead ([`CrawlMesh`], built each time).
+    /// get their own mesh instead ([`CrawlMesh`], read and saved the same
+    /// way).
     /// Returns whether the planner has meshes (walkers and crawlers).
     ///
     /// # Errors
@@ -35,7 +36,7 @@ impl<'s> Planner<'s> {
     /// the file cannot be written.
     pub fn attach_navmesh(&mut self) -> Result<bool, PlanError> {
         if self.character.role == Role::Crawl {
-            return Ok(self.attach_crawl_mesh());
+            return self.attach_crawl_mesh();
         }
         if self.character.role != Role::Walk {
             return Ok(false);
@@ -88,22 +89,52 @@ impl<'s> Planner<'s> {
 
     /// Crawlers: builds the navigation mesh ([`CrawlMesh`]) queries try
     /// before the surface graph, and notes its time, cells and bytes in
-    /// [`Planner::setup`]. It is built each time (not saved with an
-    /// octree yet). A query takes the mesh's path when it passes
+    /// [`Planner::setup`]. With a saved octree the mesh is read from it
+    /// when it is this crawler's (same body and usable faces), else built
+    /// and saved with it. A query takes the mesh's path when it passes
     /// [`SurfaceModel::check_path`], else the graph's.
-    fn attach_crawl_mesh(&mut self) -> bool {
+    fn attach_crawl_mesh(&mut self) -> Result<bool, PlanError> {
         let Model::Surface(model) = &self.model else {
-            return false;
+            return Ok(false);
         };
-        let Some(mesh) = model.build_crawl_mesh() else {
-            return false;
+        let clock = Instant::now();
+        let saved = self.stored_navmesh.take().and_then(|s| s.crawl);
+        let had_mesh = saved.is_some();
+        let stored = match (saved, &self.saved_at) {
+            (Some(raw), Some(path)) => {
+                CrawlMesh::from_raw(raw, model).map_err(|message| StoreError::Bad {
+                    path: path.clone(),
+                    message,
+                })?
+            }
+            _ => None,
         };
-        self.setup.navmesh_ms = Some(mesh.stats.build_ms);
-        self.setup.navmesh_cache = Some(CacheUse::Built);
+        let read = stored.is_some();
+        let Some(mesh) = stored.or_else(|| model.build_crawl_mesh()) else {
+            return Ok(false);
+        };
+        self.setup.navmesh_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
+        self.setup.navmesh_cache = Some(match (&self.saved_at, read, had_mesh) {
+            (None, ..) => CacheUse::Built,
+            (Some(_), true, _) => CacheUse::Hit,
+            (Some(_), false, true) => CacheUse::Rebuilt,
+            (Some(_), false, false) => CacheUse::Written,
+        });
+        if let (Some(path), false) = (&self.saved_at, read) {
+            let write = Instant::now();
+            let saved = SavedNavmesh {
+                forbidden: Vec::new(),
+                meshes: Vec::new(),
+                crawl: Some(mesh.to_raw(model)),
+            };
+            store::save(path, &self.header, self.tree(), None, Some(&saved))?;
+            let ms = write.elapsed().as_secs_f64() * 1e3;
+            self.setup.store_write_ms = Some(self.setup.store_write_ms.unwrap_or(0.0) + ms);
+        }
         self.setup.navmesh_polygons = Some(mesh.stats.cells);
         self.setup.navmesh_bytes = Some(mesh.stats.bytes);
         self.crawl_mesh = Some(mesh);
-        true
+        Ok(true)
     }
 
     /// Crawlers: the navigation mesh, when attached.

@@ -58,7 +58,7 @@ use crate::outcome::{Answer, Status};
 use crate::search::DenseTable;
 
 pub use check::PathFault;
-pub use crawl::{CrawlMesh, CrawlMeshStats};
+pub use crawl::{CrawlMesh, CrawlMeshStats, RawCrawlMesh};
 pub use mesh::SurfaceMesh;
 
 use body::Body;

@@ -165,8 +165,9 @@ pub(crate) struct BuildArgs {
     /// Levels below the 2/3 rule near geometry, with --character.
     #[arg(long, default_value_t = DEFAULT_REFINE)]
     pub(crate) refine: u8,
-    /// Walkers (with --character): build their navigation meshes too, and
-    /// save them with --out (`plan --octree FILE --navmesh` reads them).
+    /// Walkers and crawlers (with --character): build their navigation
+    /// meshes too, and save them with --out (`plan --octree FILE
+    /// --navmesh` reads them; a crawler's needs --out).
     #[arg(long)]
     pub(crate) navmesh: bool,
     /// Save the built structure here (reused by `plan --octree`).

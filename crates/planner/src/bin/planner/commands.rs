@@ -109,28 +109,37 @@ pub(crate) fn build(args: &BuildArgs) -> Result<(), CliError> {
     let up: UpAxis = args.up.into();
     let loaded = octree_core::load(&args.scene, &LoadOptions::up(up))?;
     let request = build_request(args)?;
-    // A walker's navigation meshes, checked before the octree's build.
-    let walker = match (&args.character, args.navmesh) {
+    // A walker's or a crawler's navigation mesh, checked before the
+    // octree's build.
+    let mesh_for = match (&args.character, args.navmesh) {
         (_, false) => None,
         (Some(name), true) => {
             let character = character_named(&args.profiles, name)?;
-            if character.role != Role::Walk {
+            if character.role == Role::Fly {
                 return Err(CliError::Argument(format!(
-                    "--navmesh: {name:?} is not a walker (navigation meshes are for walkers)"
+                    "--navmesh: {name:?} flies (navigation meshes are for walkers and crawlers)"
                 )));
+            }
+            if character.role == Role::Crawl && args.out.is_none() {
+                return Err(CliError::Argument(
+                    "--navmesh for a crawler needs --out (its mesh is saved with the octree)"
+                        .to_owned(),
+                ));
             }
             Some(character)
         }
         (None, true) => {
             return Err(CliError::Argument(
-                "--navmesh needs --character (a walker)".to_owned(),
+                "--navmesh needs --character (a walker or a crawler)".to_owned(),
             ));
         }
     };
+    let walker = mesh_for.as_ref().filter(|c| c.role == Role::Walk);
+    let crawler = mesh_for.as_ref().filter(|c| c.role == Role::Crawl);
     let (mut report, tree, components) = with_progress(!args.json, "building the octree", || {
         planner::octree_build::run(&loaded, &request, args.threads, &limits)
     })?;
-    let meshes = match &walker {
+    let meshes = match walker {
         Some(character) => {
             let clock = Instant::now();
             let pool = planner::octree_build::pool(args.threads)?;
@@ -154,13 +163,48 @@ pub(crate) fn build(args: &BuildArgs) -> Result<(), CliError> {
         let clock = Instant::now();
         let header = planner::store::StoreHeader::new(&loaded, up, request.key());
         planner::store::save(path, &header, &tree, components.as_ref(), meshes.as_ref())?;
+        let save_ms = clock.elapsed().as_secs_f64() * 1e3;
+        if let Some(character) = crawler {
+            // The crawler's mesh is cut from its surface model: a planner
+            // over the file just saved builds it and writes it in.
+            report.navmesh = Some(crawl_mesh_into(&loaded, character, args, path, &limits)?);
+        }
         report.saved = Some(SavedReport {
             path: path.display().to_string(),
             file_bytes: std::fs::metadata(path).map_or(0, |m| m.len()),
-            save_ms: clock.elapsed().as_secs_f64() * 1e3,
+            save_ms,
         });
     }
     print(args.json, &report, text::build_report)
+}
+
+/// `build --navmesh` for a crawler: its mesh built over the octree saved
+/// at `path` and written into that file.
+fn crawl_mesh_into(
+    loaded: &Scene,
+    character: &Character,
+    args: &BuildArgs,
+    path: &Path,
+    limits: &BuildLimits,
+) -> Result<NavmeshReport, CliError> {
+    let pool = planner::octree_build::pool(args.threads)?;
+    let mut planner = Planner::new(
+        loaded,
+        args.up.into(),
+        character,
+        args.refine,
+        Some(path),
+        &pool,
+        limits,
+    )?;
+    with_progress(!args.json, "building the navigation mesh", || {
+        pool.install(|| planner.attach_navmesh())
+    })?;
+    Ok(NavmeshReport {
+        build_ms: planner.setup.navmesh_ms.unwrap_or(0.0),
+        polygons: planner.setup.navmesh_polygons.unwrap_or(0),
+        bytes: planner.setup.navmesh_bytes.unwrap_or(0),
+    })
 }
 
 /// What `plan --json` prints (and a `.json` export holds).

@@ -9,6 +9,9 @@
 mod cells;
 mod portals;
 mod query;
+mod saved;
+
+pub use saved::RawCrawlMesh;
 
 use std::time::Instant;
 
