@@ -11,6 +11,42 @@ use planner::forbidden::ForbiddenSet;
 use planner::navmesh::{NavmeshParams, WalkMesh};
 use planner::outcome::Status;
 
+/// One of Detour's rows on dungeon: the ends (local frame), whether
+/// Detour completed it and its length, and the line itself.
+struct Row {
+    start: glam::Vec3,
+    goal: glam::Vec3,
+    complete: bool,
+    length: f64,
+    line: String,
+}
+
+/// The rows of `detour_dungeon.csv`, each `complete` or `partial`.
+fn detour_rows(assets: &std::path::Path, scene: &octree_core::Scene) -> Vec<Row> {
+    let path = assets.join("recast/detour_dungeon.csv");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    text.lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty())
+        .map(|line| {
+            let f: Vec<&str> = line.split(',').collect();
+            let number = |x: &str| -> f64 { x.parse().unwrap_or_else(|e| panic!("{line}: {e}")) };
+            let n: Vec<f64> = f[..6].iter().map(|x| number(x)).collect();
+            assert!(
+                matches!(f[6], "complete" | "partial"),
+                "{line}: status {}",
+                f[6]
+            );
+            Row {
+                start: scene.to_local(DVec3::new(n[0], n[1], n[2])),
+                goal: scene.to_local(DVec3::new(n[3], n[4], n[5])),
+                complete: f[6] == "complete",
+                length: number(f[7]),
+                line: line.to_owned(),
+            }
+        })
+        .collect()
+}
+
 #[test]
 fn dungeon_mesh_and_paths_match_recast_and_detour() {
     let Some(assets) = tests::shared_assets() else {
@@ -41,30 +77,18 @@ fn dungeon_mesh_and_paths_match_recast_and_detour() {
     assert_eq!(stats.vertices, count("poly_verts"), "{stats:?}");
     assert_eq!(stats.detail_triangles, count("detail_tris"), "{stats:?}");
 
-    let rows = std::fs::read_to_string(recast.join("detour_dungeon.csv")).unwrap();
     let mut ratios = Vec::new();
     let (mut complete, mut partial) = (0, 0);
-    for line in rows
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.is_empty())
-    {
-        let f: Vec<&str> = line.split(',').collect();
-        let n: Vec<f64> = f[..6].iter().map(|x| x.parse().unwrap()).collect();
-        let start = scene.to_local(DVec3::new(n[0], n[1], n[2]));
-        let goal = scene.to_local(DVec3::new(n[3], n[4], n[5]));
-        let path = mesh.find_path(start, goal, 1.0, 4096);
-        match f[6] {
-            "complete" => {
-                complete += 1;
-                assert_eq!(path.status, Status::Found, "{line}: {path:?}");
-                ratios.push(path.length.unwrap() / f[7].parse::<f64>().unwrap());
-            }
-            "partial" => {
-                partial += 1;
-                // Detour's partial answer: the goal is on another island.
-                assert_eq!(path.status, Status::Unreachable, "{line}: {path:?}");
-            }
-            other => panic!("{line}: status {other}"),
+    for row in detour_rows(&assets, &scene) {
+        let path = mesh.find_path(row.start, row.goal, 1.0, 4096);
+        if row.complete {
+            complete += 1;
+            assert_eq!(path.status, Status::Found, "{}: {path:?}", row.line);
+            ratios.push(path.length.unwrap() / row.length);
+        } else {
+            partial += 1;
+            // Detour's partial answer: the goal is on another island.
+            assert_eq!(path.status, Status::Unreachable, "{}: {path:?}", row.line);
         }
     }
     assert_eq!((complete, partial), (8153, 1847));
@@ -99,12 +123,7 @@ fn dungeon_in_tiles_answers_as_one_tile() {
     let Some(assets) = tests::shared_assets() else {
         return;
     };
-    let recast = assets.join("recast");
-    let options = LoadOptions {
-        up: UpAxis::Y,
-        cancel: None,
-    };
-    let scene = load(recast.join("dungeon.obj"), &options).unwrap_or_else(|e| panic!("{e}"));
+    let scene = tests::recast_mesh(&assets, "dungeon");
     let profiles = tests::profiles();
     let agent = profiles.get("recast-agent").unwrap();
     let params = NavmeshParams::for_character(agent).unwrap();
@@ -137,22 +156,14 @@ fn dungeon_in_tiles_answers_as_one_tile() {
             assert!(found, "polygon {p} edge {k} -> {q} has no way back");
         }
     }
-    let rows = std::fs::read_to_string(recast.join("detour_dungeon.csv")).unwrap();
     let mut ratios = Vec::new();
-    for line in rows
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.is_empty())
-    {
-        let f: Vec<&str> = line.split(',').collect();
-        let n: Vec<f64> = f[..6].iter().map(|x| x.parse().unwrap()).collect();
-        let start = scene.to_local(DVec3::new(n[0], n[1], n[2]));
-        let goal = scene.to_local(DVec3::new(n[3], n[4], n[5]));
-        let path = mesh.find_path(start, goal, 1.0, 4096);
-        if f[6] == "complete" {
-            assert_eq!(path.status, Status::Found, "{line}: {path:?}");
-            ratios.push(path.length.unwrap() / f[7].parse::<f64>().unwrap());
+    for row in detour_rows(&assets, &scene) {
+        let path = mesh.find_path(row.start, row.goal, 1.0, 4096);
+        if row.complete {
+            assert_eq!(path.status, Status::Found, "{}: {path:?}", row.line);
+            ratios.push(path.length.unwrap() / row.length);
         } else {
-            assert_eq!(path.status, Status::Unreachable, "{line}: {path:?}");
+            assert_eq!(path.status, Status::Unreachable, "{}: {path:?}", row.line);
         }
     }
     ratios.sort_by(f64::total_cmp);

@@ -91,9 +91,9 @@ fn profiles(dir: &Path) -> String {
     path.display().to_string()
 }
 
-/// `plan` round the block for `character`, with `extra` arguments.
-fn plan(scene: &str, profiles: &str, character: &str, extra: &[&str]) -> Value {
-    let mut args = vec![
+/// `plan` round the block for `character` with `--navmesh`.
+fn plan_args<'a>(scene: &'a str, profiles: &'a str, character: &'a str) -> Vec<&'a str> {
+    vec![
         "plan",
         scene,
         "--profiles",
@@ -103,21 +103,34 @@ fn plan(scene: &str, profiles: &str, character: &str, extra: &[&str]) -> Value {
         "--from=-8,0,0",
         "--to=8,0,0.5",
         "--navmesh",
-        "--json",
-    ];
+    ]
+}
+
+/// `plan` round the block for `character`, with `extra` arguments.
+fn plan(scene: &str, profiles: &str, character: &str, extra: &[&str]) -> Value {
+    let mut args = plan_args(scene, profiles, character);
+    args.push("--json");
     args.extend_from_slice(extra);
     ok_json(&args)
 }
 
-/// `build --character walker --navmesh --out file --json`.
-fn build_walker(scene: &str, profiles: &str, file: &str) -> Value {
+/// The one error line of `plan` round the block for `character` with
+/// the saved octree `file`.
+fn plan_error(scene: &str, profiles: &str, character: &str, file: &str) -> String {
+    let mut args = plan_args(scene, profiles, character);
+    args.extend(["--octree", file]);
+    one_error(&args)
+}
+
+/// `build --character CHARACTER --navmesh --out file --json`.
+fn build_with(scene: &str, profiles: &str, character: &str, file: &str) -> Value {
     ok_json(&[
         "build",
         scene,
         "--profiles",
         profiles,
         "--character",
-        "walker",
+        character,
         "--navmesh",
         "--out",
         file,
@@ -174,7 +187,7 @@ fn saved_meshes_are_read_back_rebuilt_and_written() {
     assert!(length > 16.3 && length < 20.0, "{length}");
 
     let file = dir.path().join("walker.oct").display().to_string();
-    let built = build_walker(&scene, &profiles, &file);
+    let built = build_with(&scene, &profiles, "walker", &file);
     assert_eq!(
         built["navmesh"]["polygons"].as_u64(),
         fresh["setup"]["navmesh_polygons"].as_u64()
@@ -224,18 +237,7 @@ fn a_crawlers_saved_mesh_is_read_back_and_checked() {
     assert_eq!(fresh["navmesh"], true, "{fresh}");
     let file = dir.path().join("gecko.oct");
     let name = file.display().to_string();
-    let built = ok_json(&[
-        "build",
-        &scene,
-        "--profiles",
-        &profiles,
-        "--character",
-        "gecko",
-        "--navmesh",
-        "--out",
-        &name,
-        "--json",
-    ]);
+    let built = build_with(&scene, &profiles, "gecko", &name);
     assert_eq!(
         built["navmesh"]["polygons"],
         fresh["setup"]["navmesh_polygons"]
@@ -263,19 +265,7 @@ fn a_crawlers_saved_mesh_is_read_back_and_checked() {
     crawl.portal_to[0] = u32::MAX;
     let bytes = planner::store::encode(&stored.header, &parts.tree, None, Some(&navmesh)).unwrap();
     std::fs::write(&file, bytes).unwrap();
-    let e = one_error(&[
-        "plan",
-        &scene,
-        "--profiles",
-        &profiles,
-        "--character",
-        "gecko",
-        "--from=-8,0,0",
-        "--to=8,0,0.5",
-        "--navmesh",
-        "--octree",
-        &name,
-    ]);
+    let e = plan_error(&scene, &profiles, "gecko", &name);
     assert!(e.contains(&name) && e.contains("portal"), "{e}");
 }
 
@@ -285,50 +275,31 @@ fn bad_requests_and_damaged_meshes_are_one_line_errors() {
     let (scene, profiles) = (scene(dir.path()), profiles(dir.path()));
     let e = one_error(&["build", &scene, "--mode", "triangles", "--navmesh"]);
     assert!(e.contains("--navmesh needs --character"), "{e}");
-    let e = one_error(&[
-        "build",
-        &scene,
-        "--profiles",
-        &profiles,
-        "--character",
-        "bird",
-        "--navmesh",
-    ]);
-    assert!(e.contains("\"bird\" flies"), "{e}");
-    let e = one_error(&[
-        "build",
-        &scene,
-        "--profiles",
-        &profiles,
-        "--character",
-        "gecko",
-        "--navmesh",
-    ]);
-    assert!(e.contains("needs --out"), "{e}");
+    // A flyer has no mesh; a crawler's is saved with the octree.
+    for (who, says) in [("bird", "\"bird\" flies"), ("gecko", "needs --out")] {
+        let e = one_error(&[
+            "build",
+            &scene,
+            "--profiles",
+            &profiles,
+            "--character",
+            who,
+            "--navmesh",
+        ]);
+        assert!(e.contains(says), "{e}");
+    }
 
     // A mesh whose link names a polygon that does not exist, in a file
     // whose checksum is right: refused when it is read, naming the file.
     let file = dir.path().join("walker.oct");
     let name = file.display().to_string();
-    build_walker(&scene, &profiles, &name);
+    build_with(&scene, &profiles, "walker", &name);
     let stored = planner::store::read(&file).unwrap();
     let parts = stored.parts(12).unwrap();
     let mut navmesh = parts.navmesh.unwrap();
     navmesh.meshes[0].links[0] = 9_999;
     let bytes = planner::store::encode(&stored.header, &parts.tree, None, Some(&navmesh)).unwrap();
     std::fs::write(&file, bytes).unwrap();
-    let e = one_error(&[
-        "plan",
-        &scene,
-        "--profiles",
-        &profiles,
-        "--character",
-        "walker",
-        "--from=-8,0,0",
-        "--to=8,0,0.5",
-        "--navmesh",
-        "--octree",
-        &name,
-    ]);
+    let e = plan_error(&scene, &profiles, "walker", &name);
     assert!(e.contains(&name) && e.contains("link"), "{e}");
 }

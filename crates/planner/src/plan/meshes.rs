@@ -65,20 +65,8 @@ impl<'s> Planner<'s> {
             Model::Surface(model) => model.prepare_drape(),
             Model::Flight(..) => 0,
         };
-        self.setup.navmesh_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
-        self.setup.navmesh_cache = Some(match (&self.saved_at, read, had_meshes) {
-            (None, ..) => CacheUse::Built,
-            (Some(_), true, _) => CacheUse::Hit,
-            (Some(_), false, true) => CacheUse::Rebuilt,
-            (Some(_), false, false) => CacheUse::Written,
-        });
-        if let (Some(path), false) = (&self.saved_at, read) {
-            let write = Instant::now();
-            let saved = walker.to_saved();
-            store::save(path, &self.header, self.tree(), None, Some(&saved))?;
-            let ms = write.elapsed().as_secs_f64() * 1e3;
-            self.setup.store_write_ms = Some(self.setup.store_write_ms.unwrap_or(0.0) + ms);
-        }
+        let saved = (self.saved_at.is_some() && !read).then(|| walker.to_saved());
+        self.keep_meshes(clock, (read, had_meshes), saved.as_ref())?;
         let meshes = walker.meshes;
         self.setup.navmesh_polygons = Some(meshes.iter().map(WalkMesh::polygon_count).sum());
         self.setup.navmesh_bytes =
@@ -113,28 +101,41 @@ impl<'s> Planner<'s> {
         let Some(mesh) = stored.or_else(|| model.build_crawl_mesh()) else {
             return Ok(false);
         };
+        let saved = (self.saved_at.is_some() && !read).then(|| SavedNavmesh {
+            forbidden: Vec::new(),
+            meshes: Vec::new(),
+            crawl: Some(mesh.to_raw(model)),
+        });
+        self.keep_meshes(clock, (read, had_mesh), saved.as_ref())?;
+        self.setup.navmesh_polygons = Some(mesh.stats.cells);
+        self.setup.navmesh_bytes = Some(mesh.stats.bytes);
+        self.crawl_mesh = Some(mesh);
+        Ok(true)
+    }
+
+    /// Notes the meshes' setup time (from `clock`) and how the saved
+    /// octree served them (`read` from it; it `had` meshes), and writes
+    /// `saved` into it when given.
+    fn keep_meshes(
+        &mut self,
+        clock: Instant,
+        (read, had): (bool, bool),
+        saved: Option<&SavedNavmesh>,
+    ) -> Result<(), PlanError> {
         self.setup.navmesh_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
-        self.setup.navmesh_cache = Some(match (&self.saved_at, read, had_mesh) {
+        self.setup.navmesh_cache = Some(match (&self.saved_at, read, had) {
             (None, ..) => CacheUse::Built,
             (Some(_), true, _) => CacheUse::Hit,
             (Some(_), false, true) => CacheUse::Rebuilt,
             (Some(_), false, false) => CacheUse::Written,
         });
-        if let (Some(path), false) = (&self.saved_at, read) {
+        if let (Some(path), Some(saved)) = (&self.saved_at, saved) {
             let write = Instant::now();
-            let saved = SavedNavmesh {
-                forbidden: Vec::new(),
-                meshes: Vec::new(),
-                crawl: Some(mesh.to_raw(model)),
-            };
-            store::save(path, &self.header, self.tree(), None, Some(&saved))?;
+            store::save(path, &self.header, self.tree(), None, Some(saved))?;
             let ms = write.elapsed().as_secs_f64() * 1e3;
             self.setup.store_write_ms = Some(self.setup.store_write_ms.unwrap_or(0.0) + ms);
         }
-        self.setup.navmesh_polygons = Some(mesh.stats.cells);
-        self.setup.navmesh_bytes = Some(mesh.stats.bytes);
-        self.crawl_mesh = Some(mesh);
-        Ok(true)
+        Ok(())
     }
 
     /// Crawlers: the navigation mesh, when attached.
