@@ -15,9 +15,10 @@
 //! (the funnel). `Planner::attach_navmesh` (`--navmesh`) puts a walker's
 //! pair of meshes ([`WalkerMeshes`]) in front of the surface graph.
 //!
-//! The module's parts: the build (here), `query` (locating, the search,
-//! the funnel), `saved` (the mesh as the store keeps it) and `walker` (the
-//! pair of meshes a box walker uses).
+//! The module's parts: the build (here), `tiles` (a wide scene built in
+//! tiles and joined), `query` (locating, the search, the funnel), `saved`
+//! (the mesh as the store keeps it) and `walker` (the pair of meshes a box
+//! walker uses).
 
 mod query;
 mod saved;
@@ -65,8 +66,8 @@ pub enum NavmeshError {
     /// A saved mesh whose arrays do not make a mesh.
     #[error("navigation mesh: {0}")]
     Invalid(String),
-    /// A stage of Recast's pipeline failed (for example a scene wider
-    /// than 65,535 cells).
+    /// A stage of Recast's pipeline failed (for example a walker taller
+    /// than 65,535 cells, or a scene of more than 16 million tiles).
     #[error("navigation mesh {stage}: {message}")]
     Stage {
         /// The stage: `heightfield`, `rasterize`, `compact`, `regions`,
@@ -213,7 +214,7 @@ impl WalkMesh {
     ///
     /// # Errors
     /// An empty scene, a bad character size, or a stage of the pipeline
-    /// that fails (a scene wider than 65,535 cells, say).
+    /// that fails (a walker taller than 65,535 cells, say).
     pub fn build(
         scene: &Scene,
         character: &Character,
