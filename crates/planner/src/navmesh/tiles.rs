@@ -17,7 +17,8 @@ use glam::{UVec2, Vec3};
 use rayon::prelude::*;
 use rerecast::{Aabb3d, TriMesh};
 
-use super::{NO_SIDE, NONE, NavmeshError, NavmeshParams, Rings, Voxels, WalkMesh};
+use super::recast::{Voxels, detail_rows, rings};
+use super::{NO_SIDE, NONE, NavmeshError, NavmeshParams, Rings, WalkMesh};
 
 /// One tile's polygons, corners in world space and in the whole grid's
 /// cells (x, z).
@@ -172,8 +173,8 @@ fn build_tile(
         .zip(&poly.vertices)
         .map(|(c, v)| world(aabb.min, params, *c, f32::from(v.y) * poly.cell_height))
         .collect();
-    let (rings, sides) = super::rings(&poly, vertices);
-    let (detail_start, detail) = super::detail_rows(&detail, poly.polygon_count());
+    let (rings, sides) = rings(&poly, vertices);
+    let (detail_start, detail) = detail_rows(&detail, poly.polygon_count());
     Ok(Tile {
         rings,
         sides,
