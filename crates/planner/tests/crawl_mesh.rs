@@ -8,6 +8,9 @@
 #![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 mod rng;
+mod scenes;
+
+use scenes::floor;
 
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
@@ -15,27 +18,6 @@ use planner::character::{Character, Role};
 use planner::forbidden::ForbiddenSet;
 use planner::outcome::{Answer, Status};
 use planner::surface::{CrawlMesh, DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions};
-
-/// A horizontal quad over `x0..x1`, `z0..z1` at height `y`, facing up,
-/// split into `n` by `n` squares (two triangles each).
-fn floor(b: &mut SceneBuilder, name: &str, x: [f64; 2], y: f64, z: [f64; 2], n: usize) {
-    let o = b.add_object(name);
-    let at = |i: usize, j: usize| {
-        DVec3::new(
-            x[0] + (x[1] - x[0]) * i as f64 / n as f64,
-            y,
-            z[0] + (z[1] - z[0]) * j as f64 / n as f64,
-        )
-    };
-    for i in 0..n {
-        for j in 0..n {
-            let c = [at(i, j), at(i, j + 1), at(i + 1, j + 1), at(i + 1, j)];
-            let base = b.add_vertices(c).unwrap();
-            b.add_triangle(o, [base, base + 1, base + 2]);
-            b.add_triangle(o, [base, base + 2, base + 3]);
-        }
-    }
-}
 
 fn crawler() -> Character {
     Character::new("gecko", Role::Crawl, Vec3::splat(0.25))
@@ -132,16 +114,7 @@ fn over_a_box_the_mesh_takes_the_unfolded_shortest_path() {
 
 #[test]
 fn the_mesh_climbs_a_trunk_through_its_contact_with_the_ground() {
-    let mut b = SceneBuilder::new("trunk", UpAxis::Y);
-    floor(&mut b, "ground", [-10.0, 10.0], 0.0, [-10.0, 10.0], 4);
-    // The trunk stands in the ground: its lower metre is buried.
-    b.add_box(
-        "trunk",
-        DVec3::new(-0.5, -1.0, -0.5),
-        DVec3::new(0.5, 3.0, 0.5),
-    )
-    .unwrap();
-    let scene = b.build().unwrap();
+    let scene = scenes::trunk(4);
     let m = model(&scene);
     let mesh = m.build_crawl_mesh().unwrap();
     let path = on_mesh(

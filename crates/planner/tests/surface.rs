@@ -6,6 +6,8 @@
 
 #![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
+mod scenes;
+
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
 use planner::character::{Character, Role};
@@ -24,16 +26,7 @@ fn quad(b: &mut SceneBuilder, name: &str, corners: [[f64; 3]; 4]) {
 
 /// A horizontal quad over `x0..x1`, `z0..z1` at height `y`, facing up.
 fn floor(b: &mut SceneBuilder, name: &str, x: [f64; 2], y: f64, z: [f64; 2]) {
-    quad(
-        b,
-        name,
-        [
-            [x[0], y, z[0]],
-            [x[0], y, z[1]],
-            [x[1], y, z[1]],
-            [x[1], y, z[0]],
-        ],
-    );
+    scenes::floor(b, name, x, y, z, 1);
 }
 
 fn crawler() -> Character {
@@ -261,16 +254,7 @@ fn walker_climbs_stairs_by_step_links() {
 
 #[test]
 fn crawler_climbs_from_the_ground_onto_a_trunk_through_their_contact() {
-    let mut b = SceneBuilder::new("trunk", UpAxis::Y);
-    floor(&mut b, "ground", [-10.0, 10.0], 0.0, [-10.0, 10.0]);
-    // The trunk stands in the ground: its lower metre is buried.
-    b.add_box(
-        "trunk",
-        DVec3::new(-0.5, -1.0, -0.5),
-        DVec3::new(0.5, 3.0, 0.5),
-    )
-    .unwrap();
-    let scene = b.build().unwrap();
+    let scene = scenes::trunk(1);
     let m = model(&scene, &crawler(), &[]);
     assert!(m.stats.contacts > 0);
     let path = plan(&m, &scene, [-3.0, 0.0, 0.0], [-0.5, 2.0, 0.0], false);
