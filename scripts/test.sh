@@ -8,8 +8,11 @@
 # on Recast's dungeon against Detour's answers; the paper's scenes with the
 # grid oracle at L/4). Tests that read ../shared/assets skip with a note
 # when it is missing, and fail instead when REQUIRE_SHARED_ASSETS=1 (as in
-# CI). `scripts/full-tests.sh` runs the long versions.
+# CI), and the planner's examples run on the paper's scenes.
+# `scripts/full-tests.sh` runs the long versions.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo test --workspace --all-targets --locked --profile ci
 cargo test --workspace --doc --locked --profile ci
+# The planner's examples on the shipped scenes (built above with the tests).
+bash scripts/examples.sh

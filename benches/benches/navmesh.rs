@@ -11,7 +11,7 @@
 )]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use planner::character::Profiles;
+use planner::Profiles;
 use planner::forbidden::ForbiddenSet;
 use planner::navmesh::WalkMesh;
 
@@ -46,7 +46,7 @@ fn navmesh(c: &mut Criterion) {
             });
         });
         let pool = planner::octree_build::pool(Some(1)).expect("a pool");
-        let mut walker = planner::plan::Planner::new(
+        let mut walker = planner::Planner::new(
             &scene,
             octree_core::UpAxis::Y,
             agent,
@@ -58,12 +58,12 @@ fn navmesh(c: &mut Criterion) {
         .expect("the planner builds");
         pool.install(|| walker.attach_navmesh())
             .expect("the meshes build");
-        let options = planner::plan::PlanOptions {
+        let options = planner::PlanOptions {
             surface: planner::surface::SurfaceOptions {
                 snap: Some(1.0),
                 ..planner::surface::SurfaceOptions::default()
             },
-            ..planner::plan::PlanOptions::default()
+            ..planner::PlanOptions::default()
         };
         let world: Vec<_> = pairs
             .iter()

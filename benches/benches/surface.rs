@@ -11,10 +11,10 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
 use octree_core::contacts::contacts_between_groups;
 use octree_core::{BuildLimits, LinearOctree, Scene, TriangleParams};
-use planner::character::{Character, Profiles, Role};
 use planner::forbidden::ForbiddenSet;
 use planner::surface::SurfaceMesh;
 use planner::surface::{DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions};
+use planner::{Character, Profiles, Role};
 
 fn profiles() -> Profiles {
     Profiles::load(concat!(

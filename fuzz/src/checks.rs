@@ -12,14 +12,14 @@ use octree_core::{
     BuildLimits, LinearOctree, LoadOptions, OccupancyParams, SceneBuilder, TriangleParams, UpAxis,
     load_slice,
 };
-use planner::character::{Character, Profiles, Role};
+use planner::Answer;
+use planner::Status;
 use planner::collide::first_collision;
 use planner::flight::{FlightModel, FlightOptions};
 use planner::forbidden::{ForbiddenSet, glob_match, parse_forbidden};
-use planner::outcome::Answer;
-use planner::outcome::Status;
 use planner::store::{self, decode, encode};
 use planner::surface::{SurfaceModel, SurfaceOptions};
+use planner::{Character, Profiles, Role};
 
 /// The `i`-th little-endian `f32` of `data`, missing bytes read as zero.
 fn f32_at(data: &[u8], i: usize) -> f32 {

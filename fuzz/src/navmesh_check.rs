@@ -5,10 +5,10 @@
 
 use glam::{DVec3, Vec3};
 use octree_core::{BuildLimits, LinearOctree, SceneBuilder, TriangleParams, UpAxis};
-use planner::character::{Character, Role};
+use planner::Status;
 use planner::forbidden::ForbiddenSet;
-use planner::outcome::Status;
 use planner::surface::SurfaceModel;
+use planner::{Character, Role};
 
 /// The walker's and the crawler's navigation meshes on arbitrary small
 /// triangle sets. The walker's: Recast's pipeline (through `rerecast`) must return a mesh or a typed error, the
@@ -149,7 +149,7 @@ fn walker_mesh(scene: &octree_core::Scene, data: &[u8]) {
 }
 
 /// A found path's length is the sum of its legs.
-fn assert_length_is_its_legs(found: &planner::outcome::Answer) {
+fn assert_length_is_its_legs(found: &planner::Answer) {
     let sum: f64 = found
         .waypoints
         .windows(2)

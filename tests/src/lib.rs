@@ -59,8 +59,8 @@ pub fn pool(threads: usize) -> rayon::ThreadPool {
 /// # Panics
 /// When the file does not load: the tests that call it expect it to.
 #[must_use]
-pub fn profiles() -> planner::character::Profiles {
-    planner::character::Profiles::load(concat!(
+pub fn profiles() -> planner::Profiles {
+    planner::Profiles::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../assets/characters.toml"
     ))
@@ -75,10 +75,10 @@ pub fn profiles() -> planner::character::Profiles {
 #[must_use]
 pub fn planner<'s>(
     scene: &'s octree_core::Scene,
-    who: &planner::character::Character,
+    who: &planner::Character,
     pool: &rayon::ThreadPool,
-) -> planner::plan::Planner<'s> {
-    planner::plan::Planner::new(
+) -> planner::Planner<'s> {
+    planner::Planner::new(
         scene,
         octree_core::UpAxis::Y,
         who,

@@ -79,10 +79,10 @@ use std::collections::{BinaryHeap, HashMap};
 
 use glam::{DVec3, Vec3};
 use octree_core::Scene;
-use planner::character::{Character, Role};
+use planner::Answer as SurfacePath;
+use planner::Status;
 use planner::collide::TriangleBvh;
-use planner::outcome::Answer as SurfacePath;
-use planner::outcome::Status;
+use planner::{Character, Role};
 
 /// Why a path fails the checker. `segment` `i` is the move from waypoint
 /// `i - 1` to waypoint `i` (the move that `faces[i]` and `links[i]`

@@ -17,9 +17,9 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use glam::Vec3;
-use planner::character::{Character, Role};
-use planner::outcome::Status;
-use planner::plan::PlanOptions;
+use planner::PlanOptions;
+use planner::Status;
+use planner::{Character, Role};
 
 /// The Python that imports pygeodesic, or `None` (skip) without one.
 fn python() -> Option<String> {
@@ -42,16 +42,16 @@ fn python() -> Option<String> {
 /// The scene's vertices welded as the surface graph welds them (world
 /// frame) and its triangles over them.
 fn welded(scene: &octree_core::Scene) -> (Vec<glam::DVec3>, Vec<[u32; 3]>) {
-    let class = planner::surface::mesh::weld(scene.positions(), scene.eps());
-    let mut points = vec![glam::DVec3::ZERO; class.iter().max().map_or(0, |&c| c as usize + 1)];
-    for (&p, &c) in scene.positions().iter().zip(&class) {
-        points[c as usize] = scene.to_world(p);
-    }
-    let faces = scene
-        .triangles()
-        .iter()
-        .map(|t| t.map(|v| class[v as usize]))
+    let mesh = planner::surface::SurfaceMesh::new(scene);
+    let mut points = vec![glam::DVec3::ZERO; mesh.vertex_count()];
+    let faces: Vec<[u32; 3]> = (0..scene.triangles().len())
+        .map(|t| mesh.corners(t))
         .collect();
+    for (t, tri) in scene.triangles().iter().enumerate() {
+        for (&v, &c) in tri.iter().zip(&faces[t]) {
+            points[c as usize] = scene.to_world(scene.positions()[v as usize]);
+        }
+    }
     (points, faces)
 }
 

@@ -13,10 +13,10 @@
 use glam::{DVec3, Vec3};
 use octree_core::octree::Adjacency;
 use octree_core::{LoadOptions, Scene, load};
-use planner::character::{Character, Role};
 use planner::collide::{TriangleBvh, first_collision};
 use planner::flight::{FlightModel, FlightOptions};
-use planner::outcome::{Reason, Status};
+use planner::{Character, Role};
+use planner::{Reason, Status};
 use tests::SplitMix64;
 
 fn uniform(rng: &mut SplitMix64) -> f64 {

@@ -7,9 +7,9 @@
 
 use glam::DVec3;
 use octree_core::{LoadOptions, UpAxis, load};
+use planner::Status;
 use planner::forbidden::ForbiddenSet;
 use planner::navmesh::{NavmeshParams, WalkMesh};
-use planner::outcome::Status;
 
 /// One of Detour's rows on dungeon: the ends (local frame), whether
 /// Detour completed it and its length, and the line itself.
@@ -187,13 +187,13 @@ fn dungeon_in_tiles_answers_as_one_tile() {
 /// the path follows the ground: README, "The walker's navigation mesh").
 /// Plan options with a 1 m snap: Detour's query points lie on its detail
 /// mesh, up to about a metre off the triangles.
-fn snapped() -> planner::plan::PlanOptions {
-    planner::plan::PlanOptions {
+fn snapped() -> planner::PlanOptions {
+    planner::PlanOptions {
         surface: planner::surface::SurfaceOptions {
             snap: Some(1.0),
             ..planner::surface::SurfaceOptions::default()
         },
-        ..planner::plan::PlanOptions::default()
+        ..planner::PlanOptions::default()
     }
 }
 
@@ -234,11 +234,7 @@ fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
             .unwrap_or_else(|e| panic!("{line}: {e}"));
         assert_eq!(plain.navmesh, None);
         if fast.status == Status::Found {
-            assert_eq!(
-                fast.validated,
-                Some(planner::plan::CHECK_SURFACE_BODY),
-                "{line}"
-            );
+            assert_eq!(fast.validated, Some(planner::CHECK_SURFACE_BODY), "{line}");
         }
         if plain.status == Status::Found {
             assert_eq!(fast.status, Status::Found, "{line}: lost");
@@ -272,7 +268,7 @@ fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
 #[test]
 fn a_laid_mesh_path_steps_onto_a_platform() {
     use octree_core::SceneBuilder;
-    use planner::character::{Character, Role};
+    use planner::{Character, Role};
     let mut b = SceneBuilder::new("step", UpAxis::Y);
     b.add_box(
         "floor",
@@ -297,7 +293,7 @@ fn a_laid_mesh_path_steps_onto_a_platform() {
         let mut planner = tests::planner(&scene, &walker, &pool);
         assert!(planner.attach_navmesh().unwrap());
         let out = planner
-            .plan(start, goal, &planner::plan::PlanOptions::default())
+            .plan(start, goal, &planner::PlanOptions::default())
             .unwrap_or_else(|e| panic!("{e}"));
         if !reachable {
             assert_ne!(out.status, Status::Found, "{out:?}");
@@ -308,7 +304,7 @@ fn a_laid_mesh_path_steps_onto_a_platform() {
             (Status::Found, Some(true)),
             "{out:?}"
         );
-        assert_eq!(out.validated, Some(planner::plan::CHECK_SURFACE_BODY));
+        assert_eq!(out.validated, Some(planner::CHECK_SURFACE_BODY));
         // It starts on the floor and ends on the platform's top, near the
         // points asked, and is not much longer than straight.
         let p = |w: [f64; 3]| DVec3::from_array(w);

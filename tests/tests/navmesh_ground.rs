@@ -9,7 +9,7 @@
 
 use glam::{DVec3, Vec2, Vec3};
 use octree_core::Scene;
-use planner::outcome::Status;
+use planner::Status;
 
 /// The scene's triangles bucketed by the 1 m xz cells their bounds
 /// overlap: the ground's height under a point without a scan of them all.
@@ -138,7 +138,7 @@ fn walks_over_rolling_ground_follow_the_draped_straight_line() {
         };
         let (start, goal): (DVec3, DVec3) = (on(a), on(g));
         let out = planner
-            .plan(start, goal, &planner::plan::PlanOptions::default())
+            .plan(start, goal, &planner::PlanOptions::default())
             .unwrap_or_else(|e| panic!("{start} {goal}: {e}"));
         // An end where the body does not fit (a steep face within its
         // radius), or ends the box cannot join (slopes near the limit

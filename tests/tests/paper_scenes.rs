@@ -17,11 +17,11 @@ use std::time::Instant;
 use glam::{DVec2, DVec3, Vec3};
 use octree_core::predicates::{segment_triangle, triangle_box_overlap};
 use octree_core::{LoadOptions, Scene, UpAxis, load};
-use planner::character::{Character, Profiles};
+use planner::PlanOptions;
+use planner::Status;
 use planner::collide::TriangleBvh;
-use planner::outcome::Status;
-use planner::plan::PlanOptions;
 use planner::surface::SurfaceOptions;
+use planner::{Character, Profiles};
 use tests::planner;
 use tests::surface_check::{Checker, lattice_path};
 
@@ -261,7 +261,7 @@ fn walk(
     to: &str,
     extra: &[&str],
     partial: &[bool],
-) -> Vec<planner::outcome::Answer> {
+) -> Vec<planner::Answer> {
     let mut c = character(who);
     c.forbidden.extend(extra.iter().map(|s| (*s).to_owned()));
     let pool = planner::octree_build::pool(None).unwrap_or_else(|e| panic!("{e}"));
@@ -295,7 +295,7 @@ fn object_of(scene: &Scene, face: u32) -> &str {
 }
 
 /// Whether a path segment, lifted 1 cm, passes through a face of `object`.
-fn crosses_object(scene: &Scene, path: &planner::outcome::Answer, object: &str) -> bool {
+fn crosses_object(scene: &Scene, path: &planner::Answer, object: &str) -> bool {
     let id = scene
         .object_by_name(object)
         .unwrap_or_else(|| panic!("{object}"));
@@ -370,7 +370,7 @@ fn object_bounds(scene: &Scene, name: &str) -> (DVec3, DVec3) {
 }
 
 /// A path's points in the world x-z plane.
-fn plan_view(scene: &Scene, path: &planner::outcome::Answer) -> Vec<DVec2> {
+fn plan_view(scene: &Scene, path: &planner::Answer) -> Vec<DVec2> {
     path.waypoints
         .iter()
         .map(|&p| {

@@ -14,11 +14,11 @@ mod failures;
 
 use glam::{DVec3, Vec3};
 use octree_core::{LoadOptions, Scene, SceneBuilder, UpAxis, load};
-use planner::character::{Character, Profiles, Role};
-use planner::outcome::Answer as SurfacePath;
-use planner::outcome::Status;
-use planner::plan::Planner;
+use planner::Answer as SurfacePath;
+use planner::Planner;
+use planner::Status;
 use planner::surface::SurfaceOptions;
+use planner::{Character, Profiles, Role};
 use tests::planner;
 use tests::surface_check::{
     Checker, PathError, glob, point_triangle_distance, segment_triangle_distance,

@@ -10,9 +10,9 @@
 
 use glam::DVec3;
 use octree_core::{BuildLimits, LoadOptions, Scene, UpAxis, load};
-use planner::character::Profiles;
-use planner::plan::{PlanOptions, Planner};
+use planner::Profiles;
 use planner::surface::SurfaceOptions;
+use planner::{PlanOptions, Planner};
 
 fn profiles() -> Profiles {
     tests::profiles()
@@ -114,9 +114,7 @@ fn dungeon_walks_match_detour() {
         let out = planner
             .plan(row.start, row.goal, &options)
             .unwrap_or_else(|e| panic!("row {i}: {e}"));
-        if out.status == planner::outcome::Status::Found
-            || out.status == planner::outcome::Status::Partial
-        {
+        if out.status == planner::Status::Found || out.status == planner::Status::Partial {
             assert_eq!(out.validated, Some("surface_body"), "row {i}");
         }
         tally.add(i, row, &out);
@@ -149,9 +147,9 @@ struct Tally {
 }
 
 impl Tally {
-    fn add(&mut self, i: usize, row: &Row, out: &planner::plan::PlanOutput) {
+    fn add(&mut self, i: usize, row: &Row, out: &planner::PlanOutput) {
         self.times.push(out.plan_ms);
-        let ours = out.status == planner::outcome::Status::Found;
+        let ours = out.status == planner::Status::Found;
         if row.complete {
             self.complete += 1;
             if ours {
@@ -260,7 +258,7 @@ fn cornell_box_crawl_from_floor_to_ceiling_by_a_wall() {
     let out = planner
         .plan(start, goal, &PlanOptions::default())
         .unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(out.status, planner::outcome::Status::Found);
+    assert_eq!(out.status, planner::Status::Found);
     assert_eq!(out.validated, Some("surface_body"));
     // Up a wall: some waypoint halfway up, on the box's own faces.
     assert!(

@@ -19,7 +19,7 @@ pub use geometry::{Aabb, DAabb};
 pub use import::{Format, load, load_slice};
 pub use morton::{MAX_LEVEL, MortonKey};
 pub use octree::{
-    BuildLimits, DEFAULT_MEMORY_BUDGET, InvariantError, Leaf, LinearOctree, Marking,
+    Adjacency, BuildLimits, DEFAULT_MEMORY_BUDGET, InvariantError, Leaf, LinearOctree, Marking,
     OccupancyParams, PayloadKind, RawOctree, Resolution, RootCube, TriangleParams,
 };
 pub use scene::{

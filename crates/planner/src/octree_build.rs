@@ -1,5 +1,6 @@
 //! Octree builds as the command line runs them: a thread pool of the asked
-//! size, timing, and a serialisable report (`planner build`).
+//! size, timing, and (with the `cli` feature) a serialisable report
+//! (`planner build`).
 
 use std::time::Instant;
 
@@ -8,10 +9,12 @@ use octree_core::{
     BuildLimits, LinearOctree, Marking, OccupancyParams, OctreeError, Resolution, Scene,
     TriangleParams,
 };
+#[cfg(feature = "cli")]
 use serde::Serialize;
 
 use crate::character::{Character, Role};
 use crate::store::BuildKey;
+#[cfg(feature = "cli")]
 use octree_core::octree::FreeComponents;
 
 /// Which octree to build.
@@ -86,6 +89,8 @@ impl BuildRequest {
         }
     }
 
+    /// The report's `mode`.
+    #[cfg(feature = "cli")]
     fn mode(&self) -> &'static str {
         match self {
             Self::Occupancy(_) => "sampled",
@@ -112,6 +117,7 @@ pub enum BuildError {
 }
 
 /// What `planner build --json` prints.
+#[cfg(feature = "cli")]
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct BuildReport {
     /// `sampled` or `triangles`.
@@ -168,6 +174,7 @@ pub struct BuildReport {
 }
 
 /// A walker's navigation meshes as `planner build --navmesh` made them.
+#[cfg(feature = "cli")]
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct NavmeshReport {
     /// Building both meshes, milliseconds.
@@ -179,6 +186,7 @@ pub struct NavmeshReport {
 }
 
 /// A saved structure (`planner build --out`).
+#[cfg(feature = "cli")]
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct SavedReport {
     /// The file.
@@ -208,7 +216,9 @@ pub fn pool(threads: Option<usize>) -> Result<rayon::ThreadPool, BuildError> {
 /// its build time in milliseconds.
 ///
 /// # Errors
-/// Bad parameters.
+/// [`BuildError::Octree`] for bad parameters (a size that is not positive
+/// and finite, too many levels), a build over the memory budget of
+/// `limits` or one cancelled by its flag.
 pub fn build_tree(
     scene: &Scene,
     request: &BuildRequest,
@@ -237,7 +247,10 @@ pub fn build_tree(
 /// back too (for `--out`).
 ///
 /// # Errors
-/// Bad parameters or a thread pool that cannot start.
+/// [`BuildError::Octree`] for bad parameters, a build over the memory
+/// budget or a cancelled build; [`BuildError::Threads`] for a thread pool
+/// that cannot start.
+#[cfg(feature = "cli")]
 pub fn run(
     scene: &Scene,
     request: &BuildRequest,

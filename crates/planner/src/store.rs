@@ -204,7 +204,8 @@ struct ComponentShape {
 /// builds) and a walker's navigation meshes when given.
 ///
 /// # Errors
-/// Never in practice (postcard into a vector).
+/// postcard's error when a part cannot be serialised; postcard writes
+/// into a growing vector here, so no case is known to reach it.
 pub fn encode(
     header: &StoreHeader,
     tree: &LinearOctree,

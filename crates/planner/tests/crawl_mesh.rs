@@ -14,10 +14,10 @@ use scenes::floor;
 
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
-use planner::character::{Character, Role};
 use planner::forbidden::ForbiddenSet;
-use planner::outcome::{Answer, Status};
 use planner::surface::{CrawlMesh, DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions};
+use planner::{Answer, Status};
+use planner::{Character, Role};
 
 fn crawler() -> Character {
     Character::new("gecko", Role::Crawl, Vec3::splat(0.25))

@@ -10,9 +10,9 @@ mod rng;
 
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
-use planner::character::{Character, Role};
 use planner::forbidden::ForbiddenSet;
 use planner::surface::{DEFAULT_MAX_NODES, SurfaceModel};
+use planner::{Character, Role};
 use rng::Rng;
 
 /// The rolling ground's height at `(x, z)`: gentle bumps (under 10°).

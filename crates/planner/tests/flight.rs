@@ -6,10 +6,10 @@
 
 use glam::{DVec3, Vec3};
 use octree_core::{Scene, SceneBuilder, UpAxis};
-use planner::character::{Character, Role};
 use planner::collide::first_collision;
 use planner::flight::{DEFAULT_REFINE, FlightModel, FlightOptions};
-use planner::outcome::{Reason, Status};
+use planner::{Character, Role};
+use planner::{Reason, Status};
 
 /// Adds an axis-aligned box as its own object.
 fn add_box(b: &mut SceneBuilder, name: &str, min: DVec3, max: DVec3) {

@@ -10,11 +10,11 @@ use octree_core::{
     BuildLimits, LinearOctree, OccupancyParams, Scene, SceneBuilder, SceneError, TriangleParams,
     UpAxis,
 };
-use planner::character::{Character, Role};
 use planner::collide::first_collision;
 use planner::flight::{FlightError, FlightModel, FlightOptions};
-use planner::outcome::{Reason, Status};
-use planner::plan::{PlanOptions, Planner};
+use planner::{Character, Role};
+use planner::{PlanOptions, Planner};
+use planner::{Reason, Status};
 
 /// Adds an axis-aligned box as its own object.
 fn add_box(b: &mut SceneBuilder, name: &str, min: DVec3, max: DVec3) {
@@ -39,7 +39,7 @@ fn floor_and_post(at: DVec3, side: f64) -> Scene {
     b.build().unwrap()
 }
 
-fn fly(scene: &Scene, size: f32, from: DVec3, to: DVec3) -> planner::outcome::Answer {
+fn fly(scene: &Scene, size: f32, from: DVec3, to: DVec3) -> planner::Answer {
     let character = Character::new("c", Role::Fly, Vec3::splat(size));
     let model = FlightModel::build(scene, &character, 2).unwrap();
     let path = model

@@ -10,8 +10,8 @@ use std::path::PathBuf;
 use std::process::Command;
 
 use octree_core::{BuildLimits, LoadOptions, UpAxis};
-use planner::character::Profiles;
-use planner::plan::{PlanOptions, Planner};
+use planner::Profiles;
+use planner::{PlanOptions, Planner};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")

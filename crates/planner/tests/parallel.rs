@@ -7,7 +7,7 @@
 
 use octree_core::parallel::branches_taken;
 use octree_core::{BuildLimits, OccupancyParams, TriangleParams, UpAxis};
-use planner::plan::{PlanOptions, Planner};
+use planner::{PlanOptions, Planner};
 
 /// Flyers, walkers and crawlers on the bundled paper scene 2 (51,604
 /// triangles, far above every parallel threshold: 64 triangles for the
@@ -29,7 +29,7 @@ fn every_role_answers_the_same_on_one_and_two_threads_above_the_thresholds() {
         256,
     ];
     assert!(scene.triangles().len() >= 100 * thresholds.iter().max().unwrap());
-    let profiles = planner::character::Profiles::load(root.join("assets/characters.toml")).unwrap();
+    let profiles = planner::Profiles::load(root.join("assets/characters.toml")).unwrap();
     let pools = [1, 2].map(|n| {
         rayon::ThreadPoolBuilder::new()
             .num_threads(n)

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use glam::{DVec3, Vec3};
 use octree_core::{SceneBuilder, UpAxis};
-use planner::character::{ProfileError, Profiles, Role};
 use planner::forbidden::{ForbiddenSet, parse_forbidden};
+use planner::{ProfileError, Profiles, Role};
 
 const PROFILES: &str = r#"
 [characters.eagle]

@@ -9,10 +9,10 @@
 
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
-use planner::character::{Character, Profiles, Role};
 use planner::forbidden::ForbiddenSet;
-use planner::outcome::{Answer, Status};
 use planner::surface::{DEFAULT_MAX_NODES, SurfaceModel, SurfaceOptions};
+use planner::{Answer, Status};
+use planner::{Character, Profiles, Role};
 
 fn walker(filters: bool) -> Character {
     let mut c = Character::new("walker", Role::Walk, Vec3::new(0.6, 1.8, 0.6));

@@ -10,11 +10,12 @@ mod scenes;
 
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
-use planner::character::{Character, Role};
-use planner::collide::closest_on_triangle;
+use parry3d_f64::query::PointQuery;
+use parry3d_f64::shape::Triangle;
 use planner::forbidden::ForbiddenSet;
-use planner::outcome::{Answer, Status};
 use planner::surface::{DEFAULT_MAX_NODES, MarkerSearch, SurfaceModel, SurfaceOptions};
+use planner::{Answer, Status};
+use planner::{Character, Role};
 
 /// A quad `a b c d`, counter-clockwise seen from its front.
 fn quad(b: &mut SceneBuilder, name: &str, corners: [[f64; 3]; 4]) {
@@ -80,8 +81,9 @@ fn assert_on_surface(scene: &Scene, path: &Answer, forbidden: &[&str]) {
     let tol = 1e-4 * f64::from(scene.bounds().diagonal());
     assert_eq!(path.waypoints.len(), path.faces.len());
     for (p, &f) in path.waypoints.iter().zip(&path.faces) {
-        let tri = scene.triangle(f as usize).map(Vec3::as_dvec3);
-        let d = closest_on_triangle(p.as_dvec3(), tri).distance(p.as_dvec3());
+        // parry3d's point query: an oracle of our own closest-point code.
+        let [a, b, c] = scene.triangle(f as usize).map(Vec3::as_dvec3);
+        let d = Triangle::new(a, b, c).distance_to_local_point(p.as_dvec3(), true);
         assert!(d <= tol, "waypoint {p} is {d} m off face {f}");
         let object = &scene.objects()[scene.triangle_objects()[f as usize].index()].name;
         assert!(
@@ -318,7 +320,7 @@ fn forbidden_objects_are_never_touched() {
     let on_river = plan(&m, &scene, [0.0, 0.0, 0.0], g, false);
     assert_eq!(on_river.status, Status::StartBlocked);
     assert_eq!(
-        on_river.reason.map(planner::outcome::Reason::as_str),
+        on_river.reason.map(planner::Reason::as_str),
         Some("forbidden")
     );
     let m = model(&scene, &crawler(), &["river", "bridge"]);
@@ -373,13 +375,13 @@ fn starts_off_the_surface_are_snapped_or_refused() {
     let path = plan(&m, &scene, [-3.0, 2.0, 0.0], [3.0, 0.0, 0.0], false);
     assert_eq!(path.status, Status::StartBlocked);
     assert_eq!(
-        path.reason.map(planner::outcome::Reason::as_str),
+        path.reason.map(planner::Reason::as_str),
         Some("off_surface")
     );
     let path = plan(&m, &scene, [-3.0, 0.0, 0.0], [30.0, 0.0, 0.0], false);
     assert_eq!(path.status, Status::GoalBlocked);
     assert_eq!(
-        path.reason.map(planner::outcome::Reason::as_str),
+        path.reason.map(planner::Reason::as_str),
         Some("outside_scene")
     );
 }
@@ -387,7 +389,7 @@ fn starts_off_the_surface_are_snapped_or_refused() {
 /// What a path is, without its time.
 type Summary = (
     Status,
-    Option<planner::outcome::Reason>,
+    Option<planner::Reason>,
     Vec<Vec3>,
     Vec<u32>,
     Vec<bool>,

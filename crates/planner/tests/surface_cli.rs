@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 use octree_core::{BuildLimits, LoadOptions, UpAxis};
-use planner::plan::{PlanOptions, Planner};
+use planner::{PlanOptions, Planner};
 use serde_json::Value;
 
 use common::{ok_json, planner};
@@ -150,7 +150,7 @@ fn walkers_and_crawlers_plan_from_the_command_line() {
 
     // The library gives the same lengths.
     let loaded = octree_core::load(&scene, &LoadOptions::up(UpAxis::Y)).unwrap();
-    let all = planner::character::Profiles::load(&profiles).unwrap();
+    let all = planner::Profiles::load(&profiles).unwrap();
     let pool = planner::octree_build::pool(Some(1)).unwrap();
     for (who, cli) in [("hare", walked), ("gecko", crawled)] {
         let character = all.get(who).unwrap();

@@ -9,7 +9,7 @@ use std::time::Duration;
 
 use clap::{Parser, ValueEnum};
 use octree_core::UpAxis;
-use planner::plan::Endpoint;
+use planner::Endpoint;
 
 use crate::gpu::AdapterChoice;
 use crate::screenshot::{self, ScreenshotOptions};

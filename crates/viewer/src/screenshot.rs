@@ -10,7 +10,7 @@ use egui_wgpu::wgpu;
 use glam::DVec3;
 use octree_core::{BuildLimits, Scene, TriangleParams, UpAxis};
 use planner::octree_build::{BuildRequest, build_tree};
-use planner::plan::{Endpoint, PlanOutput};
+use planner::{Endpoint, PlanOutput};
 
 use crate::camera::OrbitCamera;
 use crate::draw_data::{self, BoxFilter, FrameData};
@@ -197,9 +197,9 @@ fn character_layers(
     let mut drawn = CharacterLayers::default();
     if options.navmesh_layer {
         frame.navmesh = match character.role {
-            planner::character::Role::Walk => navmesh_lines(scene, character)?,
-            planner::character::Role::Crawl => crawl_mesh_lines(&model.planner, pool),
-            planner::character::Role::Fly => {
+            planner::Role::Walk => navmesh_lines(scene, character)?,
+            planner::Role::Crawl => crawl_mesh_lines(&model.planner, pool),
+            planner::Role::Fly => {
                 return Err(format!(
                     "--navmesh-layer: {name:?} flies (navigation meshes are for walkers and crawlers)"
                 ));
@@ -227,7 +227,7 @@ fn character_layers(
     }
     let color = session::path_color_of(&profiles, name);
     if let Some((start, goal)) = endpoints {
-        let output = model.plan(start, goal, &planner::plan::PlanOptions::default())?;
+        let output = model.plan(start, goal, &planner::PlanOptions::default())?;
         if output.waypoints.is_empty() {
             drawn.notes.push(format!(
                 "no path: {}{}",
@@ -248,7 +248,7 @@ fn character_layers(
 /// A build that fails (Recast's pipeline gives up on some contours).
 pub fn navmesh_lines(
     scene: &Scene,
-    walker: &planner::character::Character,
+    walker: &planner::Character,
 ) -> Result<Vec<draw_data::WideLine>, String> {
     let meshes = planner::navmesh::WalkerMeshes::build(scene, walker)
         .map_err(|e| format!("navigation mesh: {e}"))?;
@@ -263,7 +263,7 @@ pub fn navmesh_lines(
 /// planner's surface graph; none for other roles).
 #[must_use]
 pub fn crawl_mesh_lines(
-    planner: &planner::plan::Planner<'_>,
+    planner: &planner::Planner<'_>,
     pool: &rayon::ThreadPool,
 ) -> Vec<draw_data::WideLine> {
     planner

@@ -11,9 +11,9 @@ use std::sync::atomic::AtomicBool;
 use glam::{DVec3, Vec3};
 use octree_core::octree::LinearOctree;
 use octree_core::{BuildLimits, LoadOptions, Marking, OccupancyParams, Scene, UpAxis};
-use planner::character::{Character, Profiles};
 use planner::octree_build::{BuildRequest, build_tree};
-use planner::plan::{PlanOptions, PlanOutput, Planner};
+use planner::{Character, Profiles};
+use planner::{PlanOptions, PlanOutput, Planner};
 
 use crate::draw_data::PathDraw;
 use crate::palette::Rgba;

@@ -7,8 +7,8 @@ mod common;
 use common::{Mask, TestCamera, color_near, count_color, samples, software_gpu};
 use glam::DVec3;
 use octree_core::{BuildLimits, MortonKey, TriangleParams};
+use planner::Endpoint;
 use planner::octree_build::{BuildRequest, build_tree};
-use planner::plan::Endpoint;
 use viewer::draw_data::MAX_BOXES;
 use viewer::gpu::AdapterChoice;
 use viewer::palette;
@@ -74,7 +74,7 @@ fn the_path_is_drawn_where_the_test_projects_it() {
     };
     let prepared = screenshot::prepare(&options(false)).unwrap();
     let plan = prepared.plan.as_ref().expect("a plan ran");
-    assert_eq!(plan.status, planner::outcome::Status::Found, "{plan:?}");
+    assert_eq!(plan.status, planner::Status::Found, "{plan:?}");
     assert!(plan.waypoints.len() >= 2);
     let scene = viewer::demo::demo_scene();
     let camera = camera_of(&scene);
@@ -350,8 +350,7 @@ fn the_navigation_mesh_is_drawn_where_the_test_projects_it() {
     assert!(prepared.layers.navmesh);
     // The test's own mesh: the rabbit's first, built here.
     let scene = viewer::demo::demo_scene();
-    let profiles =
-        planner::character::Profiles::load(viewer::session::default_profiles_path()).unwrap();
+    let profiles = planner::Profiles::load(viewer::session::default_profiles_path()).unwrap();
     let rabbit = profiles.get("rabbit").unwrap();
     let meshes = planner::navmesh::WalkerMeshes::build(&scene, rabbit).unwrap();
     let mesh = &meshes.meshes[0];
@@ -395,8 +394,7 @@ fn a_crawlers_navigation_mesh_is_drawn_where_the_test_projects_it() {
     assert!(prepared.layers.navmesh);
     // The test's own mesh: the squirrel's, over its surface graph.
     let scene = viewer::demo::demo_scene();
-    let profiles =
-        planner::character::Profiles::load(viewer::session::default_profiles_path()).unwrap();
+    let profiles = planner::Profiles::load(viewer::session::default_profiles_path()).unwrap();
     let squirrel = profiles.get("squirrel").unwrap();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
@@ -523,8 +521,7 @@ fn an_octree_over_the_cap_is_drawn_merged_by_distance_to_the_camera() {
     let boxes = &prepared.frame.boxes;
     assert!(!boxes.is_empty() && boxes.len() <= cap, "{}", boxes.len());
     let scene = viewer::demo::demo_scene();
-    let profiles =
-        planner::character::Profiles::load(viewer::session::default_profiles_path()).unwrap();
+    let profiles = planner::Profiles::load(viewer::session::default_profiles_path()).unwrap();
     let eagle = profiles.get("eagle").unwrap();
     let pool = planner::octree_build::pool(Some(1)).unwrap();
     let request = BuildRequest::for_character(eagle, planner::flight::DEFAULT_REFINE);

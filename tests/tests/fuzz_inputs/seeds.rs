@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 use octree_core::{
     BuildLimits, LoadOptions, Marking, OccupancyParams, TriangleParams, UpAxis, load_slice,
 };
-use planner::character::{Character, Profiles, Role};
 use planner::navmesh::WalkerMeshes;
 use planner::octree_build::BuildRequest;
 use planner::store::{self, StoreHeader};
+use planner::{Character, Profiles, Role};
 
 use super::{Input, checks, glb_chunks, glb_from_chunks};
 

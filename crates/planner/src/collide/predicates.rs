@@ -7,7 +7,7 @@ use glam::{DVec3, Vec3};
 /// The closest point of triangle `t` to `p` (Ericson, Real-Time Collision
 /// Detection 5.1.5).
 #[must_use]
-pub fn closest_on_triangle(p: DVec3, t: [DVec3; 3]) -> DVec3 {
+pub(crate) fn closest_on_triangle(p: DVec3, t: [DVec3; 3]) -> DVec3 {
     let [a, b, c] = t;
     let (ab, ac, ap) = (b - a, c - a, p - a);
     let (d1, d2) = (ab.dot(ap), ac.dot(ap));
@@ -47,7 +47,7 @@ pub fn closest_on_triangle(p: DVec3, t: [DVec3; 3]) -> DVec3 {
 /// plane from the front, or running within `eps` of it, is no crossing;
 /// going from touching it to behind it is (into a solid from its surface).
 #[must_use]
-pub fn segment_crosses(a: DVec3, b: DVec3, tri: [DVec3; 3], eps: f64, grow: f64) -> bool {
+pub(crate) fn segment_crosses(a: DVec3, b: DVec3, tri: [DVec3; 3], eps: f64, grow: f64) -> bool {
     let n = (tri[1] - tri[0]).cross(tri[2] - tri[0]);
     let len = n.length();
     if len < 1e-300 {
@@ -72,7 +72,7 @@ pub fn segment_crosses(a: DVec3, b: DVec3, tri: [DVec3; 3], eps: f64, grow: f64)
 /// and its distance from the line); the sum is convex in `t`, so the
 /// clamped value is the minimum on the segment.
 #[must_use]
-pub fn shortest_via_segment(p: Vec3, q: Vec3, a: Vec3, b: Vec3) -> f32 {
+pub(crate) fn shortest_via_segment(p: Vec3, q: Vec3, a: Vec3, b: Vec3) -> f32 {
     let (p, d) = (p.as_dvec3(), (q - p).as_dvec3());
     let len2 = d.length_squared();
     if len2 <= 0.0 {

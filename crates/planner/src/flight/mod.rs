@@ -176,7 +176,10 @@ impl FlightModel {
     /// geometry.
     ///
     /// # Errors
-    /// Bad sizes (see [`Resolution::root_and_depth`](octree_core::octree::Resolution::root_and_depth)).
+    /// [`FlightError::Octree`] for a size that is not positive and finite,
+    /// or one so small against the scene that the octree would need more
+    /// levels than it has (see
+    /// [`Resolution::root_and_depth`](octree_core::octree::Resolution::root_and_depth)).
     pub fn build(scene: &Scene, character: &Character, refine: u8) -> Result<Self, FlightError> {
         Self::build_limited(scene, character, refine, &BuildLimits::default())
     }
@@ -184,7 +187,8 @@ impl FlightModel {
     /// [`FlightModel::build`] under `limits` (memory budget, cancel flag).
     ///
     /// # Errors
-    /// Bad sizes, or a build over the budget or cancelled.
+    /// As [`FlightModel::build`], and [`FlightError::Octree`] for a build
+    /// over the memory budget of `limits` or cancelled by its flag.
     pub fn build_limited(
         scene: &Scene,
         character: &Character,

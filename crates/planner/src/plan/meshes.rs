@@ -21,8 +21,8 @@ impl<'s> Planner<'s> {
     /// ([`SurfaceModel::prepare_drape`], in the time and bytes). A query
     /// takes the first mesh's path laid on the faces
     /// ([`SurfaceModel::lay_checked`]: where the box meets a wall,
-    /// the corners move out of their bends, [`NAVMESH_PUSH`] at a time, up
-    /// to [`NAVMESH_ROUNDS`] times), else the second mesh's, else the
+    /// the corners move out of their bends, 5 cm at a time, up
+    /// to 10 times), else the second mesh's, else the
     /// surface graph's. With a saved octree the meshes are read from it
     /// when they are this walker's (same sizes and forbidden objects),
     /// else built and saved with it ([`Setup::navmesh_cache`](super::Setup::navmesh_cache)). Crawlers
@@ -136,6 +136,26 @@ impl<'s> Planner<'s> {
             self.setup.store_write_ms = Some(self.setup.store_write_ms.unwrap_or(0.0) + ms);
         }
         Ok(())
+    }
+
+    /// [`Planner::attach_navmesh`], except that a mesh Recast's pipeline
+    /// cannot make (it gives up on some contours) leaves the surface graph
+    /// answering, with a warning in [`Setup::warnings`](super::Setup::warnings)
+    /// (what `planner plan --navmesh` and [`PlannerBuilder::navmesh`](super::PlannerBuilder::navmesh) do).
+    ///
+    /// # Errors
+    /// [`PlanError::Store`] when the saved octree's meshes are damaged or
+    /// the file cannot be written.
+    pub fn attach_navmesh_or_warn(&mut self) -> Result<bool, PlanError> {
+        match self.attach_navmesh() {
+            Err(e @ PlanError::Navmesh(_)) => {
+                let warning = format!("{e} (the surface graph answers)");
+                log::debug!("{}: {warning}", self.character.name);
+                self.setup.warnings.push(warning);
+                Ok(false)
+            }
+            other => other,
+        }
     }
 
     /// Crawlers: the navigation mesh, when attached.

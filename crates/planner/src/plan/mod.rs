@@ -5,12 +5,15 @@
 //! before it is handed out.
 //!
 //! The module's parts: the [`Planner`] facade (here), which dispatches on
-//! the role once; [`output`] (what a plan answers, and how the planner
-//! was set up); [`endpoint`] (starts and goals as points or marker names).
+//! the role once; `builder` (the [`PlannerBuilder`] and its defaults);
+//! `output` (what a plan answers, and how the planner was set up);
+//! `endpoint` (starts and goals as points or marker names); `meshes`
+//! (navigation meshes tried before the surface graph).
 
-pub mod endpoint;
+mod builder;
+mod endpoint;
 mod meshes;
-pub mod output;
+mod output;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -29,6 +32,7 @@ use crate::outcome::Answer;
 use crate::store::{self, StoreError, StoreHeader, StoredParts};
 use crate::surface::{CrawlMesh, DEFAULT_MAX_NODES, PathFault, SurfaceModel, SurfaceOptions};
 
+pub use builder::PlannerBuilder;
 pub use endpoint::{Endpoint, EndpointError};
 pub use output::{CHECK_SURFACE_BODY, CHECK_SWEPT_BOX, CacheUse, PlanOutput, Setup};
 
@@ -65,6 +69,9 @@ pub enum PlanError {
     /// A walker's navigation mesh could not be built.
     #[error(transparent)]
     Navmesh(#[from] NavmeshError),
+    /// A marker the scene does not have ([`Planner::plan_between`]).
+    #[error(transparent)]
+    Endpoint(#[from] EndpointError),
 }
 
 /// Search settings for one plan.
@@ -120,11 +127,11 @@ impl From<Search> for PlanOptions {
 /// How far, in metres, a navigation mesh path's corners move out of their
 /// bend each time the walker's box meets a wall there
 /// ([`Planner::attach_navmesh`]).
-pub const NAVMESH_PUSH: f32 = 0.05;
+pub(crate) const NAVMESH_PUSH: f32 = 0.05;
 
 /// How many times a navigation mesh path's corners move before the next
 /// mesh (or the surface graph) is tried.
-pub const NAVMESH_ROUNDS: usize = 10;
+pub(crate) const NAVMESH_ROUNDS: usize = 10;
 
 /// A role's search structure.
 enum Model<'s> {
@@ -166,8 +173,11 @@ impl<'s> Planner<'s> {
     /// closed.
     ///
     /// # Errors
-    /// Bad sizes, a damaged saved octree, one that cannot be written, or a
-    /// build over the memory budget.
+    /// [`PlanError::Flight`] for character sizes that are not positive and
+    /// finite; [`PlanError::Store`] for a damaged saved octree or one that
+    /// cannot be written; [`PlanError::Build`] for a build over the memory
+    /// budget or cancelled; [`PlanError::Surface`] when a walker's or
+    /// crawler's surface graph cannot be built (the same limits).
     pub fn new(
         scene: &'s Scene,
         up: UpAxis,
@@ -234,6 +244,19 @@ impl<'s> Planner<'s> {
             setup.surface = Some(surface.stats);
             Model::Surface(Box::new(surface))
         };
+        log::debug!(
+            "{} ({}): structure {} in {:.1} ms (read {:.1} ms, BVH {:.1} ms) on {} threads",
+            character.name,
+            character.role.as_str(),
+            setup.cache.as_str(),
+            setup.build_ms,
+            setup.store_read_ms.unwrap_or(0.0),
+            setup.bvh_ms,
+            setup.threads,
+        );
+        for w in &setup.warnings {
+            log::debug!("{}: {w}", character.name);
+        }
         Ok(Self {
             scene,
             character: character.clone(),
@@ -295,12 +318,58 @@ impl<'s> Planner<'s> {
         }
     }
 
-    /// Plans from `start` to `goal` (scene frame) and checks the path.
+    /// Plans from `start` to `goal` (world frame: the scene file's
+    /// coordinates after its up axis) and checks the path before it is
+    /// returned. That a path could not be found is no error: it is the
+    /// output's [`PlanOutput::status`] (`start_blocked`, `unreachable`,
+    /// ...).
     ///
     /// # Errors
-    /// Non-finite points, or [`PlanError::Collision`] when the check finds
-    /// the path unsafe (a bug).
+    /// [`PlanError::Flight`] for a non-finite point;
+    /// [`PlanError::Collision`] or [`PlanError::SurfaceCheck`] when the
+    /// independent check finds the path unsafe (a bug, reported instead of
+    /// the path).
     pub fn plan(
+        &self,
+        start: impl Into<DVec3>,
+        goal: impl Into<DVec3>,
+        options: &PlanOptions,
+    ) -> Result<PlanOutput, PlanError> {
+        let (start, goal) = (start.into(), goal.into());
+        let out = self.plan_checked(start, goal, options);
+        if let Ok(o) = &out {
+            log::debug!(
+                "{} ({}): {} in {:.3} ms, {} expanded, length {}",
+                self.character.name,
+                self.character.role.as_str(),
+                o.status.as_str(),
+                o.plan_ms,
+                o.expanded,
+                o.length
+                    .map_or_else(|| "-".to_owned(), |l| format!("{l:.3} m")),
+            );
+        }
+        out
+    }
+
+    /// Plans between two endpoints as a user names them: points, or
+    /// markers of the scene (`"S1"`; see [`Endpoint`]'s `FromStr`).
+    ///
+    /// # Errors
+    /// [`PlanError::Endpoint`] for a marker the scene does not have, else
+    /// as [`Planner::plan`].
+    pub fn plan_between(
+        &self,
+        start: &Endpoint,
+        goal: &Endpoint,
+        options: &PlanOptions,
+    ) -> Result<PlanOutput, PlanError> {
+        let (s, g) = (start.resolve(self.scene)?, goal.resolve(self.scene)?);
+        self.plan(s, g, options)
+    }
+
+    /// [`Planner::plan`] on world-frame points.
+    fn plan_checked(
         &self,
         start: DVec3,
         goal: DVec3,

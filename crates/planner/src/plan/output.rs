@@ -23,6 +23,20 @@ pub enum CacheUse {
     Written,
 }
 
+impl CacheUse {
+    /// The name the JSON output uses (`built`, `hit`, `rebuilt`,
+    /// `written`).
+    #[must_use]
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Built => "built",
+            Self::Hit => "hit",
+            Self::Rebuilt => "rebuilt",
+            Self::Written => "written",
+        }
+    }
+}
+
 /// How a planner was set up.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Setup {
@@ -185,4 +199,22 @@ pub struct PlanOutput {
     /// surface graph's (`false`); `None` without a mesh.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub navmesh: Option<bool>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::CacheUse;
+
+    #[test]
+    fn cache_names_match_their_json() {
+        for c in [
+            CacheUse::Built,
+            CacheUse::Hit,
+            CacheUse::Rebuilt,
+            CacheUse::Written,
+        ] {
+            let json = serde_json::to_string(&c).unwrap();
+            assert_eq!(json, format!("\"{}\"", c.as_str()));
+        }
+    }
 }

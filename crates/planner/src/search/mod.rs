@@ -164,7 +164,15 @@ pub enum AnyAngle {
     No,
     /// Theta*: a successor is reached straight from the expanded node's
     /// parent when [`Space::straight`] says that move is free and it is
-    /// cheaper.
+    /// cheaper. No space of the crate's uses it; the search's tests hold
+    /// Lazy Theta* to its answers.
+    #[cfg_attr(
+        not(test),
+        expect(
+            dead_code,
+            reason = "the oracle of the lazy variant in the search's tests"
+        )
+    )]
     Eager,
     /// Lazy Theta*: the straight move from the parent is taken untested
     /// ([`Space::straight`] gives its cost) and tested with

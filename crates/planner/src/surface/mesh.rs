@@ -32,7 +32,7 @@ pub struct SurfaceMesh {
 /// one class, transitively. Returns each point's class, numbered in order
 /// of first appearance.
 #[must_use]
-pub fn weld(points: &[Vec3], tol: f32) -> Vec<u32> {
+pub(crate) fn weld(points: &[Vec3], tol: f32) -> Vec<u32> {
     let n = points.len();
     let mut parent: Vec<u32> = (0..n as u32).collect();
     if n == 0 {

@@ -22,8 +22,9 @@
 //! along them to the shortest position the moves allow (the length is a
 //! convex function of those positions: this converges to the geodesic of
 //! the face strip), and corners slide towards the straight line until they
+//! would meet an obstacle.
 //!
-//! The module's parts: [`mesh`] (welding, adjacency and pieces of the
+//! The module's parts: `mesh` (welding, adjacency and pieces of the
 //! scene's triangles), `body` (the character's collision body), `graph`
 //! and `nodes` (the graph build), `moves` (the collision tests of a move
 //! and their cache), `snap` (putting a start or goal on the surface),
@@ -38,7 +39,7 @@ mod crawl;
 mod drape;
 mod graph;
 mod ground;
-pub mod mesh;
+mod mesh;
 mod moves;
 mod nodes;
 mod shorten;

@@ -261,10 +261,7 @@ impl ViewerApp {
         // A walker's or crawler's mesh; a flyer draws none.
         let walker = layers
             .navmesh
-            .then(|| {
-                self.character()
-                    .filter(|c| c.role != planner::character::Role::Fly)
-            })
+            .then(|| self.character().filter(|c| c.role != planner::Role::Fly))
             .flatten();
         let jobs = &mut self.handles.jobs;
         if let Some(walker) = walker {

@@ -1,7 +1,7 @@
 //! The central panel: the 3D view, its camera input, and clicks that pick
 //! start and goal.
 
-use planner::character::Role;
+use planner::Role;
 
 use super::{Command, PickTarget, Picked, ViewerApp, viewport};
 

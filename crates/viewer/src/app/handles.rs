@@ -37,7 +37,7 @@ pub struct Jobs {
     /// f32).
     pub samples_for: Option<u32>,
     /// The walker the drawn navigation mesh was asked for.
-    pub navmesh_for: Option<planner::character::Character>,
+    pub navmesh_for: Option<planner::Character>,
 }
 
 impl Jobs {

@@ -28,8 +28,8 @@ mod worker_thread;
 use std::path::PathBuf;
 
 use octree_core::UpAxis;
-use planner::character::{Character, Profiles, Role};
-use planner::plan::{Endpoint, PlanOutput};
+use planner::{Character, Profiles, Role};
+use planner::{Endpoint, PlanOutput};
 
 pub use command::{Command, PickTarget, Picked};
 use handles::{Handles, Jobs};

@@ -5,7 +5,7 @@
 //! ([`super::UiState`]: text fields, the pick target) and push
 //! [`Command`]s for everything else.
 
-use planner::character::Role;
+use planner::Role;
 
 use super::settings::{CharacterEdit, EditRole};
 use super::worker::SceneSource;
@@ -182,11 +182,7 @@ fn character_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
 }
 
 /// The editable grid of role, box and walker limits.
-fn character_values(
-    ui: &mut egui::Ui,
-    c: &planner::character::Character,
-    edit: &mut CharacterEdit,
-) {
+fn character_values(ui: &mut egui::Ui, c: &planner::Character, edit: &mut CharacterEdit) {
     egui::Grid::new("character-grid")
         .num_columns(2)
         .show(ui, |ui| {

@@ -6,7 +6,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use octree_core::{Scene, UpAxis};
-use planner::plan::PlanOutput;
+use planner::PlanOutput;
 
 use super::apply::FollowUps;
 use super::handles::Busy;
@@ -146,9 +146,8 @@ impl ViewerApp {
         session.stats = Stats::default();
         self.handles.jobs.forget_overlays();
         let endpoints = session.startup_endpoints.take().map(|(f, t)| {
-            let at = |flag, e: &planner::plan::Endpoint| {
-                e.resolve(&scene).map_err(|e| format!("{flag}: {e}"))
-            };
+            let at =
+                |flag, e: &planner::Endpoint| e.resolve(&scene).map_err(|e| format!("{flag}: {e}"));
             (at("--from", &f), at("--to", &t))
         });
         session.scene = Some(SceneState {

@@ -2,7 +2,7 @@
 //! build and search settings. Each edit is made on a copy and pushed as a
 //! [`Command`].
 
-use planner::character::Role;
+use planner::Role;
 
 use super::settings::{EditAdjacency, SearchSettings};
 use super::{Command, ViewerApp};

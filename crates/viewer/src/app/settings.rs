@@ -5,8 +5,8 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 use octree_core::octree::Adjacency;
-use planner::character::{Character, Role};
-use planner::plan::{PlanOptions, Search};
+use planner::{Character, Role};
+use planner::{PlanOptions, Search};
 
 use crate::draw_data::BoxFilter;
 use crate::render::Layers;

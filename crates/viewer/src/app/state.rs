@@ -8,9 +8,9 @@ use std::sync::Arc;
 
 use glam::DVec3;
 use octree_core::Scene;
-use planner::character::Profiles;
+use planner::Profiles;
 use planner::forbidden::ForbiddenSet;
-use planner::plan::{Endpoint, PlanOutput};
+use planner::{Endpoint, PlanOutput};
 
 /// The loaded scene as the UI sees it.
 pub struct SceneState {

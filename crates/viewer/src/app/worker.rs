@@ -22,8 +22,8 @@ use std::sync::mpsc::{Receiver, SyncSender, TrySendError};
 
 use glam::DVec3;
 use octree_core::{Scene, UpAxis};
-use planner::character::Character;
-use planner::plan::{PlanOptions, PlanOutput};
+use planner::Character;
+use planner::{PlanOptions, PlanOutput};
 
 use crate::draw_data::{BoxFilter, BoxSelection, ColorVertex, WideLine};
 

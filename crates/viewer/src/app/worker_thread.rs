@@ -12,8 +12,8 @@ use std::time::Instant;
 
 use glam::DVec3;
 use octree_core::{BuildLimits, Scene, UpAxis};
-use planner::character::Character;
-use planner::plan::PlanOptions;
+use planner::Character;
+use planner::PlanOptions;
 
 use super::worker::{Job, Report, SceneSource, Stage, supersede};
 use crate::draw_data::{self, BoxFilter};
@@ -326,7 +326,7 @@ impl Thread<'_> {
     fn navmesh(&self, scene: &Scene, walker: &Character, model: Option<&Model<'_>>) {
         (self.send)(Report::Started(Stage::Navmesh));
         let clock = Instant::now();
-        if walker.role == planner::character::Role::Crawl {
+        if walker.role == planner::Role::Crawl {
             (self.send)(match self.crawl_mesh(scene, walker, model) {
                 Ok(mesh) => Report::Navmesh {
                     lines: mesh
@@ -370,7 +370,7 @@ impl Thread<'_> {
         crawler: &Character,
         model: Option<&Model<'_>>,
     ) -> Result<Option<planner::surface::CrawlMesh>, String> {
-        let mesh = |p: &planner::plan::Planner<'_>| {
+        let mesh = |p: &planner::Planner<'_>| {
             p.surface_model()
                 .and_then(|m| self.pool.install(|| m.build_crawl_mesh()))
         };

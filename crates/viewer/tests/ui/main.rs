@@ -15,7 +15,7 @@ use oracles::{
     assert_same_plan, expected_ground_pick, ground_clicks_either_side_of_the_wall, library_plan,
     library_plan_between,
 };
-use planner::plan::Endpoint;
+use planner::Endpoint;
 use viewer::app::{Startup, ViewerApp};
 
 fn startup(from_to: bool) -> Startup {
@@ -86,7 +86,7 @@ fn ui_plans_switches_character_and_layers() {
     };
     settle(&mut h);
     let eagle = h.state().current_plan().cloned().expect("eagle planned");
-    assert_eq!(eagle.status, planner::outcome::Status::Found);
+    assert_eq!(eagle.status, planner::Status::Found);
     h.get_by_label("found");
     assert!(h.state().session.stats.leaves > 0 && h.state().session.stats.build_ms.is_some());
     mask_timings(&mut h);
@@ -99,7 +99,7 @@ fn ui_plans_switches_character_and_layers() {
     settle(&mut h);
     assert_eq!(h.state().settings.character.as_deref(), Some("drone"));
     let drone = h.state().current_plan().cloned().expect("drone planned");
-    assert_eq!(drone.status, planner::outcome::Status::Found);
+    assert_eq!(drone.status, planner::Status::Found);
     assert_ne!(
         drone.expanded, eagle.expanded,
         "stats change with the character"
@@ -152,7 +152,7 @@ fn ui_edits_the_character_and_the_search() {
     };
     settle(&mut h);
     let profile = h.state().character().unwrap();
-    let (leaves, plan) = library_plan(&profile, &planner::plan::PlanOptions::default());
+    let (leaves, plan) = library_plan(&profile, &planner::PlanOptions::default());
     assert_eq!(h.state().session.stats.leaves, leaves);
     assert_same_plan(h.state().current_plan().unwrap(), &plan);
 
@@ -167,7 +167,7 @@ fn ui_edits_the_character_and_the_search() {
     h.get_by_label("Apply (rebuild)").click();
     settle(&mut h);
     let tall = h.state().character().unwrap();
-    let (tall_leaves, tall_plan) = library_plan(&tall, &planner::plan::PlanOptions::default());
+    let (tall_leaves, tall_plan) = library_plan(&tall, &planner::PlanOptions::default());
     assert_ne!(tall_leaves, leaves, "the box changes the octree");
     assert_eq!(h.state().session.stats.leaves, tall_leaves);
     assert_same_plan(h.state().current_plan().unwrap(), &tall_plan);
@@ -254,7 +254,7 @@ fn ui_lifts_a_flyers_clicks_by_the_fly_height() {
         return;
     };
     settle(&mut h);
-    assert_eq!(h.state().role(), Some(planner::character::Role::Fly));
+    assert_eq!(h.state().role(), Some(planner::Role::Fly));
     // A fly height other than the default, through the panel.
     let height = 2.25_f32;
     h.get_by_label("fly height")
@@ -290,12 +290,7 @@ fn ui_lifts_a_flyers_clicks_by_the_fly_height() {
     assert_eq!(plan.goal, held[1].to_array());
     let options = app.settings.search.options();
     let library = library_plan_between(&app.character().unwrap(), &options, held[0], held[1]);
-    assert_eq!(
-        plan.status,
-        planner::outcome::Status::Found,
-        "{}",
-        app.ui.status
-    );
+    assert_eq!(plan.status, planner::Status::Found, "{}", app.ui.status);
     assert_same_plan(plan, &library);
     assert_eq!(plan.expanded, library.expanded);
     for (a, b) in plan.waypoints.iter().zip(&library.waypoints) {

@@ -7,7 +7,7 @@ use viewer::app::ViewerApp;
 /// Runs `f` on the demo scene and the character built by the library, as
 /// the viewer's worker and `planner plan` build it.
 pub fn with_library_model<R>(
-    character: &planner::character::Character,
+    character: &planner::Character,
     f: impl FnOnce(&octree_core::Scene, &viewer::session::CharacterModel<'_>) -> R,
 ) -> R {
     let scene = viewer::demo::demo_scene();
@@ -27,9 +27,9 @@ pub fn with_library_model<R>(
 /// What the planner itself gives on the demo scene from S to T: leaves of
 /// the character's octree and the plan (the oracle of the edit test).
 pub fn library_plan(
-    character: &planner::character::Character,
-    options: &planner::plan::PlanOptions,
-) -> (usize, planner::plan::PlanOutput) {
+    character: &planner::Character,
+    options: &planner::PlanOptions,
+) -> (usize, planner::PlanOutput) {
     with_library_model(character, |scene, model| {
         let at = |m: &str| scene.to_world(scene.marker(m).expect("demo markers").position);
         let plan = model.plan(at("S"), at("T"), options).expect("a plan");
@@ -37,7 +37,7 @@ pub fn library_plan(
     })
 }
 
-pub fn assert_same_plan(a: &planner::plan::PlanOutput, b: &planner::plan::PlanOutput) {
+pub fn assert_same_plan(a: &planner::PlanOutput, b: &planner::PlanOutput) {
     assert_eq!((a.status, a.waypoints.len()), (b.status, b.waypoints.len()));
     let (la, lb) = (a.length.expect("a path"), b.length.expect("a path"));
     assert!((la - lb).abs() < 1e-9, "{la} vs {lb}");
@@ -70,11 +70,11 @@ pub fn test_ray(
 /// What the planner library gives for `start` to `goal` (scene frame) on
 /// the demo scene, as `planner plan --from X,Y,Z --to X,Y,Z` runs it.
 pub fn library_plan_between(
-    character: &planner::character::Character,
-    options: &planner::plan::PlanOptions,
+    character: &planner::Character,
+    options: &planner::PlanOptions,
     start: glam::DVec3,
     goal: glam::DVec3,
-) -> planner::plan::PlanOutput {
+) -> planner::PlanOutput {
     with_library_model(character, |_, model| {
         model.plan(start, goal, options).expect("a plan")
     })

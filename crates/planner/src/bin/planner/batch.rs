@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use glam::DVec3;
-use planner::outcome::Status;
+use planner::Status;
 use serde::Serialize;
 
 /// One line of a `batch` answer.

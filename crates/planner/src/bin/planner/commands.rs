@@ -6,13 +6,13 @@ use std::time::Instant;
 
 use octree_core::{BuildLimits, LoadOptions, Marking, OccupancyParams, Resolution, Scene};
 use octree_core::{TriangleParams, UpAxis};
-use planner::character::Role;
-use planner::character::{Character, Profiles};
+use planner::Role;
 use planner::movingai::{self, VoxelMap};
 use planner::navmesh::{WalkMesh, WalkerMeshes};
 use planner::octree_build::{BuildRequest, NavmeshReport, SavedReport};
-use planner::plan::{Endpoint, PlanError, PlanOptions, PlanOutput, Planner, Search, Setup};
 use planner::summary::SceneSummary;
+use planner::{Character, Profiles};
+use planner::{Endpoint, PlanOptions, PlanOutput, Planner, Search, Setup};
 use serde::Serialize;
 
 use crate::args::{BuildArgs, MarkingArg, Mode, PlanArgs, SearchMode, Up};
@@ -385,18 +385,9 @@ impl Session {
         if args.landmarks > 0 {
             planner.attach_landmarks(args.landmarks);
         }
-        // A mesh Recast's pipeline cannot make (it gives up on some
-        // contours) leaves the walkers on the surface graph, with a warning.
         // A saved mesh that is damaged is an error, as a damaged octree is.
         if args.navmesh {
-            match self.pool.install(|| planner.attach_navmesh()) {
-                Ok(_) => {}
-                Err(e @ PlanError::Navmesh(_)) => planner
-                    .setup
-                    .warnings
-                    .push(format!("{e} (the surface graph answers)")),
-                Err(e) => return Err(e.into()),
-            }
+            self.pool.install(|| planner.attach_navmesh_or_warn())?;
         }
         for w in &planner.setup.warnings {
             eprintln!("warning: {w}");

@@ -2,11 +2,11 @@
 //! arguments' own checks. `main` prints it as one `error:` line and exits
 //! with status 2.
 
-use planner::character::ProfileError;
+use planner::PlanError;
+use planner::ProfileError;
 use planner::export::ExportError;
 use planner::movingai::MovingAiError;
 use planner::octree_build::BuildError;
-use planner::plan::PlanError;
 use planner::store::StoreError;
 
 use crate::batch::QueryError;
@@ -23,7 +23,7 @@ pub(crate) enum CliError {
         /// `--from` or `--to`.
         flag: &'static str,
         /// What is wrong.
-        source: planner::plan::EndpointError,
+        source: planner::EndpointError,
     },
     /// A file that cannot be read.
     #[error("{path}: cannot read: {source}", path = path.display())]

@@ -4,8 +4,8 @@ use std::fmt::Write as _;
 
 use planner::movingai::Report;
 use planner::octree_build::BuildReport;
-use planner::plan::{CacheUse, Setup};
 use planner::summary::SceneSummary;
+use planner::{CacheUse, Setup};
 
 use crate::commands::{BatchReport, PlanReport};
 

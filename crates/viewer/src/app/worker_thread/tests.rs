@@ -120,7 +120,7 @@ fn the_worker_loads_builds_and_plans() {
         Report::Failed { stage, message } => panic!("{stage}: {message}"),
         _ => None,
     });
-    assert_eq!(planned.status, planner::outcome::Status::Found);
+    assert_eq!(planned.status, planner::Status::Found);
 }
 
 /// An OBJ of a 700 x 700 vertex grid: about 30 MB, a second or so to load.
@@ -186,7 +186,7 @@ fn a_cancelled_load_keeps_the_open_scene() {
         Report::Failed { stage, message } => panic!("{stage}: {message}"),
         _ => None,
     });
-    assert_eq!(planned.status, planner::outcome::Status::Found);
+    assert_eq!(planned.status, planner::Status::Found);
 }
 
 #[test]
