@@ -24,7 +24,8 @@ use serde::Deserialize;
 use crate::forbidden::{ForbiddenError, parse_forbidden};
 
 /// How a character moves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 #[serde(rename_all = "lowercase")]
 pub enum Role {
     /// Flies: free space, no gravity (eagle, drone).

@@ -281,7 +281,7 @@ pub fn gltf(plan: &PlanOutput, character: &Character, binary: bool) -> Option<Ve
         "accessors": accessors,
         "bufferViews": view_json,
         "buffers": [{"byteLength": buffer.len()}],
-        "extras": {"status": plan.status, "length": plan.length, "speed": character.speed},
+        "extras": {"status": plan.status.as_str(), "length": plan.length, "speed": character.speed},
     });
     if !binary {
         let uri = format!(

@@ -90,7 +90,10 @@
 //! # Features
 //! `cli` (default) adds the `planner` command line (`clap`, `indicatif`)
 //! and the reports it prints (`summary`, `octree_build::run`); a library
-//! user leaves it out with `default-features = false`.
+//! user leaves it out with `default-features = false`. `serde` (part of
+//! `cli`) implements `serde::Serialize` for the answers and statistics
+//! ([`PlanOutput`], [`Setup`], [`Status`], ...), which the command line
+//! prints as JSON.
 //!
 //! # Logging
 //! Builds and queries write [`log`](https://docs.rs/log) records at debug

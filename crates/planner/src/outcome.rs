@@ -4,7 +4,6 @@
 //! snake-case names the JSON output and the text reports use.
 
 use glam::Vec3;
-use serde::Serialize;
 
 /// What a flight or surface query answers (local frame).
 #[derive(Clone, Debug, PartialEq)]
@@ -67,8 +66,12 @@ impl Answer {
 }
 
 /// The answer's kind.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum Status {
     /// A path to the goal.
     Found,
@@ -112,8 +115,12 @@ impl std::fmt::Display for Status {
 }
 
 /// Why a start or goal is blocked.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum Reason {
     /// Outside the scene's root cube.
     OutsideScene,
@@ -150,7 +157,7 @@ impl std::fmt::Display for Reason {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "serde"))]
 mod tests {
     use super::*;
 

@@ -156,7 +156,8 @@ impl Tally {
 }
 
 /// What `planner movingai --json` prints.
-#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Report {
     /// Search mode.
     pub mode: &'static str,
@@ -196,7 +197,8 @@ pub struct Report {
 }
 
 /// A problem of a report, by its voxels.
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Worst {
     /// Start voxel.
     pub start: [u32; 3],

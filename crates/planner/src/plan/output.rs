@@ -1,16 +1,18 @@
 //! What a plan answers (`planner plan --json`, the exporters, the viewer)
 //! and how the planner was set up.
 
-use serde::Serialize;
-
 use crate::character::Role;
 use crate::flight::FlightModel;
 use crate::outcome::{Reason, Status};
 use crate::surface::SurfaceStats;
 
 /// How the structure was obtained.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize),
+    serde(rename_all = "snake_case")
+)]
 pub enum CacheUse {
     /// Built; no saved octree asked for.
     Built,
@@ -38,7 +40,8 @@ impl CacheUse {
 }
 
 /// How a planner was set up.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct Setup {
     /// Building the structure, milliseconds (0 on a cache hit).
     pub build_ms: f64,
@@ -72,19 +75,19 @@ pub struct Setup {
     /// Walkers and crawlers: building the navigation meshes, or reading
     /// them from the saved octree (walkers), milliseconds (`None` without
     /// them).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub navmesh_ms: Option<f64>,
     /// How the navigation meshes were obtained (`hit`: read from the
     /// saved octree; `written`, `rebuilt`: built and saved with it;
     /// `built`: no saved octree, or a crawler's, which is not saved).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub navmesh_cache: Option<CacheUse>,
     /// The navigation mesh's polygons (a crawler's: its cells).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub navmesh_polygons: Option<usize>,
     /// The navigation meshes' heap bytes (walkers': with the faces' edge
     /// walk that lays their paths).
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub navmesh_bytes: Option<usize>,
     /// How the structure was obtained.
     pub cache: CacheUse,
@@ -150,7 +153,8 @@ pub const CHECK_SURFACE_BODY: &str = "surface_body";
 
 /// One planned path, as `planner plan --json` prints it (DESIGN section 5)
 /// and the exporters write it. Points are in the scene's frame.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct PlanOutput {
     /// The character's profile name.
     pub character: String,
@@ -197,11 +201,11 @@ pub struct PlanOutput {
     /// whether the answer is the mesh's path on the faces (`true`)
     /// or, where the mesh had no path or its path failed the check, the
     /// surface graph's (`false`); `None` without a mesh.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub navmesh: Option<bool>,
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "serde"))]
 mod tests {
     use super::CacheUse;
 

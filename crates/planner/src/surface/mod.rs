@@ -100,7 +100,8 @@ impl Default for SurfaceOptions {
 }
 
 /// What the graph holds.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct SurfaceStats {
     /// Faces the character may stand on.
     pub allowed_faces: usize,

@@ -39,7 +39,8 @@ const MATCH: f32 = 1.5;
 const STEP: f32 = 1.0;
 
 /// What a crawler's mesh holds.
-#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize))]
 pub struct CrawlMeshStats {
     /// Cells (triangles where the body fits).
     pub cells: usize,
