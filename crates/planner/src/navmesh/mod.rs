@@ -21,6 +21,7 @@
 //! (the mesh as the store keeps it) and `walker` (the pair of meshes a box
 //! walker uses).
 
+mod merge;
 mod query;
 mod recast;
 mod saved;

@@ -6,8 +6,8 @@
 use glam::{UVec3, Vec3, Vec3A};
 use octree_core::Scene;
 use rerecast::{
-    Aabb3d, AreaType, BuildContoursFlags, CompactHeightfield, DetailNavmesh, HeightfieldBuilder,
-    PolygonNavmesh, RegionId, RegionVertexId, TriMesh,
+    Aabb3d, AreaType, BuildContoursFlags, CompactHeightfield, ContourSet, DetailNavmesh,
+    HeightfieldBuilder, PolygonNavmesh, RegionId, RegionVertexId, TriMesh,
 };
 
 use super::{NO_SIDE, NONE, NavmeshError, NavmeshParams, Rings, xz};
@@ -79,6 +79,42 @@ impl Voxels {
         params: &NavmeshParams,
         border: u16,
     ) -> Result<(PolygonNavmesh, DetailNavmesh), NavmeshError> {
+        let (contours, compact) = self.contours(trimesh, aabb, params, border)?;
+        let polygons = super::merge::polygon_mesh(contours, 6)?;
+        // Without a detail mesh a polygon's height is its corners' mean.
+        // The port's detail stage unwraps in places where Recast's C++ logs
+        // and goes on: a panic there (past the case `detail_is_safe` rules
+        // out) costs the heights, not the build. (A fuzz run aborts on the
+        // panic before it unwinds, so it still reports such inputs.)
+        let detail = if detail_is_safe(&polygons, &compact) {
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                DetailNavmesh::new(
+                    &polygons,
+                    &compact,
+                    params.cell_size * 6.0,
+                    params.cell_height,
+                )
+            }))
+            .unwrap_or_else(|_| Ok(DetailNavmesh::default()))
+            .map_err(|e| NavmeshError::Stage {
+                stage: "detail",
+                message: e.to_string(),
+            })?
+        } else {
+            DetailNavmesh::default()
+        };
+        Ok((polygons, detail))
+    }
+
+    /// Recast's pipeline up to the contours, with the compact heightfield
+    /// they came from.
+    pub(super) fn contours(
+        &self,
+        trimesh: &TriMesh,
+        aabb: Aabb3d,
+        params: &NavmeshParams,
+        border: u16,
+    ) -> Result<(ContourSet, CompactHeightfield), NavmeshError> {
         let stage = |stage: &'static str| {
             move |e: &dyn std::fmt::Display| NavmeshError::Stage {
                 stage,
@@ -123,29 +159,7 @@ impl Voxels {
                 }
             }
         }
-        let polygons = contours
-            .into_polygon_mesh(6)
-            .map_err(|e| stage("polygons")(&e))?;
-        // Without a detail mesh a polygon's height is its corners' mean.
-        // The port's detail stage unwraps in places where Recast's C++ logs
-        // and goes on: a panic there (past the case `detail_is_safe` rules
-        // out) costs the heights, not the build. (A fuzz run aborts on the
-        // panic before it unwinds, so it still reports such inputs.)
-        let detail = if detail_is_safe(&polygons, &compact) {
-            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                DetailNavmesh::new(
-                    &polygons,
-                    &compact,
-                    params.cell_size * 6.0,
-                    params.cell_height,
-                )
-            }))
-            .unwrap_or_else(|_| Ok(DetailNavmesh::default()))
-            .map_err(|e| stage("detail")(&e))?
-        } else {
-            DetailNavmesh::default()
-        };
-        Ok((polygons, detail))
+        Ok((contours, compact))
     }
 }
 
