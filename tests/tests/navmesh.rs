@@ -218,6 +218,7 @@ fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
     let options = snapped();
     let rows = std::fs::read_to_string(recast.join("detour_dungeon.csv")).unwrap();
     let (mut complete, mut on_mesh, mut ratios) = (0, 0, Vec::new());
+    let mut partial_on_mesh = 0;
     for line in rows
         .lines()
         .filter(|l| !l.starts_with('#') && !l.is_empty())
@@ -245,11 +246,18 @@ fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
                 on_mesh += 1;
                 ratios.push(fast.length.unwrap() / f[7].parse::<f64>().unwrap());
             }
-        } else {
-            // Detour's partial rows: never the mesh's (another island).
-            assert_eq!(fast.navmesh, Some(false), "{line}");
+        } else if fast.navmesh == Some(true) {
+            // Detour's partial rows (the goal on another island): from
+            // the mesh only a partial path, to where the graph's ends.
+            partial_on_mesh += 1;
+            assert_eq!(fast.status, Status::Partial, "{line}");
+            assert_eq!(plain.status, Status::Partial, "{line}");
+            let end = |a: &planner::PlanOutput| DVec3::from_array(*a.waypoints.last().unwrap());
+            assert!(end(&fast).distance(end(&plain)) < 1e-3, "{line}: another end");
         }
     }
+    // Most of them (1,285 of the 1,847 on all rows).
+    assert!(partial_on_mesh >= 40, "{partial_on_mesh} partial paths on the mesh");
     assert!(
         on_mesh * 100 >= complete * 90,
         "{on_mesh} of {complete} on the mesh"

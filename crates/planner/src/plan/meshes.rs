@@ -181,11 +181,53 @@ impl<'s> Planner<'s> {
         options: &SurfaceOptions,
         clock: Instant,
     ) -> Option<(Answer, f64)> {
+        if let Some(found) = self.walk_on_meshes(model, (s, g), options, (clock, false)) {
+            return Some(found);
+        }
+        // Ends the graph's components keep apart: the partial path to the
+        // node it would end at, on a mesh and then on to that node.
+        if !self.navmesh.is_empty()
+            && let Some(end) = model.partial_end(s, g, options)
+            && let Some((mut laid, check_ms)) =
+                self.walk_on_meshes(model, (s, end), options, (clock, true))
+        {
+            laid.status = Status::Partial;
+            laid.goal_snap = 0.0;
+            return Some((laid, check_ms));
+        }
+        let mut path = model.plan_on_crawl_mesh(self.crawl_mesh.as_ref()?, s, g, options)?;
+        let check = Instant::now();
+        model.check_path(&path).ok()?;
+        let check_ms = check.elapsed().as_secs_f64() * 1e3;
+        path.plan_ms = clock.elapsed().as_secs_f64() * 1e3 - check_ms;
+        Some((path, check_ms))
+    }
+
+    /// The first walker's mesh path from `s` to `g` that passes the check
+    /// once laid on the faces. With `onto_goal`, the path goes on to `g`
+    /// itself where the mesh's ends short of it (the mesh is eroded, and
+    /// snaps an end onto itself): that last leg is laid and checked with
+    /// the rest.
+    fn walk_on_meshes(
+        &self,
+        model: &SurfaceModel<'s>,
+        (s, g): (Vec3, Vec3),
+        options: &SurfaceOptions,
+        (clock, onto_goal): (Instant, bool),
+    ) -> Option<(Answer, f64)> {
         let snap = options.snap.unwrap_or(DEFAULT_WALK_SNAP);
         for mesh in &self.navmesh {
-            let found = mesh.find_path(s, g, snap, options.node_budget);
+            let mut found = mesh.find_path(s, g, snap, options.node_budget);
             if found.status != Status::Found {
                 continue;
+            }
+            if onto_goal
+                && found
+                    .waypoints
+                    .last()
+                    .is_some_and(|&w| w.distance(g) > 1e-4)
+            {
+                found.waypoints.push(g);
             }
             if let Some((mut laid, check_ms)) =
                 model.lay_checked(&found.waypoints, NAVMESH_PUSH, NAVMESH_ROUNDS)
@@ -197,11 +239,6 @@ impl<'s> Planner<'s> {
                 return Some((laid, check_ms));
             }
         }
-        let mut path = model.plan_on_crawl_mesh(self.crawl_mesh.as_ref()?, s, g, options)?;
-        let check = Instant::now();
-        model.check_path(&path).ok()?;
-        let check_ms = check.elapsed().as_secs_f64() * 1e3;
-        path.plan_ms = clock.elapsed().as_secs_f64() * 1e3 - check_ms;
-        Some((path, check_ms))
+        None
     }
 }

@@ -14,6 +14,7 @@ use rayon::prelude::*;
 
 use super::body::{Body, walkable};
 use super::moves::MOVE_UNKNOWN;
+use super::nearest::NodeTree;
 use super::nodes::{LinkInput, NodeSet, face_arcs};
 use super::{MarkerSearch, NONE, SurfaceMesh, SurfaceModel, SurfaceStats};
 use crate::character::{Character, Role};
@@ -170,6 +171,7 @@ impl<'s> SurfaceModel<'s> {
                 .collect(),
             scratch: Mutex::new(Vec::new()),
             component: Vec::new(),
+            nearest: std::sync::OnceLock::new(),
             ground: None,
             stats,
         };
@@ -248,19 +250,12 @@ impl<'s> SurfaceModel<'s> {
     }
 
     /// The node where the body fits, of a component of face `f`'s nodes,
-    /// nearest `p`.
+    /// nearest `p` (the least index among the nearest).
     pub(super) fn nearest_node_joined_to(&self, f: u32, p: Vec3) -> Option<u32> {
         let comps = self.face_components(f);
-        (0..self.pos.len() as u32)
-            .filter(|&v| {
-                self.valid[v as usize] && comps.binary_search(&self.component[v as usize]).is_ok()
-            })
-            .min_by(|&a, &b| {
-                self.pos[a as usize]
-                    .distance(p)
-                    .total_cmp(&self.pos[b as usize].distance(p))
-                    .then(a.cmp(&b))
-            })
+        self.nearest
+            .get_or_init(|| NodeTree::new(&self.pos, &self.valid, &self.component))
+            .nearest(&self.pos, &comps, p)
     }
 }
 

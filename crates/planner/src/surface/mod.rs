@@ -41,6 +41,7 @@ mod graph;
 mod ground;
 mod mesh;
 mod moves;
+mod nearest;
 mod nodes;
 mod shorten;
 mod snap;
@@ -182,6 +183,9 @@ pub struct SurfaceModel<'s> {
     /// nodes where the body fits, whatever their move tests give): nodes
     /// of different components never reach each other.
     component: Vec<u32>,
+    /// The valid nodes by component, for the node nearest a point (built
+    /// by the first partial query that needs it).
+    nearest: std::sync::OnceLock<nearest::NodeTree>,
     /// The walkable faces' edge walk for laying paths found elsewhere
     /// ([`SurfaceModel::prepare_drape`]).
     ground: Option<ground::Ground>,
@@ -261,14 +265,7 @@ impl<'s> SurfaceModel<'s> {
     #[must_use]
     pub fn plan(&self, start: Vec3, goal: Vec3, options: &SurfaceOptions) -> Answer {
         let clock = Instant::now();
-        let snap = options
-            .snap
-            .unwrap_or(if self.body.crawl {
-                self.body.heights[2].max(2.0 * self.body.foot)
-            } else {
-                DEFAULT_WALK_SNAP
-            })
-            .max(0.0);
+        let snap = self.snap(options);
         let mut out = Answer::new(Status::StartBlocked);
         let finish = |mut out: Answer| {
             out.plan_ms = clock.elapsed().as_secs_f64() * 1e3;
@@ -317,5 +314,40 @@ impl<'s> SurfaceModel<'s> {
             self.shorten_into(ways, &mut out);
         }
         finish(out)
+    }
+
+    /// How far [`SurfaceModel::plan`] moves an end onto the surface.
+    fn snap(&self, options: &SurfaceOptions) -> f32 {
+        options
+            .snap
+            .unwrap_or(if self.body.crawl {
+                self.body.heights[2].max(2.0 * self.body.foot)
+            } else {
+                DEFAULT_WALK_SNAP
+            })
+            .max(0.0)
+    }
+
+    /// Where [`SurfaceModel::plan`]'s partial path from `start` to `goal`
+    /// ends: the node of the start's components nearest the goal, when
+    /// both ends attach, their faces share no component and `options`
+    /// ask for partial paths; else `None` (the search decides).
+    pub(crate) fn partial_end(
+        &self,
+        start: Vec3,
+        goal: Vec3,
+        options: &SurfaceOptions,
+    ) -> Option<Vec3> {
+        if !options.partial {
+            return None;
+        }
+        let snap = self.snap(options);
+        let (_, sf, _) = self.attach(start, snap).ok()?;
+        let (g, gf, _) = self.attach(goal, snap).ok()?;
+        if self.may_join(sf, gf) {
+            return None;
+        }
+        let v = self.nearest_node_joined_to(sf, g)?;
+        Some(self.pos[v as usize])
     }
 }
