@@ -253,11 +253,17 @@ fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
             assert_eq!(fast.status, Status::Partial, "{line}");
             assert_eq!(plain.status, Status::Partial, "{line}");
             let end = |a: &planner::PlanOutput| DVec3::from_array(*a.waypoints.last().unwrap());
-            assert!(end(&fast).distance(end(&plain)) < 1e-3, "{line}: another end");
+            assert!(
+                end(&fast).distance(end(&plain)) < 1e-3,
+                "{line}: another end"
+            );
         }
     }
     // Most of them (1,285 of the 1,847 on all rows).
-    assert!(partial_on_mesh >= 40, "{partial_on_mesh} partial paths on the mesh");
+    assert!(
+        partial_on_mesh >= 40,
+        "{partial_on_mesh} partial paths on the mesh"
+    );
     assert!(
         on_mesh * 100 >= complete * 90,
         "{on_mesh} of {complete} on the mesh"

@@ -141,3 +141,68 @@ fn the_edge_walk_lays_what_the_bvh_drape_lays() {
     assert!(both > 300, "{both} polylines laid");
     assert!(over_platform > 20, "{over_platform} over the platform");
 }
+
+/// A ridge across the floor at `x`, `width` wide and `height` high, its
+/// two faces too steep to stand on, as its own object.
+fn ridge(b: &mut SceneBuilder, name: &str, x: f64, (width, height): (f64, f64)) {
+    let o = b.add_object(name);
+    let base = b
+        .add_vertices([
+            DVec3::new(x - 0.5 * width, 0.0, -2.0),
+            DVec3::new(x - 0.5 * width, 0.0, 2.0),
+            DVec3::new(x, height, -2.0),
+            DVec3::new(x, height, 2.0),
+            DVec3::new(x + 0.5 * width, 0.0, -2.0),
+            DVec3::new(x + 0.5 * width, 0.0, 2.0),
+        ])
+        .unwrap();
+    for t in [[0, 1, 3], [0, 3, 2], [2, 3, 5], [2, 5, 4]] {
+        b.add_triangle(o, t.map(|i| base + i));
+    }
+}
+
+#[test]
+fn a_step_link_crosses_ground_too_steep_to_stand_on_within_reach() {
+    // The walker reaches 0.2 m and stands on slopes up to 40°; a ridge
+    // 0.16 m wide and 0.12 m high slopes 56°. Recast's voxels walk over
+    // it (under a step); the laid path steps over it by one link. Three
+    // such ridges side by side (0.48 m) are past the reach: not laid.
+    // The floor stops at the ridges' feet, as rubble is the ground.
+    let mut b = SceneBuilder::new("ridges", UpAxis::Y);
+    for (k, (x0, x1)) in [(0.0, 1.92), (2.08, 4.76), (5.24, 8.0)]
+        .into_iter()
+        .enumerate()
+    {
+        b.add_box(
+            &format!("floor{k}"),
+            DVec3::new(x0, -0.2, -2.0),
+            DVec3::new(x1, 0.0, 2.0),
+        )
+        .unwrap();
+    }
+    ridge(&mut b, "ridge", 2.0, (0.16, 0.12));
+    for k in 0..3 {
+        ridge(
+            &mut b,
+            &format!("tooth{k}"),
+            4.84 + 0.16 * f64::from(k),
+            (0.16, 0.12),
+        );
+    }
+    let scene = b.build().unwrap();
+    let mut model = model(&scene);
+    model.prepare_drape();
+    let at = |x: f64| scene.to_local(DVec3::new(x, 0.1, 0.0));
+    let laid = model
+        .drape(&[at(0.5), at(3.5)])
+        .expect("laid over the ridge");
+    model.check_path(&laid).unwrap();
+    assert_eq!(laid.links.iter().filter(|&&l| l).count(), 1, "{laid:?}");
+    // Over the floor, 3 m, and a link across the ridge's 0.16 m.
+    let length = laid.length.unwrap();
+    assert!((3.0..3.0 + 1e-3).contains(&length), "{length}");
+    assert!(
+        model.drape(&[at(3.5), at(6.5)]).is_none(),
+        "three ridges are past the reach"
+    );
+}

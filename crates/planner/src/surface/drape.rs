@@ -152,6 +152,33 @@ impl SurfaceModel<'_> {
         pick
     }
 
+    /// Where a link from `here` (at fraction `t0` of `a..b`) over ground
+    /// the walker cannot stand on lands: just past the first of `cuts`
+    /// (the fractions where faces begin or end, after `t0`) with ground
+    /// within a step of `here`, within the body's reach of it. The
+    /// fraction, the point and its face; `None` past the reach.
+    fn bridge(
+        &self,
+        spans: &[(u32, f32, f32)],
+        cuts: &[f32],
+        (a, b): (Vec2, Vec2),
+        t0: f32,
+        here: Vec3,
+    ) -> Option<(f32, Vec3, u32)> {
+        let step = self.body.max_step + 4.0 * self.eps;
+        let length = a.distance(b);
+        let reach = (self.body.reach - 2.0 * self.eps) / length;
+        let past = self.eps / length;
+        cuts.iter()
+            .map(|&c| (c + past).min(1.0))
+            .take_while(|&t| t - t0 <= reach)
+            .find_map(|t| {
+                let (h, f) = self.highest_at(spans, (a, b), t, here.y, step)?;
+                let q = a.lerp(b, t);
+                Some((t, Vec3::new(q.x, h, q.y), f))
+            })
+    }
+
     /// Of `spans`, the highest face over the point at fraction `t` of
     /// `a..b` whose height there is within `step` of `y`: that height and
     /// the face.
@@ -261,7 +288,20 @@ impl SurfaceModel<'_> {
             // From the height where the path is when the stretch starts
             // (it may have climbed since the last waypoint).
             let y0 = self.height_on(face, q0).unwrap_or(at.y);
-            let (h0, next) = self.highest_over(&spans, (a, b), (t0, t1), y0, step)?;
+            let Some((h0, next)) = self.highest_over(&spans, (a, b), (t0, t1), y0, step) else {
+                // No ground to go on over the stretch (a bump too steep to
+                // stand on, as on rubble, which Recast's voxels smooth
+                // over): a link over it, to the first ground past it
+                // within reach and a step.
+                let here = Vec3::new(q0.x, self.height_on(face, q0)?, q0.y);
+                let (t, point, f) = self.bridge(&spans, &cuts[k + 1..], (a, b), t0, here)?;
+                if here.distance(at) > self.eps {
+                    push(path, here, face, false);
+                }
+                push(path, point, f, true);
+                (at, face, done) = (point, f, t);
+                continue;
+            };
             if next == face {
                 continue;
             }
