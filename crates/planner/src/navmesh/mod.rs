@@ -188,6 +188,9 @@ pub struct WalkMesh {
     detail: Vec<[Vec3; 3]>,
     /// xz bounds of each polygon.
     bounds: Vec<[Vec2; 2]>,
+    /// Each polygon's island: polygons joined through their links share
+    /// one, so ends on two islands have no path, known without a search.
+    island: Vec<u32>,
     /// Buckets of polygons by the grid cells their bounds overlap.
     grid: query::Buckets,
     scratch: crate::search::Scratch,
@@ -343,6 +346,15 @@ impl WalkMesh {
                     .map(|k| [ring[k], ring[(k + 1) % ring.len()]].map(|v| vertices[v as usize]))
             })
             .collect();
+        let mut parent: Vec<u32> = (0..count as u32).collect();
+        for p in 0..count {
+            for &q in &links[start[p] as usize..start[p + 1] as usize] {
+                if (q as usize) < count {
+                    octree_core::union_find::union(&mut parent, p as u32, q);
+                }
+            }
+        }
+        let island = octree_core::union_find::dense_labels(&mut parent).0;
         let mut mesh = Self {
             vertices,
             start,
@@ -352,6 +364,7 @@ impl WalkMesh {
             detail_start,
             detail,
             bounds,
+            island,
             grid,
             scratch: crate::search::Scratch::default(),
             params,
@@ -374,7 +387,11 @@ impl WalkMesh {
     pub fn heap_bytes(&self) -> usize {
         use std::mem::size_of;
         self.vertices.len() * size_of::<Vec3>()
-            + (self.start.len() + self.corners.len() + self.links.len() + self.detail_start.len())
+            + (self.start.len()
+                + self.corners.len()
+                + self.links.len()
+                + self.detail_start.len()
+                + self.island.len())
                 * size_of::<u32>()
             + (self.detail.len() * size_of::<[Vec3; 3]>())
             + self.edges.len() * size_of::<[Vec3; 2]>()

@@ -279,6 +279,11 @@ impl WalkMesh {
         };
         path.start_snap = s.distance;
         path.goal_snap = g.distance;
+        if self.island[s.polygon as usize] != self.island[g.polygon as usize] {
+            // What the search would find after exhausting the start's
+            // island.
+            return finish(path);
+        }
         let mut space = Polygons {
             mesh: self,
             goal: g.point,

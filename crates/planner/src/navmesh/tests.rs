@@ -332,3 +332,28 @@ fn a_saved_mesh_answers_as_built_and_broken_ones_are_refused() {
         assert!(e.contains(what), "{what}: {e}");
     }
 }
+
+#[test]
+fn ends_on_two_islands_are_unreachable_without_a_search() {
+    // A wall across the whole room, 3 m high: two islands.
+    let scene = room(&[(DVec3::new(-10.0, 0.0, -0.5), DVec3::new(10.0, 3.0, 0.5))]);
+    let m = mesh(&scene);
+    let o = origin(&scene);
+    let (north, north2, south) = (
+        o + Vec3::new(-5.0, 0.0, 5.0),
+        o + Vec3::new(5.0, 0.0, 5.0),
+        o + Vec3::new(0.0, 0.0, -5.0),
+    );
+    let across = m.find_path(north, south, 1.0, 100_000);
+    assert_eq!(across.status, Status::Unreachable);
+    assert_eq!(across.expanded, 0, "no polygon expanded");
+    // On one island the search runs as before.
+    let along = m.find_path(north, north2, 1.0, 100_000);
+    assert_eq!(along.status, Status::Found);
+    assert!(along.expanded > 0);
+    assert!(
+        (along.length.unwrap() - 10.0).abs() < 0.05,
+        "{:?}",
+        along.length
+    );
+}
