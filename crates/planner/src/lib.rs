@@ -117,6 +117,8 @@ pub mod store;
 #[cfg(feature = "cli")]
 pub mod summary;
 pub mod surface;
+#[cfg(test)]
+mod test_rng;
 
 pub use character::{Character, ProfileError, Profiles, Role};
 pub use export::{ExportError, Format as ExportFormat, write as export_path};

@@ -92,13 +92,7 @@ mod tests {
 
     /// A seeded random map: `share` of the voxels blocked (xorshift64).
     fn random_map(seed: u64, size: [u32; 3], share: f64) -> VoxelMap {
-        let mut state = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) | 1;
-        let mut unit = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = crate::test_rng::units(seed);
         let mut text = format!("voxel {} {} {}\n", size[0], size[1], size[2]);
         for z in 0..size[2] {
             for y in 0..size[1] {

@@ -35,16 +35,13 @@ const NO_INDEX: u16 = PolygonNavmesh::NO_INDEX;
 /// the merge.
 ///
 /// # Errors
-/// [`NavmeshError::Stage`] (`polygons`) where the port fails: a contour
-/// it cannot triangulate, or too many vertices.
+/// [`NavmeshError::Stage`] (`polygons`) where the port fails (a contour
+/// it cannot triangulate, or too many vertices), or where its
+/// triangulation is not n - 2 triangles for each contour of n corners.
 pub(super) fn polygon_mesh(contours: ContourSet, nvp: u16) -> Result<PolygonNavmesh, NavmeshError> {
-    let port = |contours: ContourSet| {
-        contours
-            .into_polygon_mesh(nvp)
-            .map_err(|e| NavmeshError::Stage {
-                stage: "polygons",
-                message: e.to_string(),
-            })
+    let stage = |message: String| NavmeshError::Stage {
+        stage: "polygons",
+        message,
     };
     let flagged = contours.contours.iter().any(|c| {
         c.vertices
@@ -52,9 +49,13 @@ pub(super) fn polygon_mesh(contours: ContourSet, nvp: u16) -> Result<PolygonNavm
             .any(|(_, flags)| flags & RegionVertexId::BORDER_VERTEX.bits() != 0)
     });
     if nvp <= 3 || flagged {
-        return port(contours);
+        return contours
+            .into_polygon_mesh(nvp)
+            .map_err(|e| stage(e.to_string()));
     }
-    // A contour of n corners gives n - 2 triangles, stored in order.
+    // A contour of n corners gives n - 2 triangles, stored in order (the
+    // port's ear clipping cuts one a corner, or fails; its failures do
+    // not depend on `nvp`).
     let runs: Vec<usize> = contours
         .contours
         .iter()
@@ -62,12 +63,15 @@ pub(super) fn polygon_mesh(contours: ContourSet, nvp: u16) -> Result<PolygonNavm
         .map(|c| c.vertices.len() - 2)
         .collect();
     let (width, height) = (contours.width, contours.height);
-    let Ok(triangles) = contours.clone().into_polygon_mesh(3) else {
-        return port(contours);
-    };
-    if runs.iter().sum::<usize>() != triangles.polygon_count() {
-        // Not the triangulation this module expects: the port's merge.
-        return port(contours);
+    let triangles = contours
+        .into_polygon_mesh(3)
+        .map_err(|e| stage(e.to_string()))?;
+    let expected: usize = runs.iter().sum();
+    if expected != triangles.polygon_count() {
+        return Err(stage(format!(
+            "{} triangles where the contours make {expected}",
+            triangles.polygon_count()
+        )));
     }
     let nvp = usize::from(nvp);
     let mut out = Merged::default();
@@ -449,13 +453,7 @@ mod tests {
     /// A 24 m floor with `blocks` seeded boxes (some low enough to step
     /// on, some to stand on, some walls) and ramps of random slope.
     fn scene(seed: u64, blocks: usize) -> Scene {
-        let mut s = seed.wrapping_mul(6_364_136_223_846_793_005) | 1;
-        let mut unit = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut unit = crate::test_rng::units(seed);
         let mut b = SceneBuilder::new("blocks", UpAxis::Y);
         b.add_box(
             "floor",

@@ -153,13 +153,8 @@ mod tests {
 
     #[test]
     fn finds_the_node_a_scan_finds() {
-        let mut s = 0x9E37_79B9_7F4A_7C15u64;
-        let mut unit = move || {
-            s ^= s << 13;
-            s ^= s >> 7;
-            s ^= s << 17;
-            (s >> 40) as f32 / (1u64 << 24) as f32
-        };
+        let mut units = crate::test_rng::units(1);
+        let mut unit = move || units() as f32;
         for round in 0..20 {
             let n = 50 + round * 150;
             // Points on a coarse lattice (many ties) and off it.
