@@ -264,10 +264,10 @@ fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
         partial_on_mesh >= 40,
         "{partial_on_mesh} partial paths on the mesh"
     );
-    assert!(
-        on_mesh * 100 >= complete * 90,
-        "{on_mesh} of {complete} on the mesh"
-    );
+    // All of them: where the box does not fit at an end the mesh located
+    // (a border cuts a wall's corner), the path runs between the ends
+    // where the graph puts them.
+    assert_eq!(on_mesh, complete, "{on_mesh} of {complete} on the mesh");
     ratios.sort_by(f64::total_cmp);
     let at = |q: f64| ratios[((ratios.len() - 1) as f64 * q) as usize];
     assert!(at(0.5) > 1.0 && at(0.5) < 1.01, "median {}", at(0.5));

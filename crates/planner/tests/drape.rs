@@ -206,3 +206,51 @@ fn a_step_link_crosses_ground_too_steep_to_stand_on_within_reach() {
         "three ridges are past the reach"
     );
 }
+
+#[test]
+fn corners_against_a_slanting_wall_move_off_it_as_far_as_the_box_needs() {
+    // A wall along x + z = 10 (45 degrees to the box's axes) on a floor;
+    // a polyline comes up to it, runs along it 0.25 m off and leaves. The
+    // walker's box (0.2 m half width) reaches 0.2 * 2^0.5 = 0.28 m along
+    // the wall's normal, so its corners cut the wall along the middle
+    // leg; moving each corner out of its bend would move the first
+    // towards the wall.
+    let mut b = SceneBuilder::new("slant", UpAxis::Y);
+    b.add_box(
+        "floor",
+        DVec3::new(0.0, -0.2, 0.0),
+        DVec3::new(10.0, 0.0, 10.0),
+    )
+    .unwrap();
+    let o = b.add_object("wall");
+    let base = b
+        .add_vertices([
+            DVec3::new(3.0, 0.0, 7.0),
+            DVec3::new(7.0, 0.0, 3.0),
+            DVec3::new(7.0, 3.0, 3.0),
+            DVec3::new(3.0, 3.0, 7.0),
+        ])
+        .unwrap();
+    b.add_triangle(o, [base, base + 1, base + 2]);
+    b.add_triangle(o, [base, base + 2, base + 3]);
+    let scene = b.build().unwrap();
+    let mut model = model(&scene);
+    model.prepare_drape();
+    let off = 0.25 * std::f64::consts::SQRT_2;
+    let at = |x: f64, z: f64| scene.to_local(DVec3::new(x, 0.1, z));
+    let points = [
+        at(2.0, 2.0),
+        at(4.3, 10.0 - off - 4.3),
+        at(5.7, 10.0 - off - 5.7),
+        at(7.5, 1.0),
+    ];
+    let first = model.drape(&points).unwrap();
+    assert!(model.check_path(&first).is_err(), "the box meets the wall");
+    let (laid, _) = model
+        .lay_checked(&points, 0.05, 10)
+        .expect("laid clear of the wall");
+    model.check_path(&laid).unwrap();
+    // The corners moved a few centimetres: hardly longer.
+    let (l, m) = (laid.length.unwrap(), first.length.unwrap());
+    assert!(l < m * 1.01, "{l} against {m}");
+}

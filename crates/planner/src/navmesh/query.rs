@@ -198,7 +198,9 @@ impl WalkMesh {
             }
             let on = self.nearest_xz(p as usize, q);
             let across = on.distance(q);
-            if across > reach {
+            // Its rank is at least `across` when it is not under the
+            // point: no better than the best so far when that is less.
+            if across > reach || best.is_some_and(|(r, _)| across > r) {
                 continue;
             }
             let h = self.height_at(p as usize, on);

@@ -229,9 +229,25 @@ impl<'s> Planner<'s> {
             {
                 found.waypoints.push(g);
             }
-            if let Some((mut laid, check_ms)) =
-                model.lay_checked(&found.waypoints, NAVMESH_PUSH, NAVMESH_ROUNDS)
-            {
+            let laid = model
+                .lay_checked(&found.waypoints, NAVMESH_PUSH, NAVMESH_ROUNDS)
+                .or_else(|| {
+                    // The body may not fit at an end the mesh put it (a
+                    // border cuts a wall's corner by up to the edge error):
+                    // the mesh's path from and to where the graph puts the
+                    // ends, where it fits.
+                    let mut w = found.waypoints.clone();
+                    let last = w.len() - 1;
+                    let ends = (model.attach_point(s, snap)?, model.attach_point(g, snap)?);
+                    if ends.0.distance(w[0]) <= model.eps()
+                        && ends.1.distance(w[last]) <= model.eps()
+                    {
+                        return None;
+                    }
+                    (w[0], w[last]) = ends;
+                    model.lay_checked(&w, NAVMESH_PUSH, NAVMESH_ROUNDS)
+                });
+            if let Some((mut laid, check_ms)) = laid {
                 laid.start_snap = laid.waypoints[0].distance(s);
                 laid.goal_snap = laid.waypoints[laid.waypoints.len() - 1].distance(g);
                 laid.expanded = found.expanded;

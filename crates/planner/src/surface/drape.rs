@@ -106,15 +106,21 @@ impl SurfaceModel<'_> {
         step: f32,
     ) -> (Vec<(u32, f32, f32)>, Vec<f32>) {
         let margin = Vec3::new(self.eps, 2.0 * step + 1.0, self.eps);
+        let (lo, hi) = (lo - margin, hi + margin);
+        // The leaves of the BVH along the segment at every height of the
+        // window (those of its box that could hold a face under it).
+        let y = 0.5 * (lo.y + hi.y);
+        let grow = Vec3::new(self.eps, 0.5 * (hi.y - lo.y), self.eps);
         let mut spans: Vec<(u32, f32, f32)> = Vec::new();
-        self.bvh.any_in_box(lo - margin, hi + margin, |t| {
-            if self.allowed[t as usize]
-                && let Some((t0, t1)) = self.span_over(t, a, b)
-            {
-                spans.push((t, t0, t1));
-            }
-            false
-        });
+        self.bvh
+            .along_segment(Vec3::new(a.x, y, a.y), Vec3::new(b.x, y, b.y), grow, |t| {
+                if self.allowed[t as usize]
+                    && let Some((t0, t1)) = self.span_over(t, a, b)
+                {
+                    spans.push((t, t0, t1));
+                }
+                true
+            });
         spans.sort_unstable_by_key(|s| s.0);
         let mut cuts: Vec<f32> = spans.iter().flat_map(|s| [s.1, s.2]).collect();
         cuts.extend([0.0, 1.0]);
@@ -279,16 +285,31 @@ impl SurfaceModel<'_> {
         // How far along the segment the path is (a step may land past
         // the stretch it starts on).
         let mut done = 0.0f32;
+        // The spans over each stretch's middle, swept along the segment
+        // (the middles only move on): `live` holds those begun and not yet
+        // ended, `by_start` the others in the order they begin.
+        let mut by_start: Vec<u32> = (0..spans.len() as u32).collect();
+        by_start.sort_unstable_by(|&i, &j| spans[i as usize].1.total_cmp(&spans[j as usize].1));
+        let mut begun = 0;
+        let mut live: Vec<(u32, f32, f32)> = Vec::new();
         for k in 0..cuts.len().saturating_sub(1) {
             if cuts[k + 1] <= done + 1e-6 {
                 continue;
             }
             let (t0, t1) = (cuts[k].max(done), cuts[k + 1]);
+            let mid = 0.5 * (t0 + t1);
+            while let Some(&i) = by_start.get(begun)
+                && spans[i as usize].1 <= mid
+            {
+                live.push(spans[i as usize]);
+                begun += 1;
+            }
+            live.retain(|s| s.2 >= mid);
             let q0 = a.lerp(b, t0);
             // From the height where the path is when the stretch starts
             // (it may have climbed since the last waypoint).
             let y0 = self.height_on(face, q0).unwrap_or(at.y);
-            let Some((h0, next)) = self.highest_over(&spans, (a, b), (t0, t1), y0, step) else {
+            let Some((h0, next)) = self.highest_over(&live, (a, b), (t0, t1), y0, step) else {
                 // No ground to go on over the stretch (a bump too steep to
                 // stand on, as on rubble, which Recast's voxels smooth
                 // over): a link over it, to the first ground past it
@@ -344,10 +365,14 @@ impl SurfaceModel<'_> {
 
 impl SurfaceModel<'_> {
     /// [`SurfaceModel::drape`] and [`SurfaceModel::check_path`] together:
-    /// where the laid path's body meets a triangle, the polyline's corners
-    /// at the ends of the leg it met it on move `push` metres out of their
-    /// bend (away from what the path bends round), and the path is laid
-    /// again, up to `rounds` times. The first laid path that passes the
+    /// where the laid path's body meets a triangle, the polyline's inner
+    /// corners at the ends of the leg it met it on move, and the path is
+    /// laid again, up to `rounds` times. Off a wall (a triangle within
+    /// about 25 degrees of upright) a corner moves along the wall's normal
+    /// as far as the box's footprint reaches along it past the corner's
+    /// distance from the wall's plane, and at least `push` metres;
+    /// otherwise `push` metres out of its bend (away from what the path
+    /// bends round). The first laid path that passes the
     /// check, with the milliseconds its check took; `None` when none does
     /// (or the ground breaks).
     #[must_use]
@@ -358,9 +383,9 @@ impl SurfaceModel<'_> {
             let clock = std::time::Instant::now();
             let checked = self.check_path(&laid);
             let check_ms = clock.elapsed().as_secs_f64() * 1e3;
-            let segment = match checked {
+            let (segment, triangle) = match checked {
                 Ok(()) => return Some((laid, check_ms)),
-                Err(super::PathFault::Collision { segment, .. }) => segment,
+                Err(super::PathFault::Collision { segment, triangle }) => (segment, triangle),
                 Err(_) => return None,
             };
             let w = &laid.waypoints;
@@ -377,6 +402,32 @@ impl SurfaceModel<'_> {
             };
             let leg = (0..points.len() - 1).min_by(|&i, &j| distance(i).total_cmp(&distance(j)))?;
             let mut moved = false;
+            // A wall met: the leg's inner corners move off it as far as
+            // the box needs (its footprint's reach along the wall's
+            // normal), and at least `push`.
+            let [t0, t1, t2] = self.scene.triangle(triangle as usize);
+            let normal = (t1 - t0).cross(t2 - t0);
+            let across = xz(normal);
+            if across.length() > 0.9 * normal.length() {
+                let n = across.normalize();
+                let reach = self.body.half.x * n.x.abs() + self.body.half.z * n.y.abs();
+                for i in [leg, leg + 1] {
+                    if i == 0 || i + 1 >= points.len() {
+                        continue;
+                    }
+                    let p = xz(points[i]);
+                    let side = (p - xz(t0)).dot(n);
+                    let n = if side < 0.0 { -n } else { n };
+                    let gap = side.abs();
+                    let q = p + n * (reach - gap + self.eps).max(push);
+                    points[i].x = q.x;
+                    points[i].z = q.y;
+                    moved = true;
+                }
+                if moved {
+                    continue;
+                }
+            }
             for i in [leg, leg + 1] {
                 if i == 0 || i + 1 >= points.len() {
                     continue;

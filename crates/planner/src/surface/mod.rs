@@ -328,6 +328,11 @@ impl<'s> SurfaceModel<'s> {
             .max(0.0)
     }
 
+    /// The scene's tolerance: points within it are the same point.
+    pub(crate) fn eps(&self) -> f32 {
+        self.eps
+    }
+
     /// Where [`SurfaceModel::plan`]'s partial path from `start` to `goal`
     /// ends: the node of the start's components nearest the goal, when
     /// both ends attach, their faces share no component and `options`

@@ -8,6 +8,12 @@ use crate::collide::closest_on_triangle;
 use crate::outcome::Reason;
 
 impl SurfaceModel<'_> {
+    /// [`SurfaceModel::attach`]'s point: where the graph puts an end
+    /// given at `p`, `None` where it puts none.
+    pub(crate) fn attach_point(&self, p: Vec3, snap: f32) -> Option<Vec3> {
+        self.attach(p, snap).ok().map(|(q, ..)| q)
+    }
+
     /// Moves `p` onto the surface: the nearest allowed point within `snap`
     /// where the body fits, with its face and the distance moved.
     pub(super) fn attach(&self, p: Vec3, snap: f32) -> Result<(Vec3, u32, f32), Reason> {
