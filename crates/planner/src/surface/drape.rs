@@ -366,27 +366,48 @@ impl SurfaceModel<'_> {
 impl SurfaceModel<'_> {
     /// [`SurfaceModel::drape`] and [`SurfaceModel::check_path`] together:
     /// where the laid path's body meets a triangle, the polyline's inner
-    /// corners at the ends of the leg it met it on move, and the path is
-    /// laid again, up to `rounds` times. Off a wall (a triangle within
-    /// about 25 degrees of upright) a corner moves along the wall's normal
-    /// as far as the box's footprint reaches along it past the corner's
-    /// distance from the wall's plane, and at least `push` metres;
-    /// otherwise `push` metres out of its bend (away from what the path
-    /// bends round). The first laid path that passes the
-    /// check, with the milliseconds its check took; `None` when none does
-    /// (or the ground breaks).
+    /// corners at the ends of the leg it met it on move `push` metres out
+    /// of their bend (away from what the path bends round), and the path
+    /// is laid again, up to `rounds` times. Where the body still meets a
+    /// triangle, the same rounds again from `points`, a corner moving off
+    /// a wall met (a triangle within about 25 degrees of upright) along
+    /// the wall's normal, as far as the box's footprint reaches along it
+    /// past the corner's distance from the wall's plane and at least
+    /// `push` metres (on a wall slanting across the box's axes a corner
+    /// moved out of its bend may move towards it). The first laid path
+    /// that passes the check, with the milliseconds its check took; `None`
+    /// when none does (or the ground breaks).
     #[must_use]
     pub fn lay_checked(&self, points: &[Vec3], push: f32, rounds: usize) -> Option<(Answer, f64)> {
+        match self.lay_pushed(points, push, rounds, false) {
+            Ok(found) => Some(found),
+            Err(true) => self.lay_pushed(points, push, rounds, true).ok(),
+            Err(false) => None,
+        }
+    }
+
+    /// [`SurfaceModel::lay_checked`]'s rounds, corners moving off walls
+    /// with `off_walls`: the passing path, else whether the path failed
+    /// because its body met a triangle (after the last round, or where no
+    /// corner could move) rather than because the ground broke or the
+    /// check failed otherwise.
+    fn lay_pushed(
+        &self,
+        points: &[Vec3],
+        push: f32,
+        rounds: usize,
+        off_walls: bool,
+    ) -> Result<(Answer, f64), bool> {
         let mut points = points.to_vec();
         for _ in 0..=rounds {
-            let laid = self.drape(&points)?;
+            let laid = self.drape(&points).ok_or(false)?;
             let clock = std::time::Instant::now();
             let checked = self.check_path(&laid);
             let check_ms = clock.elapsed().as_secs_f64() * 1e3;
             let (segment, triangle) = match checked {
-                Ok(()) => return Some((laid, check_ms)),
+                Ok(()) => return Ok((laid, check_ms)),
                 Err(super::PathFault::Collision { segment, triangle }) => (segment, triangle),
-                Err(_) => return None,
+                Err(_) => return Err(false),
             };
             let w = &laid.waypoints;
             let m = xz(0.5 * (w[segment] + w[segment + 1]));
@@ -400,52 +421,70 @@ impl SurfaceModel<'_> {
                 };
                 (a + d * t).distance(m)
             };
-            let leg = (0..points.len() - 1).min_by(|&i, &j| distance(i).total_cmp(&distance(j)))?;
-            let mut moved = false;
-            // A wall met: the leg's inner corners move off it as far as
-            // the box needs (its footprint's reach along the wall's
-            // normal), and at least `push`.
-            let [t0, t1, t2] = self.scene.triangle(triangle as usize);
-            let normal = (t1 - t0).cross(t2 - t0);
-            let across = xz(normal);
-            if across.length() > 0.9 * normal.length() {
-                let n = across.normalize();
-                let reach = self.body.half.x * n.x.abs() + self.body.half.z * n.y.abs();
-                for i in [leg, leg + 1] {
-                    if i == 0 || i + 1 >= points.len() {
-                        continue;
-                    }
-                    let p = xz(points[i]);
-                    let side = (p - xz(t0)).dot(n);
-                    let n = if side < 0.0 { -n } else { n };
-                    let gap = side.abs();
-                    let q = p + n * (reach - gap + self.eps).max(push);
-                    points[i].x = q.x;
-                    points[i].z = q.y;
-                    moved = true;
-                }
-                if moved {
-                    continue;
-                }
-            }
-            for i in [leg, leg + 1] {
-                if i == 0 || i + 1 >= points.len() {
-                    continue;
-                }
-                let (a, p, b) = (xz(points[i - 1]), xz(points[i]), xz(points[i + 1]));
-                let inward =
-                    ((a - p).normalize_or_zero() + (b - p).normalize_or_zero()).normalize_or_zero();
-                if inward != Vec2::ZERO {
-                    let q = p - inward * push;
-                    points[i].x = q.x;
-                    points[i].z = q.y;
-                    moved = true;
-                }
-            }
+            let leg = (0..points.len() - 1)
+                .min_by(|&i, &j| distance(i).total_cmp(&distance(j)))
+                .ok_or(false)?;
+            let moved = if off_walls {
+                self.off_wall(&mut points, leg, triangle, push)
+            } else {
+                out_of_bends(&mut points, leg, push)
+            };
             if !moved {
-                return None;
+                return Err(true);
             }
         }
-        None
+        Err(true)
     }
+
+    /// Moves the inner corners at the ends of leg `leg` of `points` off
+    /// triangle `triangle` when it is a wall (within about 25 degrees of
+    /// upright): along its normal, away from it, as far as the box's
+    /// footprint reaches along the normal past the corner's distance from
+    /// the wall's plane, and at least `push`. Whether a corner moved.
+    fn off_wall(&self, points: &mut [Vec3], leg: usize, triangle: u32, push: f32) -> bool {
+        let [t0, t1, t2] = self.scene.triangle(triangle as usize);
+        let normal = (t1 - t0).cross(t2 - t0);
+        let across = xz(normal);
+        if across.length() <= 0.9 * normal.length() {
+            return false;
+        }
+        let n = across.normalize();
+        let reach = self.body.half.x * n.x.abs() + self.body.half.z * n.y.abs();
+        let mut moved = false;
+        for i in [leg, leg + 1] {
+            if i == 0 || i + 1 >= points.len() {
+                continue;
+            }
+            let p = xz(points[i]);
+            let side = (p - xz(t0)).dot(n);
+            let away = if side < 0.0 { -n } else { n };
+            let q = p + away * (reach - side.abs() + self.eps).max(push);
+            points[i].x = q.x;
+            points[i].z = q.y;
+            moved = true;
+        }
+        moved
+    }
+}
+
+/// Moves the inner corners at the ends of leg `leg` of `points` `push`
+/// metres out of their bends (away from what the path bends round).
+/// Whether a corner moved.
+fn out_of_bends(points: &mut [Vec3], leg: usize, push: f32) -> bool {
+    let mut moved = false;
+    for i in [leg, leg + 1] {
+        if i == 0 || i + 1 >= points.len() {
+            continue;
+        }
+        let (a, p, b) = (xz(points[i - 1]), xz(points[i]), xz(points[i + 1]));
+        let inward =
+            ((a - p).normalize_or_zero() + (b - p).normalize_or_zero()).normalize_or_zero();
+        if inward != Vec2::ZERO {
+            let q = p - inward * push;
+            points[i].x = q.x;
+            points[i].z = q.y;
+            moved = true;
+        }
+    }
+    moved
 }
