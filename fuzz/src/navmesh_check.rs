@@ -16,7 +16,9 @@ use planner::{Character, Role};
 /// be finite with its length the sum of its legs, and the path laid on
 /// the faces (`SurfaceModel::drape`, by the edge walk and by the BVH
 /// alone) may fail the body check only by a collision (every waypoint on
-/// an allowed face, every link within the step); an input of odd length
+/// an allowed face, every link within the step), and laid with its
+/// corners moved (`SurfaceModel::lay_checked`) it passes the check; an
+/// input of odd length
 /// turns the walker's `recast_filters` on (for the graph the drape lays
 /// on). The crawler's: see [`crawler_mesh`].
 ///
@@ -144,6 +146,16 @@ fn walker_mesh(scene: &octree_core::Scene, data: &[u8]) {
                     laid.waypoints, laid.links, laid.faces, found.waypoints, walker
                 ),
             }
+        }
+    }
+    // Laid with its corners moved where the box meets a triangle (out of
+    // their bends, then off walls): what comes back is finite, its length
+    // its legs', and passes the check.
+    if let Some((laid, _)) = model.lay_checked(&found.waypoints, 0.05, 10) {
+        assert!(laid.waypoints.iter().all(|p| p.is_finite()));
+        assert_length_is_its_legs(&laid);
+        if let Err(fault) = model.check_path(&laid) {
+            panic!("lay_checked returned a path failing its check: {fault}");
         }
     }
 }

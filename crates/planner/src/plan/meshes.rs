@@ -237,7 +237,7 @@ impl<'s> Planner<'s> {
                     // the mesh's path from and to where the graph puts the
                     // ends, where it fits.
                     let mut w = found.waypoints.clone();
-                    let last = w.len() - 1;
+                    let last = w.len().checked_sub(1)?;
                     let ends = (model.attach_point(s, snap)?, model.attach_point(g, snap)?);
                     if ends.0.distance(w[0]) <= model.eps()
                         && ends.1.distance(w[last]) <= model.eps()
