@@ -23,6 +23,6 @@ pub use octree::{
     OccupancyParams, PayloadKind, RawOctree, Resolution, RootCube, TriangleParams,
 };
 pub use scene::{
-    DroppedTriangles, LoadOptions, MAX_COORDINATE, Marker, ObjectId, Scene, SceneBuilder,
-    SceneObject, SkippedPrimitives, UpAxis,
+    DroppedTriangles, EditError, LoadOptions, MAX_COORDINATE, Marker, ObjectId, Placement, Scene,
+    SceneBuilder, SceneEdit, SceneObject, SkippedPrimitives, UpAxis,
 };

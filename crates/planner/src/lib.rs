@@ -103,6 +103,7 @@
 
 mod character;
 pub mod collide;
+pub mod edits;
 pub mod export;
 pub mod flight;
 pub mod forbidden;

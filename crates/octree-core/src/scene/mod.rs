@@ -10,8 +10,10 @@ use crate::error::SceneError;
 use crate::geometry::{Aabb, DAabb};
 
 mod builder;
+mod edit;
 
 pub use builder::SceneBuilder;
+pub use edit::{EditError, Placement, SceneEdit};
 
 /// Index of an object in [`Scene::objects`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]

@@ -89,6 +89,11 @@ pub struct Setup {
     /// walk that lays their paths).
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub navmesh_bytes: Option<usize>,
+    /// Applying scene edits (`planner plan|batch --edits`), milliseconds:
+    /// the edited scene made from the loaded one (`None` without edits).
+    /// Its structures are then built afresh, in the fields above.
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub update_ms: Option<f64>,
     /// How the structure was obtained.
     pub cache: CacheUse,
     /// Worker threads of the build.
@@ -117,6 +122,7 @@ impl Setup {
             navmesh_cache: None,
             navmesh_polygons: None,
             navmesh_bytes: None,
+            update_ms: None,
             components: None,
             sealed_components: None,
             cache: CacheUse::Built,

@@ -133,6 +133,12 @@ pub(crate) struct PlanArgs {
     /// when missing.
     #[arg(long)]
     pub(crate) octree: Option<PathBuf>,
+    /// Scene edits applied in order before the queries (a TOML file of
+    /// `[[edit]]` entries: `remove`, `add` or `move` an object by name;
+    /// see the README). The edited scene's structures are built afresh,
+    /// so not with --octree.
+    #[arg(long, conflicts_with = "octree")]
+    pub(crate) edits: Option<PathBuf>,
     /// Worker threads for the build (default: all cores).
     #[arg(long)]
     pub(crate) threads: Option<usize>,

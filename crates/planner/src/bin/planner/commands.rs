@@ -214,6 +214,9 @@ pub(crate) struct PlanReport {
     pub(crate) plan: PlanOutput,
     pub(crate) scene: String,
     pub(crate) load_ms: f64,
+    /// Scene edits applied (`--edits`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) edits: Option<usize>,
     pub(crate) setup: Setup,
 }
 
@@ -244,6 +247,7 @@ pub(crate) fn plan(
         plan,
         scene: args.scene.display().to_string(),
         load_ms: session.load_ms,
+        edits: session.edits,
         setup: planner.setup.clone(),
     };
     if let Some(out) = out {
@@ -258,6 +262,9 @@ pub(crate) struct BatchReport {
     pub(crate) scene: String,
     pub(crate) character: String,
     pub(crate) load_ms: f64,
+    /// Scene edits applied (`--edits`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub(crate) edits: Option<usize>,
     pub(crate) setup: Setup,
     pub(crate) summary: BatchSummary,
     pub(crate) results: Vec<BatchResult>,
@@ -287,6 +294,7 @@ pub(crate) fn batch(args: &PlanArgs, queries: &Path) -> Result<(), CliError> {
         scene: args.scene.display().to_string(),
         character: planner.character().name.clone(),
         load_ms: session.load_ms,
+        edits: session.edits,
         setup: planner.setup.clone(),
         summary: BatchSummary::new(&results),
         results,
@@ -337,11 +345,14 @@ fn character_named(profiles: &Path, name: &str) -> Result<Character, CliError> {
     })
 }
 
-/// A loaded scene and character for `plan` and `batch`.
+/// A loaded (and edited) scene and character for `plan` and `batch`.
 struct Session {
     scene: Scene,
     character: Character,
     load_ms: f64,
+    /// Edits applied, and the milliseconds they took.
+    edits: Option<usize>,
+    update_ms: Option<f64>,
     pool: rayon::ThreadPool,
     limits: BuildLimits,
 }
@@ -357,13 +368,24 @@ impl Session {
             )));
         }
         let clock = Instant::now();
-        let scene = octree_core::load(&args.scene, &LoadOptions::up(args.up.into()))?;
+        let options = LoadOptions::up(args.up.into());
+        let mut scene = octree_core::load(&args.scene, &options)?;
         let load_ms = clock.elapsed().as_secs_f64() * 1e3;
+        let (mut edits, mut update_ms) = (None, None);
+        if let Some(path) = &args.edits {
+            let clock = Instant::now();
+            let (edited, count) = planner::edits::apply_edits(&scene, path, &options)?;
+            scene = edited;
+            edits = Some(count);
+            update_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
+        }
         let pool = planner::octree_build::pool(args.threads)?;
         Ok(Self {
             scene,
             character,
             load_ms,
+            edits,
+            update_ms,
             pool,
             limits: limits(args.memory_budget)?,
         })
@@ -382,6 +404,7 @@ impl Session {
                 &self.limits,
             )
         })?;
+        planner.setup.update_ms = self.update_ms;
         if args.landmarks > 0 {
             planner.attach_landmarks(args.landmarks);
         }

@@ -62,6 +62,9 @@ pub(crate) enum CliError {
     /// A Moving AI map or scenario file.
     #[error(transparent)]
     MovingAi(#[from] MovingAiError),
+    /// A scene edits file (`--edits`).
+    #[error(transparent)]
+    Edits(#[from] planner::edits::EditsError),
     /// A batch query file.
     #[error(transparent)]
     Query(#[from] QueryError),

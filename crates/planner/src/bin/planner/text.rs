@@ -145,12 +145,11 @@ pub(crate) fn plan_report(report: &PlanReport) -> String {
             p.start_snapped, p.goal_snapped, p.snap_distance
         );
     }
-    let _ = write!(
-        out,
-        "\nload {:.1} ms; {}",
-        report.load_ms,
-        setup(&report.setup)
-    );
+    let _ = write!(out, "\nload {:.1} ms", report.load_ms);
+    if let (Some(n), Some(ms)) = (report.edits, report.setup.update_ms) {
+        let _ = write!(out, ", {} applied in {ms:.1} ms", edits_word(n));
+    }
+    let _ = write!(out, "; {}", setup(&report.setup));
     out
 }
 
@@ -167,7 +166,20 @@ pub(crate) fn batch_report(report: &BatchReport) -> String {
         s.p95_ms,
         s.max_ms,
         setup(&report.setup)
-    )
+    ) + &report
+        .edits
+        .zip(report.setup.update_ms)
+        .map(|(n, ms)| format!("\n{} applied in {ms:.1} ms", edits_word(n)))
+        .unwrap_or_default()
+}
+
+/// "1 edit", "2 edits".
+fn edits_word(n: usize) -> String {
+    if n == 1 {
+        "1 edit".to_owned()
+    } else {
+        format!("{n} edits")
+    }
 }
 
 /// How the planner was set up.
