@@ -74,6 +74,11 @@ impl ViewerApp {
             Command::SetSearch(search) => self.set_search(search),
             Command::SetRefine(refine) => self.settings.refine = refine,
             Command::Rebuild => self.rebuild(),
+            Command::RemoveObject(name) => {
+                self.ui.status = format!("removing {name}");
+                self.handles
+                    .send(Job::Edit(vec![octree_core::SceneEdit::Remove(name)]));
+            }
             Command::SetBoxFilter(filter) => {
                 self.settings.boxes = filter;
                 self.sync_overlays();

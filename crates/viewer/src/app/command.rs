@@ -54,6 +54,9 @@ pub enum Command {
     SetRefine(u8),
     /// Build the current character's structures again (after edits).
     Rebuild,
+    /// Remove the object of this name from the scene (the structures are
+    /// built again and the paths planned again, start and goal kept).
+    RemoveObject(String),
     /// Which octree leaves to draw.
     SetBoxFilter(BoxFilter),
     /// Which layers to draw.

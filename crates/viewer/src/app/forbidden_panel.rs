@@ -49,7 +49,7 @@ pub fn forbidden_section(app: &mut ViewerApp, ui: &mut egui::Ui) {
             ui.small("the paths shown use the old list");
         });
     }
-    changed |= object_list(ui, view, &shown, &mut patterns);
+    changed |= object_list(ui, view, &shown, &mut patterns, commands);
     file_row(ui, buffers, commands);
     if changed {
         commands.push(Command::SetForbidden(patterns));
@@ -113,13 +113,15 @@ fn shown_objects(view: &ForbiddenView, filter: &str) -> Vec<usize> {
         .collect()
 }
 
-/// The scrolling list of objects, each ticked when forbidden; `true` when
-/// a tick changed `patterns`.
+/// The scrolling list of objects, each ticked when forbidden, with a
+/// context menu (a secondary click) that removes it from the scene
+/// ([`Command::RemoveObject`]); `true` when a tick changed `patterns`.
 fn object_list(
     ui: &mut egui::Ui,
     view: &ForbiddenView,
     shown: &[usize],
     patterns: &mut Vec<String>,
+    commands: &mut Vec<Command>,
 ) -> bool {
     let mut changed = false;
     let row = ui.text_style_height(&egui::TextStyle::Body) + 4.0;
@@ -131,7 +133,8 @@ fn object_list(
             for &i in &shown[range] {
                 let name = &view.scene.objects()[i].name;
                 let mut on = view.set.contains(i);
-                if ui.checkbox(&mut on, name).changed() {
+                let row = ui.checkbox(&mut on, name);
+                if row.changed() {
                     if on {
                         patterns.push(name.clone());
                     } else {
@@ -139,6 +142,13 @@ fn object_list(
                     }
                     changed = true;
                 }
+                row.on_hover_text("right-click: remove it from the scene")
+                    .context_menu(|ui| {
+                        if ui.button("Remove from the scene").clicked() {
+                            commands.push(Command::RemoveObject(name.clone()));
+                            ui.close();
+                        }
+                    });
             }
         });
     changed

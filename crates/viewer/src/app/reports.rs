@@ -36,6 +36,20 @@ impl ViewerApp {
                 self.on_loaded(scene, source, name, load_ms, &mesh, &grid);
                 then.push(Command::Rebuild);
             }
+            Report::Edited {
+                scene,
+                edits,
+                ms,
+                mesh,
+                grid,
+            } => {
+                self.on_edited(scene, &mesh, &grid);
+                self.ui.status = format!(
+                    "applied {edits} scene edit{} in {ms:.1} ms",
+                    if edits == 1 { "" } else { "s" }
+                );
+                then.push(Command::Rebuild);
+            }
             Report::Built {
                 character,
                 build_ms,
@@ -160,6 +174,27 @@ impl ViewerApp {
             Some((Ok(f), Ok(t))) => (session.start, session.goal) = (Some(f), Some(t)),
             Some((Err(e), _) | (_, Err(e))) => self.ui.status = e,
             None => {}
+        }
+        self.upload_paths();
+    }
+
+    /// The edited scene replaces the open one: its triangles drawn, the
+    /// overlays and paths of the old one gone; the camera, the start and
+    /// the goal stay (the rebuild plans again between them).
+    fn on_edited(&mut self, scene: Arc<Scene>, mesh: &[ColorVertex], grid: &[ColorVertex]) {
+        self.handles.with_viewport(|v| {
+            v.set_scene(mesh, grid);
+            v.set_boxes(&[]);
+            v.set_contacts(&[]);
+            v.set_samples(&[]);
+            v.set_navmesh(&[]);
+        });
+        let session = &mut self.session;
+        session.plans.clear();
+        session.stats = Stats::default();
+        self.handles.jobs.forget_overlays();
+        if let Some(state) = &mut session.scene {
+            state.scene = scene;
         }
         self.upload_paths();
     }

@@ -71,6 +71,9 @@ pub enum Job {
         /// How to search.
         options: PlanOptions,
     },
+    /// Edit the scene (remove, add or move objects): the edited scene
+    /// replaces it, and the character's structures go.
+    Edit(Vec<octree_core::SceneEdit>),
     /// Read a forbidden-objects file (the paper's text format) for a
     /// character.
     ReadForbidden {
@@ -105,6 +108,8 @@ pub enum JobKind {
     Navmesh,
     /// [`Job::Plan`].
     Plan,
+    /// [`Job::Edit`].
+    Edit,
     /// [`Job::ReadForbidden`].
     ReadForbidden,
     /// [`Job::WriteForbidden`].
@@ -114,10 +119,13 @@ pub enum JobKind {
 impl JobKind {
     /// Whether a later job of the same kind, or a later load, makes this
     /// one pointless. File jobs are never dropped: each is a user's ask
-    /// and needs no scene.
+    /// and needs no scene; nor are scene edits, which add up.
     #[must_use]
     pub fn supersedable(self) -> bool {
-        !matches!(self, Self::ReadForbidden | Self::WriteForbidden)
+        !matches!(
+            self,
+            Self::ReadForbidden | Self::WriteForbidden | Self::Edit
+        )
     }
 }
 
@@ -133,6 +141,7 @@ impl Job {
             Self::Samples(_) => JobKind::Samples,
             Self::Navmesh(_) => JobKind::Navmesh,
             Self::Plan { .. } => JobKind::Plan,
+            Self::Edit(_) => JobKind::Edit,
             Self::ReadForbidden { .. } => JobKind::ReadForbidden,
             Self::WriteForbidden { .. } => JobKind::WriteForbidden,
         }
@@ -168,6 +177,8 @@ pub enum Stage {
     Start,
     /// Loading a scene.
     Load,
+    /// Editing the scene.
+    Edit,
     /// A job that needs a scene, before any scene opened.
     NoScene,
     /// Building this character's structures.
@@ -189,7 +200,7 @@ impl Stage {
     #[must_use]
     pub fn fraction(&self) -> f32 {
         match self {
-            Self::Start | Self::Load | Self::NoScene => 0.1,
+            Self::Start | Self::Load | Self::Edit | Self::NoScene => 0.1,
             Self::Build(_) => 0.4,
             Self::Boxes | Self::Contacts | Self::Samples | Self::Navmesh => 0.7,
             Self::Plan(_) => 0.9,
@@ -202,6 +213,7 @@ impl Stage {
         match self {
             Self::Start => "starting".to_owned(),
             Self::Load => "loading the scene".to_owned(),
+            Self::Edit => "editing the scene".to_owned(),
             Self::NoScene => "waiting for a scene".to_owned(),
             Self::Build(c) => format!("building {c}'s octree"),
             Self::Boxes => "selecting octree boxes".to_owned(),
@@ -220,6 +232,7 @@ impl fmt::Display for Stage {
         match self {
             Self::Start => f.write_str("start"),
             Self::Load => f.write_str("load"),
+            Self::Edit => f.write_str("edit"),
             Self::NoScene => f.write_str("no scene"),
             Self::Build(c) => write!(f, "build for {c}"),
             Self::Boxes => f.write_str("boxes"),
@@ -237,6 +250,19 @@ impl fmt::Display for Stage {
 pub enum Report {
     /// A job started.
     Started(Stage),
+    /// The scene was edited ([`Job::Edit`]).
+    Edited {
+        /// The edited scene.
+        scene: Arc<Scene>,
+        /// Edits applied.
+        edits: usize,
+        /// Time they took, milliseconds.
+        ms: f64,
+        /// Its triangles, ready to upload.
+        mesh: Vec<ColorVertex>,
+        /// Its ground grid.
+        grid: Vec<ColorVertex>,
+    },
     /// A scene is loaded.
     Loaded {
         /// The scene.

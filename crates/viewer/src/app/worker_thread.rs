@@ -193,8 +193,40 @@ impl Thread<'_> {
                     goal,
                     options,
                 } => self.plan(model.as_ref(), start, goal, &options),
+                Job::Edit(edits) => {
+                    if let Some(s) = self.edit(scene, up, &edits) {
+                        return Served::Loaded(s);
+                    }
+                }
                 Job::ReadForbidden { character, path } => self.read_forbidden(character, &path),
                 Job::WriteForbidden { path, text } => self.write_forbidden(&path, &text),
+            }
+        }
+    }
+
+    /// Applies `edits` to `scene` and reports the edited scene (or why
+    /// not); `None` when they cannot be applied, the scene kept.
+    fn edit(&self, scene: &Scene, up: UpAxis, edits: &[octree_core::SceneEdit]) -> Option<Loaded> {
+        (self.send)(Report::Started(Stage::Edit));
+        let clock = Instant::now();
+        match scene.edited(edits) {
+            Ok(edited) => {
+                let edited = Arc::new(edited);
+                (self.send)(Report::Edited {
+                    scene: Arc::clone(&edited),
+                    edits: edits.len(),
+                    ms: ms_since(clock),
+                    mesh: draw_data::mesh_vertices(&edited),
+                    grid: draw_data::grid_lines(&edited.bounds()),
+                });
+                Some((edited, up))
+            }
+            Err(e) => {
+                (self.send)(Report::Failed {
+                    stage: Stage::Edit,
+                    message: e.to_string(),
+                });
+                None
             }
         }
     }

@@ -13,7 +13,7 @@ use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
 use oracles::{
     assert_same_plan, expected_ground_pick, ground_clicks_either_side_of_the_wall, library_plan,
-    library_plan_between,
+    library_plan_between, with_library_model_on,
 };
 use planner::Endpoint;
 use viewer::app::{Startup, ViewerApp};
@@ -541,4 +541,50 @@ fn ui_draws_a_walkers_navigation_mesh() {
     h.get_by_label("eagle").click();
     settle(&mut h);
     assert_eq!(h.state().session.stats.navmesh, None);
+}
+
+#[test]
+fn ui_removes_an_object_from_the_scene_and_plans_again() {
+    let Some(mut h) = harness(true) else {
+        return;
+    };
+    settle(&mut h);
+    let before = h.state().current_plan().cloned().expect("eagle planned");
+    let (start, goal) = (h.state().session.start, h.state().session.goal);
+    assert!(start.is_some() && goal.is_some());
+    // The object list's context menu removes the wall left of the doorway.
+    h.get_by_label("wall-left").click_secondary();
+    h.run_steps(2);
+    h.get_by_label("Remove from the scene").click();
+    settle(&mut h);
+    let scene = &h.state().session.scene.as_ref().expect("a scene").scene;
+    assert!(scene.object_by_name("wall-left").is_none());
+    assert!(scene.object_by_name("wall-right").is_some());
+    // Start and goal stay, and the path is planned again on the edited
+    // scene: the library's plan there (the oracle), no longer than before.
+    assert_eq!(
+        (h.state().session.start, h.state().session.goal),
+        (start, goal)
+    );
+    let after = h.state().current_plan().cloned().expect("planned again");
+    let edited = viewer::demo::demo_scene()
+        .edited(&[octree_core::SceneEdit::Remove("wall-left".into())])
+        .unwrap();
+    let character = h.state().character().unwrap().clone();
+    let expected = with_library_model_on(&edited, &character, |_, model| {
+        model
+            .plan(
+                start.unwrap(),
+                goal.unwrap(),
+                &h.state().settings.search.options(),
+            )
+            .expect("a plan")
+    });
+    assert_same_plan(&after, &expected);
+    // The wall stood in the straight line's way: the new path is shorter,
+    // so it was not planned on the old scene.
+    let (a, b) = (after.length.unwrap(), before.length.unwrap());
+    assert!(a < b - 1e-3, "{a} vs {b}");
+    // An object the list no longer has cannot be removed again.
+    assert_eq!(h.query_all_by_label("wall-left").count(), 0);
 }

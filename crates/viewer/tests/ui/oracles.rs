@@ -10,10 +10,18 @@ pub fn with_library_model<R>(
     character: &planner::Character,
     f: impl FnOnce(&octree_core::Scene, &viewer::session::CharacterModel<'_>) -> R,
 ) -> R {
-    let scene = viewer::demo::demo_scene();
+    with_library_model_on(&viewer::demo::demo_scene(), character, f)
+}
+
+/// [`with_library_model`] on `scene`.
+pub fn with_library_model_on<R>(
+    scene: &octree_core::Scene,
+    character: &planner::Character,
+    f: impl FnOnce(&octree_core::Scene, &viewer::session::CharacterModel<'_>) -> R,
+) -> R {
     let pool = planner::octree_build::pool(None).expect("a thread pool");
     let model = viewer::session::build_character(
-        &scene,
+        scene,
         octree_core::UpAxis::Y,
         character,
         planner::flight::DEFAULT_REFINE,
@@ -21,7 +29,7 @@ pub fn with_library_model<R>(
         &octree_core::BuildLimits::default(),
     )
     .expect("the character builds");
-    f(&scene, &model)
+    f(scene, &model)
 }
 
 /// What the planner itself gives on the demo scene from S to T: leaves of

@@ -244,3 +244,27 @@ fn forbidden_files_are_written_and_read_with_or_without_a_scene() {
         "{error}"
     );
 }
+
+#[test]
+fn scene_edits_are_never_dropped_and_keep_their_order() {
+    let (tx, rx) = std::sync::mpsc::channel();
+    let mut queue = VecDeque::new();
+    let mut received = 0;
+    let quiet = |_: Report| {};
+    let remove = |name: &str| Job::Edit(vec![octree_core::SceneEdit::Remove(name.to_owned())]);
+    for j in [remove("a"), Job::Contacts, remove("b"), Job::Contacts] {
+        tx.send(j).unwrap();
+    }
+    let names: Vec<String> = (0..3)
+        .map(
+            |_| match next(&rx, &mut queue, &mut received, &quiet).unwrap() {
+                Job::Edit(e) => match &e[0] {
+                    octree_core::SceneEdit::Remove(n) => n.clone(),
+                    other => panic!("{other:?}"),
+                },
+                other => format!("{:?}", other.kind()),
+            },
+        )
+        .collect();
+    assert_eq!(names, ["a", "b", "Contacts"]);
+}
