@@ -128,8 +128,8 @@ pub use navmesh::NavmeshError;
 pub use octree_build::BuildError;
 pub use outcome::{Answer, Reason, Status, polyline_length};
 pub use plan::{
-    CHECK_SURFACE_BODY, CHECK_SWEPT_BOX, CacheUse, Endpoint, EndpointError, PlanError, PlanOptions,
-    PlanOutput, Planner, PlannerBuilder, Search, Setup,
+    CHECK_SURFACE_BODY, CHECK_SWEPT_BOX, CacheUse, Endpoint, EndpointError, PathInvalid, PlanError,
+    PlanOptions, PlanOutput, Planner, PlannerBuilder, Repair, Search, Setup,
 };
 pub use store::StoreError;
 pub use surface::SurfaceOptions;

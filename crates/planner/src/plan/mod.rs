@@ -14,6 +14,7 @@ mod builder;
 mod endpoint;
 mod meshes;
 mod output;
+mod repair;
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -35,6 +36,7 @@ use crate::surface::{CrawlMesh, DEFAULT_MAX_NODES, PathFault, SurfaceModel, Surf
 pub use builder::PlannerBuilder;
 pub use endpoint::{Endpoint, EndpointError};
 pub use output::{CHECK_SURFACE_BODY, CHECK_SWEPT_BOX, CacheUse, PlanOutput, Setup};
+pub use repair::{PathInvalid, Repair};
 
 /// Why planning could not run (answers such as `start_blocked` are not
 /// errors; these are).

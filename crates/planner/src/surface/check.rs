@@ -115,6 +115,55 @@ impl SurfaceModel<'_> {
         Ok(())
     }
 
+    /// A path known only by its points (a [`PlanOutput`](crate::PlanOutput)'s
+    /// waypoints, local frame) as [`SurfaceModel::check_path`] takes it:
+    /// each move on an allowed face that holds both its ends (within the
+    /// check's tolerance), else a link into a face that holds its end;
+    /// the start on a face that holds it. `Err(i)` when waypoint `i` lies
+    /// on no allowed face (the ground under it went; `0` for no points).
+    /// What it does not settle (a link's length, the body's sweep) the
+    /// check then tests.
+    ///
+    /// # Errors
+    /// The first waypoint on no allowed face.
+    pub fn answer_on_faces(&self, waypoints: &[Vec3]) -> Result<Answer, usize> {
+        let tol = 1e-4 * f64::from(self.scene.bounds().diagonal());
+        let pad = Vec3::splat(tol as f32);
+        let faces_at = |p: Vec3| {
+            let mut faces = Vec::new();
+            self.bvh.any_in_box(p - pad, p + pad, |t| {
+                let tri = self.scene.triangle(t as usize).map(Vec3::as_dvec3);
+                if self.allowed[t as usize]
+                    && closest_on_triangle(p.as_dvec3(), tri).distance(p.as_dvec3()) <= tol
+                {
+                    faces.push(t);
+                }
+                false
+            });
+            faces.sort_unstable();
+            faces
+        };
+        let first = *waypoints.first().ok_or(0usize)?;
+        let mut before = faces_at(first);
+        let mut answer = Answer::new(crate::outcome::Status::Found);
+        answer.faces.push(*before.first().ok_or(0usize)?);
+        answer.links.push(false);
+        for (i, &p) in waypoints.iter().enumerate().skip(1) {
+            let here = faces_at(p);
+            let shared = here.iter().find(|f| before.binary_search(f).is_ok());
+            let (face, link) = match shared {
+                Some(&f) => (f, false),
+                None => (*here.first().ok_or(i)?, true),
+            };
+            answer.faces.push(face);
+            answer.links.push(link);
+            before = here;
+        }
+        answer.waypoints = waypoints.to_vec();
+        answer.length = Some(crate::outcome::polyline_length(waypoints));
+        Ok(answer)
+    }
+
     /// The first triangle a crawler's feet, just above face `f`, cross
     /// on the move from `a` to `b`.
     fn feet_cross(&self, a: Vec3, b: Vec3, f: u32) -> Option<u32> {
