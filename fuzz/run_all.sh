@@ -10,7 +10,7 @@ set -u
 cd "$(dirname "$0")"
 secs=${1:-600}
 shift || true
-for t in scene_gltf scene_obj forbidden profiles saved_octree flight_api surface_api navmesh_api; do
+for t in scene_gltf scene_obj forbidden profiles saved_octree flight_api surface_api navmesh_api scene_edits; do
     mkdir -p corpus/$t artifacts/$t
     start=$(date +%s)
     cargo +nightly fuzz run -O -a "$t" corpus/$t -- -max_total_time="$secs" -timeout=10 \

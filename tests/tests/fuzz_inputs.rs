@@ -24,6 +24,8 @@ use tests::SplitMix64;
 
 #[path = "../../fuzz/src/checks.rs"]
 mod checks;
+#[path = "../../fuzz/src/edits_check.rs"]
+mod edits_check;
 #[path = "../../fuzz/src/navmesh_check.rs"]
 mod navmesh_check;
 #[path = "fuzz_inputs/seeds.rs"]
@@ -31,7 +33,7 @@ mod seeds;
 
 use seeds::{
     flight_api_seeds, forbidden_seeds, navmesh_api_seeds, profiles_seeds, saved_octree_seeds,
-    scene_gltf_seeds, scene_obj_seeds, surface_api_seeds,
+    scene_edits_seeds, scene_gltf_seeds, scene_obj_seeds, surface_api_seeds,
 };
 
 /// Mutations a target runs in all, spread over its seeds: 300, or
@@ -525,6 +527,16 @@ fn profiles() {
         "profiles",
         checks::profiles,
         &profiles_seeds(),
+        Framing::Raw,
+    );
+}
+
+#[test]
+fn scene_edits() {
+    run_target(
+        "scene_edits",
+        edits_check::scene_edits,
+        &scene_edits_seeds(),
         Framing::Raw,
     );
 }

@@ -118,7 +118,27 @@ pub fn load_edits(path: &Path, options: &LoadOptions) -> Result<Vec<SceneEdit>, 
         path: path.to_path_buf(),
         source,
     })?;
-    let raw: RawFile = toml::from_str(&text).map_err(|e| EditsError::Toml {
+    parse_edits(
+        &text,
+        path,
+        Some(path.parent().unwrap_or(Path::new("."))),
+        options,
+    )
+}
+
+/// Parses edits text; `path` names it in errors, `folder` is where `add`
+/// files are read from (`None` refuses them).
+///
+/// # Errors
+/// As [`load_edits`], and [`EditsError::Entry`] for an `add` without a
+/// folder.
+pub fn parse_edits(
+    text: &str,
+    path: &Path,
+    folder: Option<&Path>,
+    options: &LoadOptions,
+) -> Result<Vec<SceneEdit>, EditsError> {
+    let raw: RawFile = toml::from_str(text).map_err(|e| EditsError::Toml {
         path: path.to_path_buf(),
         message: e
             .to_string()
@@ -126,7 +146,6 @@ pub fn load_edits(path: &Path, options: &LoadOptions) -> Result<Vec<SceneEdit>, 
             .collect::<Vec<_>>()
             .join(" "),
     })?;
-    let folder = path.parent().unwrap_or(Path::new("."));
     raw.edit
         .into_iter()
         .enumerate()
@@ -158,7 +177,7 @@ fn edit(
     raw: RawEdit,
     n: usize,
     path: &Path,
-    folder: &Path,
+    folder: Option<&Path>,
     options: &LoadOptions,
 ) -> Result<SceneEdit, EditsError> {
     let bad = |key: &'static str, message: String| EditsError::Entry {
@@ -202,6 +221,9 @@ fn edit(
     if let Some(name) = raw.move_ {
         return Ok(SceneEdit::Move { name, placement });
     }
+    let Some(folder) = folder else {
+        return Err(bad("add", "scene files are not read here".into()));
+    };
     let file = folder.join(raw.add.unwrap_or_default());
     let scene = octree_core::load(&file, options).map_err(|source| EditsError::Add {
         path: path.to_path_buf(),

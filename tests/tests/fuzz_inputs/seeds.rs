@@ -324,6 +324,38 @@ pub(super) fn profiles_seeds() -> Vec<Input> {
     seeds
 }
 
+pub(super) fn scene_edits_seeds() -> Vec<Input> {
+    // Mode byte 0: the edits file's text (README's example without its
+    // add, which needs a folder, then with it).
+    let toml = "[[edit]]\nremove = \"crate\"\n\n[[edit]]\nmove = \"car#2\"\n\
+                translation = [1.0, 0.0, 0.0]\nrotation = [0.0, 0.0, 0.0, 1.0]\n";
+    let with_add = format!("{toml}\n[[edit]]\nadd = \"crate.glb\"\nname = \"crate\"\n");
+    // Mode byte 1: ops of 42 bytes (kind, name index, ten f32s).
+    let op = |kind: u8, name: u8, t: [f32; 3], q: [f32; 4], s: [f32; 3]| {
+        let mut v = vec![kind, name];
+        for x in t.into_iter().chain(q).chain(s) {
+            v.extend(x.to_le_bytes());
+        }
+        v
+    };
+    let identity = [0.0, 0.0, 0.0, 1.0];
+    let half_turn = [0.0, 1.0, 0.0, 0.0];
+    let mut ops = vec![1u8];
+    ops.extend(op(1, 1, [0.5, 0.0, 0.0], half_turn, [1.0, 2.0, 1.0]));
+    ops.extend(op(2, 4, [0.0, 0.0, 3.0], identity, [1.0, 1.0, 1.0]));
+    ops.extend(op(0, 2, [0.0; 3], identity, [1.0; 3]));
+    ops.extend(op(2, 3, [0.0; 3], identity, [1.0; 3]));
+    let mut bad = vec![1u8];
+    bad.extend(op(1, 0, [f32::NAN, 0.0, 0.0], identity, [1.0, 0.0, 1.0]));
+    bad.extend(op(0, 0, [0.0; 3], identity, [1.0; 3]));
+    vec![
+        Input::new("edits file", format!("\0{toml}")),
+        Input::new("edits file with an add", format!("\0{with_add}")),
+        Input::new("move, add, remove, add", ops),
+        Input::new("a bad move, then the floor removed", bad),
+    ]
+}
+
 pub(super) fn flight_api_seeds() -> Vec<Input> {
     let nan = f32::NAN;
     let seeds = vec![
