@@ -129,15 +129,33 @@ pub enum EditError {
         /// What is wrong.
         message: String,
     },
+    /// A moved or added object's triangles would be dropped by the
+    /// scene's validation (beyond [`MAX_COORDINATE`](crate::MAX_COORDINATE) or of zero area: a
+    /// translation or scale out of range).
+    #[error(
+        "edit {edit}: {name:?}: {dropped} of its {count} triangles would be dropped (out of range or of zero area)"
+    )]
+    Dropped {
+        /// The last edit that placed the object, counted from 1.
+        edit: usize,
+        /// The object.
+        name: String,
+        /// Triangles that would be dropped.
+        dropped: usize,
+        /// Its triangles.
+        count: usize,
+    },
     /// The edited scene is not a scene (every triangle removed).
     #[error("after the edits: {0}")]
     Scene(#[from] SceneError),
 }
 
-/// An object being edited: its name and triangles in world coordinates.
+/// An object being edited: its name, triangles in world coordinates, and
+/// the last edit that placed it (none for an object left as it was).
 struct Piece {
     name: String,
     triangles: Vec<[DVec3; 3]>,
+    placed: Option<usize>,
 }
 
 impl Piece {
@@ -164,6 +182,7 @@ fn pieces(scene: &Scene) -> Vec<Piece> {
         .map(|o| Piece {
             name: o.name.clone(),
             triangles: Vec::with_capacity(o.triangle_count as usize),
+            placed: None,
         })
         .collect();
     for (t, object) in scene.triangle_objects().iter().enumerate() {
@@ -171,6 +190,70 @@ fn pieces(scene: &Scene) -> Vec<Piece> {
         out[object.index()].triangles.push(tri);
     }
     out
+}
+
+/// Edit number `edit` applied to `objects`.
+fn apply(objects: &mut Vec<Piece>, edit: usize, e: &SceneEdit) -> Result<(), EditError> {
+    let find = |objects: &[Piece], key, name: &str| {
+        objects
+            .iter()
+            .position(|o| o.name == name)
+            .ok_or_else(|| EditError::UnknownObject {
+                edit,
+                key,
+                name: name.to_owned(),
+            })
+    };
+    let check = |placement: &Placement| match placement.fault() {
+        Some((key, message)) => Err(EditError::BadPlacement { edit, key, message }),
+        None => Ok(()),
+    };
+    match e {
+        SceneEdit::Remove(name) => {
+            let at = find(objects, "remove", name)?;
+            objects.remove(at);
+        }
+        SceneEdit::Move { name, placement } => {
+            check(placement)?;
+            let at = find(objects, "move", name)?;
+            let centre = objects[at].centre();
+            for p in objects[at].triangles.iter_mut().flatten() {
+                *p = placement.about(centre, *p);
+            }
+            objects[at].placed = Some(edit);
+        }
+        SceneEdit::Add {
+            scene,
+            name,
+            placement,
+        } => {
+            check(placement)?;
+            let mut added = pieces(scene);
+            if let Some(name) = name {
+                added = vec![Piece {
+                    name: name.clone(),
+                    triangles: added.into_iter().flat_map(|o| o.triangles).collect(),
+                    placed: None,
+                }];
+            }
+            let key = if name.is_some() { "name" } else { "add" };
+            for piece in &mut added {
+                if objects.iter().any(|o| o.name == piece.name) {
+                    return Err(EditError::NameTaken {
+                        edit,
+                        key,
+                        name: piece.name.clone(),
+                    });
+                }
+                for p in piece.triangles.iter_mut().flatten() {
+                    *p = placement.about(DVec3::ZERO, *p);
+                }
+                piece.placed = Some(edit);
+            }
+            objects.extend(added);
+        }
+    }
+    Ok(())
 }
 
 impl Scene {
@@ -183,67 +266,14 @@ impl Scene {
     /// 1), or [`EditError::Scene`] when no triangle is left.
     pub fn edited(&self, edits: &[SceneEdit]) -> Result<Self, EditError> {
         let mut objects = pieces(self);
-        let find = |objects: &[Piece], edit: usize, key, name: &str| {
-            objects
-                .iter()
-                .position(|o| o.name == name)
-                .ok_or_else(|| EditError::UnknownObject {
-                    edit,
-                    key,
-                    name: name.to_owned(),
-                })
-        };
-        let check = |edit: usize, placement: &Placement| match placement.fault() {
-            Some((key, message)) => Err(EditError::BadPlacement { edit, key, message }),
-            None => Ok(()),
-        };
         for (i, e) in edits.iter().enumerate() {
-            let edit = i + 1;
-            match e {
-                SceneEdit::Remove(name) => {
-                    let at = find(&objects, edit, "remove", name)?;
-                    objects.remove(at);
-                }
-                SceneEdit::Move { name, placement } => {
-                    check(edit, placement)?;
-                    let at = find(&objects, edit, "move", name)?;
-                    let centre = objects[at].centre();
-                    for p in objects[at].triangles.iter_mut().flatten() {
-                        *p = placement.about(centre, *p);
-                    }
-                }
-                SceneEdit::Add {
-                    scene,
-                    name,
-                    placement,
-                } => {
-                    check(edit, placement)?;
-                    let place = |p: DVec3| placement.about(DVec3::ZERO, p);
-                    let mut added = pieces(scene);
-                    if let Some(name) = name {
-                        added = vec![Piece {
-                            name: name.clone(),
-                            triangles: added.into_iter().flat_map(|o| o.triangles).collect(),
-                        }];
-                    }
-                    for piece in &mut added {
-                        let key = if name.is_some() { "name" } else { "add" };
-                        if objects.iter().any(|o| o.name == piece.name) {
-                            return Err(EditError::NameTaken {
-                                edit,
-                                key,
-                                name: piece.name.clone(),
-                            });
-                        }
-                        for p in piece.triangles.iter_mut().flatten() {
-                            *p = place(*p);
-                        }
-                    }
-                    objects.extend(added);
-                }
-            }
+            apply(&mut objects, i + 1, e)?;
         }
         let mut builder = SceneBuilder::new("edited scene", UpAxis::Y);
+        let placed: Vec<(usize, String, usize)> = objects
+            .iter()
+            .filter_map(|p| p.placed.map(|e| (e, p.name.clone(), p.triangles.len())))
+            .collect();
         for piece in objects {
             let object = builder.add_object(&piece.name);
             let base = builder.add_vertices(piece.triangles.iter().flatten().copied())?;
@@ -254,7 +284,23 @@ impl Scene {
         for m in self.markers() {
             builder.add_marker(&m.name, self.to_world(m.position));
         }
-        Ok(builder.build()?)
+        let scene = builder.build()?;
+        // A placed object whose triangles validation dropped would vanish
+        // without a word.
+        for (edit, name, count) in placed {
+            let kept = scene
+                .object_by_name(&name)
+                .map_or(0, |o| scene.objects()[o.index()].triangle_count as usize);
+            if kept < count {
+                return Err(EditError::Dropped {
+                    edit,
+                    name,
+                    dropped: count - kept,
+                    count,
+                });
+            }
+        }
+        Ok(scene)
     }
 }
 
@@ -447,6 +493,20 @@ mod tests {
             ..Placement::default()
         };
         assert!(bad(far).starts_with("edit 1: translation:"));
+        // A placement that sends an object out of range, or flattens it.
+        let far = Placement {
+            translation: DVec3::new(2e9, 0.0, 0.0),
+            ..Placement::default()
+        };
+        assert_eq!(
+            bad(far),
+            "edit 1: \"crate\": 12 of its 12 triangles would be dropped (out of range or of zero area)"
+        );
+        let flat = Placement {
+            scale: DVec3::new(1.0, 1e-30, 1.0),
+            ..Placement::default()
+        };
+        assert!(bad(flat).contains("would be dropped"), "{}", bad(flat));
         // Removing everything leaves no scene.
         let all = ["floor", "crate", "door"].map(|n| SceneEdit::Remove(n.into()));
         assert!(err(&all).starts_with("after the edits:"));
