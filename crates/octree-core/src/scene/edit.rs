@@ -34,8 +34,9 @@ impl Default for Placement {
     }
 }
 
-/// How far a rotation's length may be from 1.
-pub const UNIT_TOLERANCE: f64 = 1e-6;
+/// How far a rotation's length may be from 1 (it is normalised): values
+/// written with four decimals, such as `[0, 0.7071, 0, 0.7071]`, pass.
+pub const UNIT_TOLERANCE: f64 = 1e-3;
 
 impl Placement {
     /// What is wrong with the placement, naming the part (`translation`,
@@ -67,7 +68,7 @@ impl Placement {
     /// `p` placed about `centre`: scaled and rotated about it, then
     /// translated.
     fn about(&self, centre: DVec3, p: DVec3) -> DVec3 {
-        centre + self.translation + self.rotation * (self.scale * (p - centre))
+        centre + self.translation + self.rotation.normalize() * (self.scale * (p - centre))
     }
 }
 
@@ -488,6 +489,22 @@ mod tests {
             ..Placement::default()
         };
         assert!(bad(skew).contains("not a unit quaternion"), "{}", bad(skew));
+        // Four decimals pass, normalised: a quarter turn as a user types it.
+        let typed = Placement {
+            rotation: DQuat::from_xyzw(0.0, 0.7071, 0.0, 0.7071),
+            ..Placement::default()
+        };
+        let e = s
+            .edited(&[SceneEdit::Move {
+                name: "crate".into(),
+                placement: typed,
+            }])
+            .unwrap();
+        let (lo, hi) = bounds(&e, "crate");
+        assert!(
+            near(lo, DVec3::new(0.5, 0.0, 1.5)) && near(hi, DVec3::new(2.5, 1.0, 2.5)),
+            "{lo} {hi}"
+        );
         let far = Placement {
             translation: DVec3::new(f64::NAN, 0.0, 0.0),
             ..Placement::default()
