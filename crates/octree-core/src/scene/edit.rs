@@ -490,6 +490,7 @@ mod tests {
         };
         assert!(bad(skew).contains("not a unit quaternion"), "{}", bad(skew));
         // Four decimals pass, normalised: a quarter turn as a user types it.
+        #[expect(clippy::approx_constant, reason = "1/sqrt(2) as a user types it")]
         let typed = Placement {
             rotation: DQuat::from_xyzw(0.0, 0.7071, 0.0, 0.7071),
             ..Placement::default()
