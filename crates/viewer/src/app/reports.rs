@@ -145,20 +145,11 @@ impl ViewerApp {
             self.settings.last_scene = Some(path);
             self.settings.z_up = up == UpAxis::Z;
         }
-        self.handles.with_viewport(|v| {
-            v.set_scene(mesh, grid);
-            v.set_boxes(&[]);
-            v.set_contacts(&[]);
-            v.set_samples(&[]);
-            v.set_navmesh(&[]);
-        });
+        self.show_new_scene(mesh, grid);
         self.ui.camera = OrbitCamera::screenshot(&scene.bounds(), self.ui.aspect);
         self.ui.camera_moved_at = Some(f64::NEG_INFINITY);
         self.ui.status = format!("opened {name}");
         let session = &mut self.session;
-        session.plans.clear();
-        session.stats = Stats::default();
-        self.handles.jobs.forget_overlays();
         let endpoints = session.startup_endpoints.take().map(|(f, t)| {
             let at =
                 |flag, e: &planner::Endpoint| e.resolve(&scene).map_err(|e| format!("{flag}: {e}"));
@@ -182,6 +173,17 @@ impl ViewerApp {
     /// overlays and paths of the old one gone; the camera, the start and
     /// the goal stay (the rebuild plans again between them).
     fn on_edited(&mut self, scene: Arc<Scene>, mesh: &[ColorVertex], grid: &[ColorVertex]) {
+        self.show_new_scene(mesh, grid);
+        if let Some(state) = &mut self.session.scene {
+            state.scene = scene;
+        }
+        self.upload_paths();
+    }
+
+    /// A scene that replaces the open one (loaded or edited): its
+    /// triangles and grid drawn, the old one's overlays, paths and
+    /// statistics gone.
+    fn show_new_scene(&mut self, mesh: &[ColorVertex], grid: &[ColorVertex]) {
         self.handles.with_viewport(|v| {
             v.set_scene(mesh, grid);
             v.set_boxes(&[]);
@@ -189,14 +191,9 @@ impl ViewerApp {
             v.set_samples(&[]);
             v.set_navmesh(&[]);
         });
-        let session = &mut self.session;
-        session.plans.clear();
-        session.stats = Stats::default();
+        self.session.plans.clear();
+        self.session.stats = Stats::default();
         self.handles.jobs.forget_overlays();
-        if let Some(state) = &mut session.scene {
-            state.scene = scene;
-        }
-        self.upload_paths();
     }
 
     /// The worker keeps the open scene when a load fails, but a newer load
