@@ -10,6 +10,8 @@
     reason = "criterion's macros generate undocumented items"
 )]
 
+use std::sync::Arc;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use planner::Profiles;
 use planner::forbidden::ForbiddenSet;
@@ -47,7 +49,7 @@ fn navmesh(c: &mut Criterion) {
         });
         let pool = planner::octree_build::pool(Some(1)).expect("a pool");
         let mut walker = planner::Planner::new(
-            &scene,
+            Arc::clone(&scene),
             octree_core::UpAxis::Y,
             agent,
             planner::flight::DEFAULT_REFINE,

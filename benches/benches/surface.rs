@@ -7,6 +7,8 @@
     reason = "criterion's macros generate undocumented items"
 )]
 
+use std::sync::Arc;
+
 use criterion::{Criterion, criterion_group, criterion_main};
 use glam::Vec3;
 use octree_core::contacts::contacts_between_groups;
@@ -24,7 +26,7 @@ fn profiles() -> Profiles {
     .expect("profiles load")
 }
 
-fn graph<'s>(scene: &'s Scene, tree: &LinearOctree, who: &Character) -> SurfaceModel<'s> {
+fn graph(scene: &Arc<Scene>, tree: &LinearOctree, who: &Character) -> SurfaceModel {
     SurfaceModel::build(
         scene,
         // The model owns its octree: the clone is part of every build.

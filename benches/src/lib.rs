@@ -2,6 +2,7 @@
 //! the query pairs of Detour's file on dungeon.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
 use octree_core::Scene;
@@ -21,13 +22,15 @@ pub fn shared_assets() -> PathBuf {
 /// # Panics
 /// When the file is there but does not load.
 #[must_use]
-pub fn scene(file: &str) -> Option<Scene> {
+pub fn scene(file: &str) -> Option<Arc<Scene>> {
     let path = shared_assets().join(file);
     if !path.exists() {
         eprintln!("skipping {file}: {} not found", path.display());
         return None;
     }
-    Some(octree_core::load(&path, &octree_core::LoadOptions::default()).expect("asset loads"))
+    let scene =
+        octree_core::load(&path, &octree_core::LoadOptions::default()).expect("asset loads");
+    Some(Arc::new(scene))
 }
 
 /// Every `every`-th row of Detour's query file on dungeon

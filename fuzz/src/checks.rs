@@ -6,6 +6,7 @@
 //! panics (an assertion) only on a bug; nothing here depends on `libFuzzer`.
 
 use std::path::Path;
+use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
 use octree_core::{
@@ -350,7 +351,9 @@ pub fn flight_api(data: &[u8]) {
     };
     b.add_triangle(o, [base, base + 1, base + 2]);
     b.add_triangle(o, [base, base + 1, base + 3]);
-    let Ok(scene) = b.build() else { return };
+    let Ok(scene) = b.build().map(Arc::new) else {
+        return;
+    };
     let size = Vec3::new(f32_at(data, 0), f32_at(data, 1), f32_at(data, 2));
     let refine = data.get(40).copied().unwrap_or(0) % 4;
     let character = Character::new("c", Role::Fly, size);
@@ -389,7 +392,7 @@ pub fn flight_api(data: &[u8]) {
 /// the sum of its segments' (relative 1e-4); and no more nodes expanded
 /// than the budget allows.
 fn check_flight(
-    scene: &octree_core::Scene,
+    scene: &Arc<octree_core::Scene>,
     character: &Character,
     (start, goal): (Vec3, Vec3),
     options: &FlightOptions,
@@ -477,7 +480,9 @@ pub fn surface_api(data: &[u8]) {
     {
         return;
     }
-    let Ok(scene) = b.build() else { return };
+    let Ok(scene) = b.build().map(Arc::new) else {
+        return;
+    };
     let role = if data.first().is_some_and(|b| b & 1 == 1) {
         Role::Crawl
     } else {

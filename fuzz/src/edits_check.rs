@@ -1,5 +1,6 @@
 //! The `scene_edits` target's check: scene edits, from an edits file's
-//! TOML or decoded from bytes, applied to a small scene.
+//! TOML or decoded from bytes, applied to a small scene, and a flyer's
+//! octree updated to the edited scene.
 //!
 //! Layout: byte 0 even, the rest is the text of an edits file (read
 //! without a folder, so `add` entries are refused); odd, the rest is a
@@ -11,8 +12,11 @@
 use std::collections::BTreeSet;
 use std::path::Path;
 
-use glam::{DQuat, DVec3};
-use octree_core::{LoadOptions, Placement, Scene, SceneBuilder, SceneEdit, UpAxis};
+use glam::{DQuat, DVec3, Vec3};
+use octree_core::{
+    BuildLimits, LinearOctree, LoadOptions, OccupancyParams, Placement, Scene, SceneBuilder,
+    SceneEdit, UpAxis,
+};
 use planner::edits::parse_edits;
 
 /// The names the byte layout picks from: the scene's objects, names it
@@ -80,7 +84,8 @@ fn decoded(data: &[u8]) -> Vec<SceneEdit> {
 /// Applies the input's edits to [`scene`] and checks the result: an
 /// error names its edit; an edited scene has unique names, holds no
 /// removed object that was not added again, no more triangles than the
-/// scene and its adds, and is the same when the edits are applied again.
+/// scene and its adds, and is the same when the edits are applied again;
+/// a flyer's octree updated to it is the one built from scratch.
 pub fn scene_edits(data: &[u8]) {
     let Some((&mode, rest)) = data.split_first() else {
         return;
@@ -143,4 +148,30 @@ pub fn scene_edits(data: &[u8]) {
     assert_eq!(again.positions(), edited.positions());
     assert_eq!(again.triangles(), edited.triangles());
     assert_eq!(again.objects(), edited.objects());
+    check_update(&base, &edited);
+}
+
+/// A flyer's configuration-space octree of `base` updated to `edited`
+/// where the edits reach is the one built from scratch over `edited`.
+fn check_update(base: &Scene, edited: &Scene) {
+    let params = OccupancyParams {
+        inflate: Vec3::splat(0.25),
+        refine: 3,
+        ..OccupancyParams::agent(0.5)
+    };
+    let limits = BuildLimits {
+        memory_budget: 64 << 20,
+        cancel: None,
+    };
+    let build = |scene| LinearOctree::build_occupancy_limited(scene, &params, &limits);
+    let (Ok(before), Ok(after)) = (build(base), build(edited)) else {
+        return;
+    };
+    let (updated, update) = before
+        .update_occupancy((base, edited), &params, &limits)
+        .expect("an update within the builds' budget");
+    assert!(
+        updated == after,
+        "the update differs from the build ({update:?})"
+    );
 }

@@ -3,6 +3,8 @@
 //! sets. `tests/tests/fuzz_inputs.rs` includes this file as it includes
 //! `checks.rs`.
 
+use std::sync::Arc;
+
 use glam::{DVec3, Vec3};
 use octree_core::{BuildLimits, LinearOctree, SceneBuilder, TriangleParams, UpAxis};
 use planner::Status;
@@ -58,7 +60,7 @@ fn character_and_ends(
 /// path it gives is finite, its length the sum of its legs, one face per
 /// waypoint, and it may fail the body check only by a collision (the
 /// planner then answers with the graph).
-fn crawler_mesh(scene: &octree_core::Scene, data: &[u8]) {
+fn crawler_mesh(scene: &Arc<octree_core::Scene>, data: &[u8]) {
     let (crawler, start, goal) = character_and_ends(scene, data, Role::Crawl);
     let Ok(tree) = LinearOctree::build_triangles(scene, &TriangleParams::default()) else {
         return;
@@ -90,7 +92,7 @@ fn crawler_mesh(scene: &octree_core::Scene, data: &[u8]) {
 }
 
 /// The walker's part of `navmesh_api`.
-fn walker_mesh(scene: &octree_core::Scene, data: &[u8]) {
+fn walker_mesh(scene: &Arc<octree_core::Scene>, data: &[u8]) {
     use planner::navmesh::WalkMesh;
     let byte = |i: usize| f32::from(data.get(i).copied().unwrap_or(0));
     let size = Vec3::new(byte(1), byte(2), byte(3)) / 64.0 + 0.1;
@@ -183,7 +185,7 @@ fn word_at(data: &[u8], i: usize) -> f64 {
 }
 
 /// `navmesh_api`'s scene: a 10 m floor and the input's extra triangles.
-fn navmesh_scene(data: &[u8]) -> Option<octree_core::Scene> {
+fn navmesh_scene(data: &[u8]) -> Option<Arc<octree_core::Scene>> {
     let mut b = SceneBuilder::new("fuzz", UpAxis::Y);
     b.add_box(
         "floor",
@@ -206,7 +208,7 @@ fn navmesh_scene(data: &[u8]) -> Option<octree_core::Scene> {
         let base = b.add_vertices([corner(0), corner(1), corner(2)]).ok()?;
         b.add_triangle(extra, [base, base + 1, base + 2]);
     }
-    b.build().ok()
+    b.build().ok().map(Arc::new)
 }
 
 /// Every polygon of `mesh` has 3 or more corners and shares the edge it

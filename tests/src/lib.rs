@@ -2,6 +2,7 @@
 //! scenes and a seeded random generator.
 
 use std::path::PathBuf;
+use std::sync::Arc;
 
 pub mod paper;
 pub mod surface_check;
@@ -73,13 +74,13 @@ pub fn profiles() -> planner::Profiles {
 /// # Panics
 /// When the build fails: the tests that call it expect a planner.
 #[must_use]
-pub fn planner<'s>(
-    scene: &'s octree_core::Scene,
+pub fn planner(
+    scene: &Arc<octree_core::Scene>,
     who: &planner::Character,
     pool: &rayon::ThreadPool,
-) -> planner::Planner<'s> {
+) -> planner::Planner {
     planner::Planner::new(
-        scene,
+        Arc::clone(scene),
         octree_core::UpAxis::Y,
         who,
         planner::flight::DEFAULT_REFINE,

@@ -75,6 +75,7 @@
 //! [`Checker::check_move`].
 
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
 use octree_core::Scene;
@@ -261,10 +262,10 @@ pub struct Derived {
 }
 
 /// The checker for one character on one scene.
-pub struct Checker<'s> {
-    scene: &'s Scene,
+pub struct Checker {
+    scene: Arc<Scene>,
     character: Character,
-    bvh: TriangleBvh<'s>,
+    bvh: TriangleBvh,
     derived: Derived,
     /// Unit normals from the vertices (`f64`), zero for degenerate faces.
     normal: Vec<DVec3>,
@@ -274,13 +275,13 @@ pub struct Checker<'s> {
     closed: Vec<bool>,
 }
 
-impl<'s> Checker<'s> {
+impl Checker {
     /// The checker of `character` (a walker or crawler) on `scene`.
     ///
     /// # Panics
     /// For a flying character.
     #[must_use]
-    pub fn new(scene: &'s Scene, character: &Character) -> Self {
+    pub fn new(scene: &Arc<Scene>, character: &Character) -> Self {
         assert!(
             character.role != Role::Fly,
             "{} flies: the surface checker is for walkers and crawlers",
@@ -340,7 +341,7 @@ impl<'s> Checker<'s> {
             }
         }
         Self {
-            scene,
+            scene: Arc::clone(scene),
             character: character.clone(),
             bvh: TriangleBvh::new(scene),
             derived,
@@ -366,8 +367,8 @@ impl<'s> Checker<'s> {
 
     /// The scene.
     #[must_use]
-    pub fn scene(&self) -> &'s Scene {
-        self.scene
+    pub fn scene(&self) -> &Scene {
+        &self.scene
     }
 
     /// The unit normal of face `t` (zero when degenerate).

@@ -15,6 +15,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::Command;
+use std::sync::Arc;
 
 use glam::Vec3;
 use planner::PlanOptions;
@@ -126,7 +127,7 @@ fn crawls_over_rolling_ground_are_the_geodesic() {
     let Some(python) = python() else {
         return;
     };
-    let scene = tests::recast_mesh(&assets, "undulating");
+    let scene = Arc::new(tests::recast_mesh(&assets, "undulating"));
     let crawler = Character::new("gecko", Role::Crawl, Vec3::splat(0.25));
     let pool = tests::pool(2);
     let mut planner = tests::planner(&scene, &crawler, &pool);

@@ -10,6 +10,8 @@
 //! with a smaller node budget and checks no shares. `FLIGHT_QUERIES=N`
 //! sets the count.
 
+use std::sync::Arc;
+
 use glam::{DVec3, Vec3};
 use octree_core::octree::Adjacency;
 use octree_core::{LoadOptions, Scene, load};
@@ -59,8 +61,9 @@ fn run(file: &str, size: f32, refine: u8, queries: usize, adjacency: Adjacency, 
     let Some(assets) = tests::shared_assets() else {
         return;
     };
-    let scene: Scene =
-        load(assets.join(file), &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"));
+    let scene: Arc<Scene> = Arc::new(
+        load(assets.join(file), &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}")),
+    );
     let character = Character::new("flier", Role::Fly, Vec3::splat(size));
     let clock = std::time::Instant::now();
     let model = FlightModel::build(&scene, &character, refine).unwrap_or_else(|e| panic!("{e}"));

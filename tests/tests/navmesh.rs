@@ -5,6 +5,8 @@
 //! (`../shared/assets/recast/detour_dungeon.csv`): every row Detour
 //! completes is found, none it leaves partial is, and the lengths agree.
 
+use std::sync::Arc;
+
 use glam::DVec3;
 use octree_core::{LoadOptions, UpAxis, load};
 use planner::Status;
@@ -203,7 +205,7 @@ fn planner_walks_on_the_mesh_and_falls_back_to_the_graph() {
         return;
     };
     let recast = assets.join("recast");
-    let scene = tests::recast_mesh(&assets, "dungeon");
+    let scene = Arc::new(tests::recast_mesh(&assets, "dungeon"));
     let profiles = tests::profiles();
     let agent = profiles.get("recast-agent").unwrap();
     let pool = tests::pool(1);
@@ -296,7 +298,7 @@ fn a_laid_mesh_path_steps_onto_a_platform() {
         DVec3::new(8.0, 0.25, 4.0),
     )
     .unwrap();
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let pool = tests::pool(1);
     let (start, goal) = (DVec3::new(-6.0, 0.0, 0.5), DVec3::new(6.0, 0.25, -0.5));
     for (step, reachable) in [(0.3, true), (0.2, false)] {
@@ -347,7 +349,7 @@ fn recast_filters_drop_the_rows_detour_leaves_partial() {
         return;
     };
     let recast = assets.join("recast");
-    let scene = tests::recast_mesh(&assets, "dungeon");
+    let scene = Arc::new(tests::recast_mesh(&assets, "dungeon"));
     let profiles = tests::profiles();
     let mut agent = profiles.get("recast-agent").unwrap().clone();
     agent.recast_filters = true;

@@ -7,6 +7,8 @@
 //! may be shorter than the draped line: round a hill is shorter than over
 //! it.)
 
+use std::sync::Arc;
+
 use glam::{DVec3, Vec2, Vec3};
 use octree_core::Scene;
 use planner::Status;
@@ -107,7 +109,7 @@ fn walks_over_rolling_ground_follow_the_draped_straight_line() {
     let Some(assets) = tests::shared_assets() else {
         return;
     };
-    let scene = tests::recast_mesh(&assets, "undulating");
+    let scene = Arc::new(tests::recast_mesh(&assets, "undulating"));
     let profiles = tests::profiles();
     let agent = profiles.get("recast-agent").unwrap();
     let pool = tests::pool(1);

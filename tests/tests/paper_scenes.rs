@@ -12,6 +12,7 @@
 
 use std::collections::BinaryHeap;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Instant;
 
 use glam::{DVec2, DVec3, Vec3};
@@ -93,7 +94,7 @@ fn the_generator_reproduces_the_committed_scenes() {
 /// no triangle anywhere in it, so every move between free neighbours is
 /// safe; then shortcut by line of sight (the swept box against a BVH).
 #[expect(clippy::too_many_lines, reason = "one oracle, read top to bottom")]
-fn grid_oracle(scene: &Scene, half: Vec3, cell: f64, start: Vec3, goal: Vec3) -> f64 {
+fn grid_oracle(scene: &Arc<Scene>, half: Vec3, cell: f64, start: Vec3, goal: Vec3) -> f64 {
     let b = scene.bounds();
     let margin = half.as_dvec3() + cell * 2.0;
     let lo = b.min.as_dvec3() - margin;
@@ -209,7 +210,7 @@ fn grid_oracle(scene: &Scene, half: Vec3, cell: f64, start: Vec3, goal: Vec3) ->
 
 #[test]
 fn the_eagle_flies_from_s_to_t_near_the_grid_optimum() {
-    let scene = scene(1);
+    let scene = Arc::new(scene(1));
     let eagle = character("eagle");
     let pool = planner::octree_build::pool(None).unwrap_or_else(|e| panic!("{e}"));
     let p = planner(&scene, &eagle, &pool);
@@ -255,7 +256,7 @@ fn the_eagle_flies_from_s_to_t_near_the_grid_optimum() {
 /// `partial` option (one graph for all), each checked by the planner;
 /// `extra` forbidden objects added.
 fn walk(
-    scene: &Scene,
+    scene: &Arc<Scene>,
     who: &str,
     from: &str,
     to: &str,
@@ -420,7 +421,7 @@ fn lattice(scene: &Scene, checker: &Checker, from: &str, to: &str) -> (f64, usiz
 
 #[test]
 fn the_rabbit_walks_round_the_two_steep_slopes() {
-    let scene = scene(2);
+    let scene = Arc::new(scene(2));
     let path = walk(&scene, "rabbit", "S1", "T1", &[], &[false]).remove(0);
     assert_eq!(path.status, Status::Found);
     let cos30 = 30f32.to_radians().cos();
@@ -495,7 +496,7 @@ fn the_rabbit_walks_round_the_two_steep_slopes() {
     reason = "one scenario: the run, then each claim about its path in turn"
 )]
 fn the_squirrel_crosses_the_river_by_the_bridge() {
-    let scene = scene(2);
+    let scene = Arc::new(scene(2));
     let path = walk(&scene, "squirrel", "S2", "T2", &[], &[false]).remove(0);
     assert_eq!(path.status, Status::Found);
     assert!(path.faces.iter().all(|&f| object_of(&scene, f) != "river"));

@@ -12,6 +12,8 @@
 #[path = "surface_check/failures.rs"]
 mod failures;
 
+use std::sync::Arc;
+
 use glam::{DVec3, Vec3};
 use octree_core::{LoadOptions, Scene, SceneBuilder, UpAxis, load};
 use planner::Answer as SurfacePath;
@@ -78,7 +80,7 @@ fn crawler(size: f32) -> Character {
 }
 
 /// A found path from `s` to `g` (world frame) that passes the checker.
-fn found(scene: &Scene, p: &Planner, s: [f64; 3], g: [f64; 3]) -> SurfacePath {
+fn found(scene: &Arc<Scene>, p: &Planner, s: [f64; 3], g: [f64; 3]) -> SurfacePath {
     let path = plan(
         p,
         scene.to_local(DVec3::from(s)),
@@ -94,7 +96,7 @@ fn found(scene: &Scene, p: &Planner, s: [f64; 3], g: [f64; 3]) -> SurfacePath {
 }
 
 /// A 20-degree ramp between two floors.
-fn ramp_scene() -> (Scene, f64) {
+fn ramp_scene() -> (Arc<Scene>, f64) {
     let h = 4.0 * 20f64.to_radians().tan();
     let mut b = SceneBuilder::new("ramp", UpAxis::Y);
     floor(&mut b, "low", [-5.0, 0.0], 0.0, [-3.0, 3.0]);
@@ -109,11 +111,11 @@ fn ramp_scene() -> (Scene, f64) {
         ],
     );
     floor(&mut b, "high", [4.0, 9.0], h, [-3.0, 3.0]);
-    (b.build().unwrap(), h)
+    (Arc::new(b.build().unwrap()), h)
 }
 
 /// Ten separate steps 0.08 high and 0.4 deep with risers.
-fn stairs_scene() -> (Scene, f64) {
+fn stairs_scene() -> (Arc<Scene>, f64) {
     let mut b = SceneBuilder::new("stairs", UpAxis::Y);
     floor(&mut b, "bottom", [-3.0, 0.0], 0.0, [-2.0, 2.0]);
     let (rise, run) = (0.08, 0.4);
@@ -133,7 +135,7 @@ fn stairs_scene() -> (Scene, f64) {
         );
     }
     floor(&mut b, "top", [4.0, 7.0], 10.0 * rise, [-2.0, 2.0]);
-    (b.build().unwrap(), 10.0 * rise)
+    (Arc::new(b.build().unwrap()), 10.0 * rise)
 }
 
 /// A corridor floor under a slab `clearance` above it.
@@ -271,14 +273,16 @@ fn the_checkers_distances_agree_with_dense_sampling() {
     reason = "one sweep over the profiles, read top to bottom"
 )]
 fn paper_scene2_paths_pass_the_checker_and_mutants_fail() {
-    let scene = load(
-        concat!(
-            env!("CARGO_MANIFEST_DIR"),
-            "/../assets/scenes/paper_scene2.glb"
-        ),
-        &LoadOptions::up(UpAxis::Y),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let scene = Arc::new(
+        load(
+            concat!(
+                env!("CARGO_MANIFEST_DIR"),
+                "/../assets/scenes/paper_scene2.glb"
+            ),
+            &LoadOptions::up(UpAxis::Y),
+        )
+        .unwrap_or_else(|e| panic!("{e}")),
+    );
     let profiles = profiles();
     let pool = planner::octree_build::pool(None).unwrap();
     let marker = |name: &str| scene.marker(name).unwrap().position;
@@ -378,7 +382,7 @@ fn paper_scene2_paths_pass_the_checker_and_mutants_fail() {
 }
 
 /// The mutations of a path that passes: each fails with its own error.
-fn mutants_fail(scene: &Scene, who: &Character, path: &SurfacePath) {
+fn mutants_fail(scene: &Arc<Scene>, who: &Character, path: &SurfacePath) {
     let checker = Checker::new(scene, who);
     checker.check(path).unwrap();
     let n = path.waypoints.len();
@@ -465,17 +469,17 @@ fn generated_scene_paths_pass_the_checker() {
     let p = planner(&stairs, &walker(0.15, 0.3, 0.1, 30.0), &pool);
     let path = found(&stairs, &p, [-2.0, 0.0, 0.0], [6.0, top, 0.0]);
     assert!(path.links.iter().filter(|&&l| l).count() >= 10, "{path:?}");
-    let slab = slab_scene(0.5);
+    let slab = Arc::new(slab_scene(0.5));
     let p = planner(&slab, &walker(0.15, 0.3, 0.1, 30.0), &pool);
     found(&slab, &p, [-4.0, 0.0, 0.0], [4.0, 0.0, 0.0]);
     let p = planner(&slab, &crawler(0.25), &pool);
     found(&slab, &p, [-4.0, 0.0, 0.0], [4.0, 0.0, 0.0]);
-    let trunk = trunk_scene();
+    let trunk = Arc::new(trunk_scene());
     let p = planner(&trunk, &crawler(0.25), &pool);
     for goal in [[-0.5, 2.0, 0.0], [0.0, 3.0, 0.0]] {
         found(&trunk, &p, [-3.0, 0.0, 0.0], goal);
     }
-    let river = river_scene();
+    let river = Arc::new(river_scene());
     let mut squirrel = crawler(0.25);
     squirrel.forbidden = vec!["river".into()];
     let p = planner(&river, &squirrel, &pool);
@@ -492,7 +496,7 @@ fn generated_scene_paths_pass_the_checker() {
 /// on their bank (at its edge: touching the river, reported).
 #[test]
 fn partial_paths_stop_short_of_a_forbidden_river() {
-    let river = river_scene();
+    let river = Arc::new(river_scene());
     let pool = planner::octree_build::pool(Some(1)).unwrap();
     let mut rabbit = walker(0.15, 0.3, 0.1, 30.0);
     rabbit.forbidden = vec!["river".into()];

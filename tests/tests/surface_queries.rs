@@ -8,6 +8,8 @@
 //! `10000 / N`-th row). The bounds are two-sided, near the README's
 //! figures.
 
+use std::sync::Arc;
+
 use glam::DVec3;
 use octree_core::{BuildLimits, LoadOptions, Scene, UpAxis, load};
 use planner::Profiles;
@@ -72,11 +74,13 @@ fn dungeon_walks_match_detour() {
     let Some(assets) = tests::shared_assets() else {
         return;
     };
-    let scene: Scene = load(
-        assets.join("recast/dungeon.obj"),
-        &LoadOptions::up(UpAxis::Y),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let scene: Arc<Scene> = Arc::new(
+        load(
+            assets.join("recast/dungeon.obj"),
+            &LoadOptions::up(UpAxis::Y),
+        )
+        .unwrap_or_else(|e| panic!("{e}")),
+    );
     let text = std::fs::read_to_string(assets.join("recast/detour_dungeon.csv"))
         .unwrap_or_else(|e| panic!("{e}"));
     let all = rows(&text);
@@ -90,7 +94,7 @@ fn dungeon_walks_match_detour() {
     let agent = agent.get("recast-agent").expect("recast-agent profile");
     let pool = planner::octree_build::pool(None).unwrap_or_else(|e| panic!("{e}"));
     let planner = Planner::new(
-        &scene,
+        Arc::clone(&scene),
         UpAxis::Y,
         agent,
         0,
@@ -227,11 +231,13 @@ fn cornell_box_crawl_from_floor_to_ceiling_by_a_wall() {
     let Some(assets) = tests::shared_assets() else {
         return;
     };
-    let scene: Scene = load(
-        assets.join("bevy/CornellBox/CornellBox.glb"),
-        &LoadOptions::up(UpAxis::Y),
-    )
-    .unwrap_or_else(|e| panic!("{e}"));
+    let scene: Arc<Scene> = Arc::new(
+        load(
+            assets.join("bevy/CornellBox/CornellBox.glb"),
+            &LoadOptions::up(UpAxis::Y),
+        )
+        .unwrap_or_else(|e| panic!("{e}")),
+    );
     // The box is 556 units wide: a gecko of 20.
     let profile = Profiles::from_toml(
         "[characters.gecko]\nrole = \"crawl\"\nsize = [20.0, 20.0, 20.0]\n",
@@ -242,7 +248,7 @@ fn cornell_box_crawl_from_floor_to_ceiling_by_a_wall() {
     let gecko = profile.get("gecko").expect("gecko");
     let pool = planner::octree_build::pool(Some(1)).unwrap_or_else(|e| panic!("{e}"));
     let planner = Planner::new(
-        &scene,
+        Arc::clone(&scene),
         UpAxis::Y,
         gecko,
         0,

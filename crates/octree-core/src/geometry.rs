@@ -101,4 +101,10 @@ impl DAabb {
     pub fn center(&self) -> DVec3 {
         (self.min + self.max) * 0.5
     }
+
+    /// Whether `p` lies in the closed box.
+    #[must_use]
+    pub fn contains(&self, p: DVec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
 }

@@ -20,9 +20,9 @@ pub use import::{Format, load, load_slice};
 pub use morton::{MAX_LEVEL, MortonKey};
 pub use octree::{
     Adjacency, BuildLimits, DEFAULT_MEMORY_BUDGET, InvariantError, Leaf, LinearOctree, Marking,
-    OccupancyParams, PayloadKind, RawOctree, Resolution, RootCube, TriangleParams,
+    OccupancyParams, OctreeUpdate, PayloadKind, RawOctree, Resolution, RootCube, TriangleParams,
 };
 pub use scene::{
     DroppedTriangles, EditError, LoadOptions, MAX_COORDINATE, Marker, ObjectId, Placement, Scene,
-    SceneBuilder, SceneEdit, SceneObject, SkippedPrimitives, UpAxis,
+    SceneBuilder, SceneDiff, SceneEdit, SceneObject, SkippedPrimitives, UpAxis,
 };

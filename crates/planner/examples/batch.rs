@@ -19,11 +19,11 @@ fn main() -> Result<(), Box<dyn Error>> {
         format!("{assets}/scenes/paper_scene1.glb"),
         &LoadOptions::default(),
     )?;
-    let planner = Planner::builder(&scene, eagle).build()?;
+    let planner = Planner::builder(scene, eagle).build()?;
 
     // Starts and goals spread over the scene's box (a fixed sequence, so
     // every run asks the same questions).
-    let bounds = scene.world_bounds();
+    let bounds = planner.scene().world_bounds();
     let mut seed = 0x9e37_79b9_7f4a_7c15_u64;
     let mut next = move || {
         seed ^= seed << 13;

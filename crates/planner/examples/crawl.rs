@@ -21,7 +21,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         &LoadOptions::default(),
     )?;
 
-    let planner = Planner::builder(&scene, squirrel).build()?;
+    let planner = Planner::builder(scene, squirrel).build()?;
     let (from, to) = (Endpoint::Marker("S2".into()), Endpoint::Marker("T2".into()));
     let path = planner.plan_between(&from, &to, &PlanOptions::default())?;
 

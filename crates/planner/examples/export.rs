@@ -23,7 +23,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         &LoadOptions::default(),
     )?;
 
-    let planner = Planner::builder(&scene, eagle).build()?;
+    let planner = Planner::builder(scene, eagle).build()?;
     let (from, to) = (Endpoint::Marker("S".into()), Endpoint::Marker("T".into()));
     let path = planner.plan_between(&from, &to, &PlanOptions::default())?;
 

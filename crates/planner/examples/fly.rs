@@ -23,7 +23,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         .ok_or(format!("no character {name:?}"))?;
 
     let scene = planner::load(&scene_path, &LoadOptions::default())?;
-    let planner = Planner::builder(&scene, eagle).build()?;
+    let planner = Planner::builder(scene, eagle).build()?;
     let (from, to): (Endpoint, Endpoint) = (arg(2, "S").parse()?, arg(3, "T").parse()?);
     let path = planner.plan_between(&from, &to, &PlanOptions::default())?;
 

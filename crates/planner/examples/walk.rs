@@ -22,7 +22,7 @@ fn main() -> Result<(), Box<dyn Error>> {
 
     // The navigation mesh answers first; where it has no path that passes
     // the check, the surface graph does (`navmesh` in the output says which).
-    let planner = Planner::builder(&scene, rabbit).navmesh(true).build()?;
+    let planner = Planner::builder(scene, rabbit).navmesh(true).build()?;
     for warning in &planner.setup.warnings {
         println!("warning: {warning}");
     }

@@ -21,7 +21,7 @@
 //! let scene = scene.build()?;
 //!
 //! let bird = Character::new("bird", Role::Fly, Vec3::splat(0.5));
-//! let planner = Planner::builder(&scene, &bird).threads(1).build()?;
+//! let planner = Planner::builder(scene, &bird).threads(1).build()?;
 //! let path = planner.plan([0.0, 1.0, -3.0], [0.0, 1.0, 3.0], &PlanOptions::default())?;
 //! assert_eq!(path.status, Status::Found);
 //! // Round the wall or over it: longer than the straight 6 m.
@@ -42,7 +42,7 @@
 //! // Walkers stay on the ground: 1 m is too high a step for a 0.4 m one.
 //! let mut cat = Character::new("cat", Role::Walk, Vec3::new(0.3, 0.4, 0.3));
 //! cat.max_step = 0.1;
-//! let planner = Planner::builder(&scene, &cat).threads(1).build()?;
+//! let planner = Planner::builder(scene, &cat).threads(1).build()?;
 //! let path = planner.plan([0.0, 0.0, -3.0], [0.0, 0.0, 3.0], &PlanOptions::default())?;
 //! assert_eq!(path.status, Status::Found);
 //! assert!(path.waypoints.iter().all(|p| p[1].abs() < 0.01), "on the floor");
@@ -60,7 +60,7 @@
 //!
 //! // From one side of a block to the opposite side, over its top.
 //! let ant = Character::new("ant", Role::Crawl, Vec3::splat(0.1));
-//! let planner = Planner::builder(&scene, &ant).threads(1).build()?;
+//! let planner = Planner::builder(scene, &ant).threads(1).build()?;
 //! let path = planner.plan([1.0, 1.0, 0.0], [1.0, 1.0, 2.0], &PlanOptions::default())?;
 //! assert_eq!(path.status, Status::Found);
 //! // Up 1 m, across the 2 m top, down 1 m: the shortest way round.
@@ -128,8 +128,9 @@ pub use navmesh::NavmeshError;
 pub use octree_build::BuildError;
 pub use outcome::{Answer, Reason, Status, polyline_length};
 pub use plan::{
-    CHECK_SURFACE_BODY, CHECK_SWEPT_BOX, CacheUse, Endpoint, EndpointError, PathInvalid, PlanError,
-    PlanOptions, PlanOutput, Planner, PlannerBuilder, Repair, Search, Setup,
+    CHECK_SURFACE_BODY, CHECK_SWEPT_BOX, CacheUse, Endpoint, EndpointError, LivePlanner,
+    PathInvalid, PlanError, PlanOptions, PlanOutput, Planner, PlannerBuilder, Prepared, Repair,
+    Search, Setup, UpdateError, Version,
 };
 pub use store::StoreError;
 pub use surface::SurfaceOptions;
@@ -137,7 +138,8 @@ pub use surface::SurfaceOptions;
 pub use glam;
 pub use octree_core;
 pub use octree_core::{
-    Adjacency, BuildLimits, LoadOptions, Scene, SceneBuilder, SceneError, UpAxis, load,
+    Adjacency, BuildLimits, EditError, LoadOptions, Placement, Scene, SceneBuilder, SceneEdit,
+    SceneError, UpAxis, load,
 };
 
 /// The README's example, compiled with the doc tests.

@@ -6,8 +6,8 @@ use std::time::Instant;
 
 use glam::Vec3;
 use octree_core::{
-    BuildLimits, LinearOctree, Marking, OccupancyParams, OctreeError, Resolution, Scene,
-    TriangleParams,
+    BuildLimits, LinearOctree, Marking, OccupancyParams, OctreeError, OctreeUpdate, Resolution,
+    Scene, TriangleParams,
 };
 #[cfg(feature = "cli")]
 use serde::Serialize;
@@ -240,6 +240,39 @@ pub fn build_tree(
     })?;
     debug_assert!(tree.0.validate().is_ok());
     Ok(tree)
+}
+
+/// The requested octree of `new`, made in `pool` from `base` (the same
+/// request's octree of `old`, a version of `new` before an edit) by a
+/// local update where the request has one (flyers' configuration-space
+/// octrees and occupancy octrees: [`LinearOctree::update_occupancy`]),
+/// else built; with its time in milliseconds and the update (`None`:
+/// built). The same octree as [`build_tree`] over `new`.
+///
+/// # Errors
+/// As [`build_tree`].
+pub fn update_tree(
+    base: &LinearOctree,
+    (old, new): (&Scene, &Scene),
+    request: &BuildRequest,
+    pool: &rayon::ThreadPool,
+    limits: &BuildLimits,
+) -> Result<(LinearOctree, f64, Option<OctreeUpdate>), BuildError> {
+    let params = match request {
+        BuildRequest::Occupancy(p) => *p,
+        BuildRequest::Flight { size, refine } => BuildRequest::flight_params(*size, *refine),
+        BuildRequest::Triangles(_) => {
+            let (tree, ms) = build_tree(new, request, pool, limits)?;
+            return Ok((tree, ms, None));
+        }
+    };
+    let (tree, update) = pool.install(|| {
+        let start = Instant::now();
+        base.update_occupancy((old, new), &params, limits)
+            .map(|(t, u)| ((t, start.elapsed().as_secs_f64() * 1e3), u))
+    })?;
+    debug_assert!(tree.0.validate().is_ok());
+    Ok((tree.0, tree.1, update))
 }
 
 /// Builds the requested octree of `scene` on `threads` worker threads (all

@@ -10,6 +10,8 @@
 mod rng;
 mod scenes;
 
+use std::sync::Arc;
+
 use scenes::floor;
 
 use glam::{DVec3, Vec3};
@@ -23,7 +25,7 @@ fn crawler() -> Character {
     Character::new("gecko", Role::Crawl, Vec3::splat(0.25))
 }
 
-fn model(scene: &Scene) -> SurfaceModel<'_> {
+fn model(scene: &Arc<Scene>) -> SurfaceModel {
     let tree = LinearOctree::build_triangles(scene, &TriangleParams::default()).unwrap();
     SurfaceModel::build(
         scene,
@@ -72,7 +74,7 @@ fn box_on_ground() -> Scene {
 
 #[test]
 fn over_a_box_the_mesh_takes_the_unfolded_shortest_path() {
-    let scene = box_on_ground();
+    let scene = Arc::new(box_on_ground());
     let m = model(&scene);
     let mesh = m.build_crawl_mesh().unwrap();
     assert!(mesh.stats.cells > 0 && mesh.stats.portals > 0);
@@ -114,7 +116,7 @@ fn over_a_box_the_mesh_takes_the_unfolded_shortest_path() {
 
 #[test]
 fn the_mesh_climbs_a_trunk_through_its_contact_with_the_ground() {
-    let scene = scenes::trunk(4);
+    let scene = Arc::new(scenes::trunk(4));
     let m = model(&scene);
     let mesh = m.build_crawl_mesh().unwrap();
     let path = on_mesh(
@@ -170,7 +172,7 @@ fn points(scene: &Scene, n: usize, seed: u64) -> Vec<DVec3> {
 
 #[test]
 fn on_random_pairs_the_mesh_answers_as_short_as_the_graph() {
-    let scene = box_on_ground();
+    let scene = Arc::new(box_on_ground());
     let m = model(&scene);
     let mesh = m.build_crawl_mesh().unwrap();
     let ends = points(&scene, 240, 7);
@@ -211,7 +213,7 @@ fn on_random_pairs_the_mesh_answers_as_short_as_the_graph() {
 
 #[test]
 fn the_mesh_is_the_same_on_one_thread_and_two() {
-    let scene = box_on_ground();
+    let scene = Arc::new(box_on_ground());
     let m = model(&scene);
     let pool = |n| {
         rayon::ThreadPoolBuilder::new()

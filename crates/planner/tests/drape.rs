@@ -8,6 +8,8 @@
 
 mod rng;
 
+use std::sync::Arc;
+
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
 use planner::forbidden::ForbiddenSet;
@@ -71,7 +73,7 @@ fn walker() -> Character {
     c
 }
 
-fn model(scene: &Scene) -> SurfaceModel<'_> {
+fn model(scene: &Arc<Scene>) -> SurfaceModel {
     let tree = LinearOctree::build_triangles(scene, &TriangleParams::default()).unwrap();
     SurfaceModel::build(
         scene,
@@ -98,7 +100,7 @@ fn polyline(scene: &Scene, rng: &mut Rng) -> Vec<Vec3> {
 
 #[test]
 fn the_edge_walk_lays_what_the_bvh_drape_lays() {
-    let scene = scene();
+    let scene = Arc::new(scene());
     let mut walked = model(&scene);
     assert!(walked.prepare_drape() > 0);
     let plain = model(&scene);
@@ -189,7 +191,7 @@ fn a_step_link_crosses_ground_too_steep_to_stand_on_within_reach() {
             (0.16, 0.12),
         );
     }
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let mut model = model(&scene);
     model.prepare_drape();
     let at = |x: f64| scene.to_local(DVec3::new(x, 0.1, 0.0));
@@ -233,7 +235,7 @@ fn corners_against_a_slanting_wall_move_off_it_as_far_as_the_box_needs() {
         .unwrap();
     b.add_triangle(o, [base, base + 1, base + 2]);
     b.add_triangle(o, [base, base + 2, base + 3]);
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let mut model = model(&scene);
     model.prepare_drape();
     let off = 0.25 * std::f64::consts::SQRT_2;

@@ -5,6 +5,8 @@
 
 #![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
+use std::sync::Arc;
+
 use glam::{DVec3, Vec3};
 use octree_core::{
     BuildLimits, LinearOctree, OccupancyParams, Scene, SceneBuilder, SceneError, TriangleParams,
@@ -334,7 +336,7 @@ fn an_unreachable_goal_is_partial_or_unreachable() {
 
 #[test]
 fn paths_are_identical_with_one_and_two_threads_and_across_runs() {
-    let scene = floor_and_post(DVec3::new(3.0, 0.0, -2.0), 20.0);
+    let scene = Arc::new(floor_and_post(DVec3::new(3.0, 0.0, -2.0), 20.0));
     let c = Character::new("c", Role::Fly, Vec3::new(0.8, 0.4, 0.8));
     let pools = [1, 2].map(|n| {
         rayon::ThreadPoolBuilder::new()
@@ -346,7 +348,7 @@ fn paths_are_identical_with_one_and_two_threads_and_across_runs() {
         .iter()
         .map(|pool| {
             Planner::new(
-                &scene,
+                Arc::clone(&scene),
                 UpAxis::Y,
                 &c,
                 2,
@@ -406,14 +408,14 @@ fn a_tiny_character_in_a_big_scene_meets_the_memory_budget() {
 
 #[test]
 fn a_flyers_forbidden_list_is_ignored_with_a_warning() {
-    let scene = floor_and_post(DVec3::ZERO, 10.0);
+    let scene = Arc::new(floor_and_post(DVec3::ZERO, 10.0));
     let mut c = Character::new("kite", Role::Fly, Vec3::splat(0.5));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
     let plain = Planner::new(
-        &scene,
+        Arc::clone(&scene),
         UpAxis::Y,
         &c,
         0,
@@ -429,7 +431,7 @@ fn a_flyers_forbidden_list_is_ignored_with_a_warning() {
     );
     c.forbidden = vec!["post".to_owned(), "floor*".to_owned()];
     let p = Planner::new(
-        &scene,
+        Arc::clone(&scene),
         UpAxis::Y,
         &c,
         0,

@@ -2,6 +2,7 @@
 //! record (what was built and how long it took; the query's status and
 //! time), caught here by a logger of the test's own.
 
+use std::sync::Arc;
 use std::sync::Mutex;
 
 use log::{Level, LevelFilter, Log, Metadata, Record};
@@ -41,9 +42,12 @@ fn a_build_and_a_query_are_logged_at_debug_level() {
             DVec3::new(4.0, 0.0, 4.0),
         )
         .unwrap();
-    let scene = scene.build().unwrap();
+    let scene = Arc::new(scene.build().unwrap());
     let kite = Character::new("kite", Role::Fly, Vec3::splat(0.5));
-    let planner = Planner::builder(&scene, &kite).threads(1).build().unwrap();
+    let planner = Planner::builder(Arc::clone(&scene), &kite)
+        .threads(1)
+        .build()
+        .unwrap();
     let out = planner
         .plan([-2.0, 1.0, -2.0], [2.0, 1.0, 2.0], &PlanOptions::default())
         .unwrap();

@@ -8,6 +8,7 @@ mod common;
 
 use std::path::PathBuf;
 use std::process::Command;
+use std::sync::Arc;
 
 use octree_core::{BuildLimits, LoadOptions, UpAxis};
 use planner::Profiles;
@@ -36,10 +37,10 @@ fn the_paper_runs_agree_with_the_library() {
         assert!(out.status.success(), "{who}: {out:?}");
         let cli: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(cli["status"], "found", "{who}");
-        let loaded = octree_core::load(&path, &LoadOptions::up(UpAxis::Y)).unwrap();
+        let loaded = Arc::new(octree_core::load(&path, &LoadOptions::up(UpAxis::Y)).unwrap());
         let character = profiles.get(who).unwrap();
         let planner = Planner::new(
-            &loaded,
+            Arc::clone(&loaded),
             UpAxis::Y,
             character,
             planner::flight::DEFAULT_REFINE,

@@ -5,6 +5,8 @@
 
 #![allow(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
+use std::sync::Arc;
+
 use octree_core::parallel::branches_taken;
 use octree_core::{BuildLimits, OccupancyParams, TriangleParams, UpAxis};
 use planner::{PlanOptions, Planner};
@@ -18,11 +20,13 @@ use planner::{PlanOptions, Planner};
 #[test]
 fn every_role_answers_the_same_on_one_and_two_threads_above_the_thresholds() {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let scene = octree_core::load(
-        root.join("assets/scenes/paper_scene2.glb"),
-        &octree_core::LoadOptions::default(),
-    )
-    .unwrap();
+    let scene = Arc::new(
+        octree_core::load(
+            root.join("assets/scenes/paper_scene2.glb"),
+            &octree_core::LoadOptions::default(),
+        )
+        .unwrap(),
+    );
     let thresholds = [
         OccupancyParams::agent(1.0).parallel_threshold,
         TriangleParams::default().parallel_threshold,
@@ -43,8 +47,16 @@ fn every_role_answers_the_same_on_one_and_two_threads_above_the_thresholds() {
             .iter()
             .map(|pool| {
                 let before = branches_taken();
-                let p = Planner::new(&scene, UpAxis::Y, c, 2, None, pool, &BuildLimits::default())
-                    .unwrap();
+                let p = Planner::new(
+                    Arc::clone(&scene),
+                    UpAxis::Y,
+                    c,
+                    2,
+                    None,
+                    pool,
+                    &BuildLimits::default(),
+                )
+                .unwrap();
                 assert!(branches_taken() > before, "{who}: no parallel branch taken");
                 p
             })

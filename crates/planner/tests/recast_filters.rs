@@ -7,6 +7,8 @@
 
 #![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
+use std::sync::Arc;
+
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
 use planner::forbidden::ForbiddenSet;
@@ -22,7 +24,7 @@ fn walker(filters: bool) -> Character {
     c
 }
 
-fn plan(scene: &Scene, filters: bool, s: [f64; 3], g: [f64; 3]) -> Answer {
+fn plan(scene: &Arc<Scene>, filters: bool, s: [f64; 3], g: [f64; 3]) -> Answer {
     let tree = LinearOctree::build_triangles(scene, &TriangleParams::default()).unwrap();
     let model = SurfaceModel::build(
         scene,
@@ -111,8 +113,13 @@ fn valley() -> Scene {
 #[test]
 fn the_filters_keep_walkers_off_ledges_and_steep_feet() {
     for (name, scene, s, g) in [
-        ("beam", beam(), [-4.0, 2.0, 0.0], [4.0, 2.0, 0.0]),
-        ("valley", valley(), [-5.0, 0.0, 0.0], [5.0, 0.0, 0.0]),
+        ("beam", Arc::new(beam()), [-4.0, 2.0, 0.0], [4.0, 2.0, 0.0]),
+        (
+            "valley",
+            Arc::new(valley()),
+            [-5.0, 0.0, 0.0],
+            [5.0, 0.0, 0.0],
+        ),
     ] {
         let plain = plan(&scene, false, s, g);
         assert_eq!(plain.status, Status::Found, "{name} without filters");
@@ -133,7 +140,7 @@ fn the_filters_keep_walkers_off_ledges_and_steep_feet() {
         DVec3::new(1.0, 2.0, 1.0),
     )
     .unwrap();
-    let open = b.build().unwrap();
+    let open = Arc::new(b.build().unwrap());
     let (s, g) = ([-4.0, 0.0, 0.3], [4.0, 0.0, -0.3]);
     let (plain, filtered) = (plan(&open, false, s, g), plan(&open, true, s, g));
     assert_eq!(filtered.status, Status::Found);

@@ -6,47 +6,13 @@
 //! flyer; past the door the rest of the path still holds; with the floor
 //! under it removed a walker's waypoint lies on no face.
 
-#![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
+mod scenes;
 
-use glam::{DVec3, Vec3};
-use octree_core::{Placement, Scene, SceneBuilder, SceneEdit, UpAxis};
-use planner::{Character, PathInvalid, PlanOptions, Planner, Repair, Role, Status};
+use std::sync::Arc;
 
-/// Two floors (x < 0 and x > 0) cut apart by a 3 m wall along x = 0 whose
-/// 2 m doorway at z = 0 a door fills, and a crate in a far corner.
-fn room() -> Scene {
-    let mut b = SceneBuilder::new("room", UpAxis::Y);
-    let boxes = [
-        ("floor-west", [-10.0, -0.2, -5.0], [0.0, 0.0, 5.0]),
-        ("floor-east", [0.0, -0.2, -5.0], [10.0, 0.0, 5.0]),
-        ("wall-south", [-0.1, 0.0, -5.0], [0.1, 3.0, -1.0]),
-        ("wall-north", [-0.1, 0.0, 1.0], [0.1, 3.0, 5.0]),
-        ("door", [-0.1, 0.0, -1.0], [0.1, 3.0, 1.0]),
-        ("crate", [7.0, 0.0, 3.0], [8.0, 1.0, 4.0]),
-    ];
-    for (name, lo, hi) in boxes {
-        b.add_box(name, DVec3::from(lo), DVec3::from(hi)).unwrap();
-    }
-    b.build().unwrap()
-}
-
-fn walker() -> Character {
-    let mut c = Character::new("walker", Role::Walk, Vec3::new(0.5, 1.6, 0.5));
-    c.max_step = 0.3;
-    c.max_slope_rad = 30f32.to_radians();
-    c
-}
-
-fn flyer() -> Character {
-    Character::new("flyer", Role::Fly, Vec3::splat(0.5))
-}
-
-fn no_partial() -> PlanOptions {
-    let mut options = PlanOptions::default();
-    options.surface.partial = false;
-    options.flight.partial = false;
-    options
-}
+use glam::DVec3;
+use octree_core::{Placement, SceneEdit};
+use planner::{PathInvalid, PlanOptions, Planner, Repair, Status};
 
 fn remove(name: &str) -> SceneEdit {
     SceneEdit::Remove(name.to_owned())
@@ -54,38 +20,39 @@ fn remove(name: &str) -> SceneEdit {
 
 #[test]
 fn a_walk_through_the_doorway_is_repaired_when_the_door_comes_back() {
-    let closed = room();
-    let open = closed.edited(&[remove("door")]).unwrap();
-    let c = walker();
-    let on_open = Planner::builder(&open, &c).build().unwrap();
+    let closed = Arc::new(scenes::door_room());
+    let open = Arc::new(closed.edited(&[remove("door")]).unwrap());
+    let c = scenes::room_walker();
+    let on_open = Planner::builder(Arc::clone(&open), &c).build().unwrap();
     let (s, g) = (DVec3::new(-5.0, 0.0, 0.0), DVec3::new(5.0, 0.0, 0.0));
-    let path = on_open.plan(s, g, &no_partial()).unwrap();
+    let path = on_open.plan(s, g, &scenes::no_partial()).unwrap();
     assert_eq!(path.status, Status::Found);
     // On its own scene the path holds (it passed the same check).
     on_open.recheck(&path).unwrap();
 
     // A crate moved in a far corner changes nothing on the way.
-    let shifted = open
-        .edited(&[SceneEdit::Move {
+    let shifted = Arc::new(
+        open.edited(&[SceneEdit::Move {
             name: "crate".into(),
             placement: Placement {
                 translation: DVec3::new(0.0, 0.0, 0.5),
                 ..Placement::default()
             },
         }])
-        .unwrap();
-    let on_shifted = Planner::builder(&shifted, &c).build().unwrap();
+        .unwrap(),
+    );
+    let on_shifted = Planner::builder(Arc::clone(&shifted), &c).build().unwrap();
     on_shifted.recheck(&path).unwrap();
     assert_eq!(
-        on_shifted.repair(&path, s, &no_partial()).unwrap(),
+        on_shifted.repair(&path, s, &scenes::no_partial()).unwrap(),
         Repair::Valid
     );
 
     // The door back: the walker's box meets it.
-    let on_closed = Planner::builder(&closed, &c).build().unwrap();
+    let on_closed = Planner::builder(Arc::clone(&closed), &c).build().unwrap();
     let why = on_closed.recheck(&path).unwrap_err();
     assert!(matches!(why, PathInvalid::Surface(_)), "{why}");
-    match on_closed.repair(&path, s, &no_partial()).unwrap() {
+    match on_closed.repair(&path, s, &scenes::no_partial()).unwrap() {
         Repair::Replanned(again, plan) => {
             assert_eq!(again, why);
             assert_eq!(plan.status, Status::Unreachable);
@@ -100,14 +67,18 @@ fn a_walk_through_the_doorway_is_repaired_when_the_door_comes_back() {
         .find(|p| p.x > 1.0)
         .unwrap_or(g);
     assert_eq!(
-        on_closed.repair(&path, past, &no_partial()).unwrap(),
+        on_closed
+            .repair(&path, past, &scenes::no_partial())
+            .unwrap(),
         Repair::Valid
     );
 
     // Without the floor east of the wall the waypoints there lie on no
     // face.
-    let floorless = open.edited(&[remove("floor-east")]).unwrap();
-    let on_floorless = Planner::builder(&floorless, &c).build().unwrap();
+    let floorless = Arc::new(open.edited(&[remove("floor-east")]).unwrap());
+    let on_floorless = Planner::builder(Arc::clone(&floorless), &c)
+        .build()
+        .unwrap();
     let why = on_floorless.recheck(&path).unwrap_err();
     let PathInvalid::NoSurface(i) = why else {
         panic!("{why}");
@@ -117,10 +88,10 @@ fn a_walk_through_the_doorway_is_repaired_when_the_door_comes_back() {
 
 #[test]
 fn a_flight_through_the_doorway_goes_over_the_wall_once_the_door_is_back() {
-    let closed = room();
-    let open = closed.edited(&[remove("door")]).unwrap();
-    let c = flyer();
-    let on_open = Planner::builder(&open, &c).build().unwrap();
+    let closed = Arc::new(scenes::door_room());
+    let open = Arc::new(closed.edited(&[remove("door")]).unwrap());
+    let c = scenes::room_flyer();
+    let on_open = Planner::builder(Arc::clone(&open), &c).build().unwrap();
     let (s, g) = (DVec3::new(-5.0, 1.0, 0.0), DVec3::new(5.0, 1.0, 0.0));
     let path = on_open.plan(s, g, &PlanOptions::default()).unwrap();
     assert_eq!(path.status, Status::Found);
@@ -131,7 +102,7 @@ fn a_flight_through_the_doorway_goes_over_the_wall_once_the_door_is_back() {
     );
     on_open.recheck(&path).unwrap();
 
-    let on_closed = Planner::builder(&closed, &c).build().unwrap();
+    let on_closed = Planner::builder(Arc::clone(&closed), &c).build().unwrap();
     let why = on_closed.recheck(&path).unwrap_err();
     let PathInvalid::Collision { triangle, .. } = why else {
         panic!("{why}");

@@ -8,6 +8,8 @@
 
 mod scenes;
 
+use std::sync::Arc;
+
 use glam::{DVec3, Vec3};
 use octree_core::{LinearOctree, Scene, SceneBuilder, TriangleParams, UpAxis};
 use parry3d_f64::query::PointQuery;
@@ -47,7 +49,7 @@ fn walker(foot: f32, height: f32, step: f32, slope_deg: f32) -> Character {
     c
 }
 
-fn model<'s>(scene: &'s Scene, character: &Character, forbidden: &[&str]) -> SurfaceModel<'s> {
+fn model(scene: &Arc<Scene>, character: &Character, forbidden: &[&str]) -> SurfaceModel {
     let tree = LinearOctree::build_triangles(scene, &TriangleParams::default()).unwrap();
     let patterns: Vec<String> = forbidden.iter().map(|s| (*s).to_owned()).collect();
     let set = ForbiddenSet::resolve(scene, &patterns);
@@ -139,7 +141,7 @@ fn crawler_over_a_box_takes_the_unfolded_shortest_path() {
         DVec3::new(1.0, 0.5, 5.0),
     )
     .unwrap();
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let m = model(&scene, &crawler(), &[]);
     let path = plan(&m, &scene, [-3.0, 0.0, -2.0], [3.0, 0.0, 2.0], false);
     assert_eq!(path.status, Status::Found);
@@ -168,7 +170,7 @@ fn walker_goes_round_a_box_on_the_eroded_shortest_path() {
         DVec3::new(1.0, 2.0, 1.0),
     )
     .unwrap();
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let r = 0.3f64;
     let m = model(&scene, &walker(r as f32, 1.0, 0.1, 30.0), &[]);
     let path = plan(&m, &scene, [-4.0, 0.0, 0.0], [4.0, 0.0, 0.0], false);
@@ -198,7 +200,7 @@ fn walker_climbs_a_gentle_ramp_and_not_a_steep_one() {
             ],
         );
         floor(&mut b, "high", [4.0, 9.0], h, [-3.0, 3.0]);
-        let scene = b.build().unwrap();
+        let scene = Arc::new(b.build().unwrap());
         let m = model(&scene, &walker(0.2, 0.5, 0.1, 30.0), &[]);
         let path = plan(&m, &scene, [-3.0, 0.0, -1.0], [7.0, h, 1.0], false);
         if walkable {
@@ -239,7 +241,7 @@ fn walker_climbs_stairs_by_step_links() {
     }
     let top = 10.0 * rise;
     floor(&mut b, "top", [4.0, 7.0], top, [-2.0, 2.0]);
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let m = model(&scene, &walker(0.15, 0.3, 0.1, 30.0), &[]);
     let path = plan(&m, &scene, [-2.0, 0.0, 0.0], [6.0, top, 0.0], false);
     assert_eq!(path.status, Status::Found, "{path:?}");
@@ -256,7 +258,7 @@ fn walker_climbs_stairs_by_step_links() {
 
 #[test]
 fn crawler_climbs_from_the_ground_onto_a_trunk_through_their_contact() {
-    let scene = scenes::trunk(1);
+    let scene = Arc::new(scenes::trunk(1));
     let m = model(&scene, &crawler(), &[]);
     assert!(m.stats.contacts > 0);
     let path = plan(&m, &scene, [-3.0, 0.0, 0.0], [-0.5, 2.0, 0.0], false);
@@ -298,7 +300,7 @@ fn forbidden_objects_are_never_touched() {
         DVec3::new(1.5, 0.3, 5.0),
     )
     .unwrap();
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let (s, g) = ([-5.0, 0.0, 0.0], [5.0, 0.0, 0.0]);
     let m = model(&scene, &crawler(), &[]);
     let straight = plan(&m, &scene, s, g, false);
@@ -350,7 +352,7 @@ fn a_tunnel_lower_than_the_walker_blocks_it() {
             DVec3::new(1.0, clearance + 1.0, 1.5),
         )
         .unwrap();
-        let scene = b.build().unwrap();
+        let scene = Arc::new(b.build().unwrap());
         let m = model(&scene, &walker(0.15, 0.3, 0.1, 30.0), &[]);
         let path = plan(&m, &scene, [-4.0, 0.0, 0.0], [4.0, 0.0, 0.0], false);
         if passes {
@@ -366,7 +368,7 @@ fn a_tunnel_lower_than_the_walker_blocks_it() {
 fn starts_off_the_surface_are_snapped_or_refused() {
     let mut b = SceneBuilder::new("floor", UpAxis::Y);
     floor(&mut b, "floor", [-5.0, 5.0], 0.0, [-5.0, 5.0]);
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let m = model(&scene, &walker(0.2, 0.5, 0.1, 30.0), &[]);
     let path = plan(&m, &scene, [-3.0, 0.3, 0.0], [3.0, 0.0, 0.0], false);
     assert_eq!(path.status, Status::Found);
@@ -425,7 +427,7 @@ fn answers_do_not_depend_on_query_order_or_threads() {
         )
         .unwrap();
     }
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let queries: Vec<([f64; 3], [f64; 3])> = vec![
         ([-8.0, 0.0, 0.0], [8.0, 0.0, 0.0]),
         ([-8.0, 0.0, -6.0], [8.0, 0.0, 6.0]),
@@ -475,7 +477,7 @@ fn ends_on_surfaces_the_graph_cannot_join_answer_without_a_search() {
     floor(&mut b, "left", [0.0, 4.0], 0.0, [0.0, 4.0]);
     floor(&mut b, "right", [5.0, 9.0], 0.0, [0.0, 4.0]);
     floor(&mut b, "shelf", [0.0, 4.0], 0.6, [5.0, 9.0]);
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let m = model(&scene, &walker(0.15, 0.3, 0.1, 30.0), &[]);
     assert_eq!(m.stats.components, 3);
     let (s, g) = ([1.0, 0.0, 2.0], [8.0, 0.0, 2.0]);

@@ -8,6 +8,7 @@ mod common;
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use glam::DVec3;
 use octree_core::{BuildLimits, LoadOptions, UpAxis};
@@ -149,13 +150,13 @@ fn walkers_and_crawlers_plan_from_the_command_line() {
     assert!(shy["length"].as_f64().unwrap() > crawled + 1.0);
 
     // The library gives the same lengths.
-    let loaded = octree_core::load(&scene, &LoadOptions::up(UpAxis::Y)).unwrap();
+    let loaded = Arc::new(octree_core::load(&scene, &LoadOptions::up(UpAxis::Y)).unwrap());
     let all = planner::Profiles::load(&profiles).unwrap();
     let pool = planner::octree_build::pool(Some(1)).unwrap();
     for (who, cli) in [("hare", walked), ("gecko", crawled)] {
         let character = all.get(who).unwrap();
         let planner = Planner::new(
-            &loaded,
+            Arc::clone(&loaded),
             UpAxis::Y,
             character,
             0,

@@ -4,6 +4,7 @@
 //! the camera of DESIGN section 6 ([`OrbitCamera::screenshot`]).
 
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use egui_wgpu::wgpu;
@@ -98,11 +99,11 @@ pub struct ScreenshotReport {
 /// Bad files, profiles, characters or endpoints, and failed builds: one
 /// message each.
 pub fn prepare(options: &ScreenshotOptions) -> Result<Prepared, String> {
-    let scene = match &options.scene {
+    let scene = Arc::new(match &options.scene {
         Some(path) => session::load_scene(path, options.up, None)?,
         None if options.demo => crate::demo::demo_scene(),
         None => crate::demo::paper_scene()?,
-    };
+    });
     let mut frame = FrameData::of_scene(&scene);
     let mut layers = Layers {
         boxes: options.octree_layer,
@@ -177,7 +178,7 @@ fn endpoints(options: &ScreenshotOptions, scene: &Scene) -> Result<Option<(DVec3
 fn character_layers(
     options: &ScreenshotOptions,
     name: &str,
-    scene: &Scene,
+    scene: &Arc<Scene>,
     pool: &rayon::ThreadPool,
     limits: &BuildLimits,
     frame: &mut FrameData,
@@ -263,7 +264,7 @@ pub fn navmesh_lines(
 /// planner's surface graph; none for other roles).
 #[must_use]
 pub fn crawl_mesh_lines(
-    planner: &planner::Planner<'_>,
+    planner: &planner::Planner,
     pool: &rayon::ThreadPool,
 ) -> Vec<draw_data::WideLine> {
     planner

@@ -61,16 +61,16 @@ pub fn path_color_of(profiles: &Profiles, name: &str) -> Rgba {
 /// A character's structures over one scene: the planner (a flyer's
 /// configuration-space octree, or a walker's or crawler's triangle octree
 /// and surface graph).
-pub struct CharacterModel<'s> {
+pub struct CharacterModel {
     /// The planner.
-    pub planner: Planner<'s>,
+    pub planner: Planner,
     /// Notes for the status line (forbidden patterns that match nothing).
     pub note: Option<String>,
     /// Build time, milliseconds.
     pub build_ms: f64,
 }
 
-impl CharacterModel<'_> {
+impl CharacterModel {
     /// The octree to draw.
     #[must_use]
     pub fn tree(&self) -> &LinearOctree {
@@ -101,15 +101,15 @@ impl CharacterModel<'_> {
 ///
 /// # Errors
 /// A failed or cancelled build, or a character the planner refuses.
-pub fn build_character<'s>(
-    scene: &'s Scene,
+pub fn build_character(
+    scene: &Arc<Scene>,
     up: UpAxis,
     character: &Character,
     refine: u8,
     pool: &rayon::ThreadPool,
     limits: &BuildLimits,
-) -> Result<CharacterModel<'s>, String> {
-    let mut planner = Planner::new(scene, up, character, refine, None, pool, limits)
+) -> Result<CharacterModel, String> {
+    let mut planner = Planner::new(Arc::clone(scene), up, character, refine, None, pool, limits)
         .map_err(|e| e.to_string())?;
     // Flyers' long indoor flights, as `planner plan` guides them.
     planner.attach_landmarks(planner::flight::DEFAULT_LANDMARKS);

@@ -4,6 +4,8 @@
 
 mod common;
 
+use std::sync::Arc;
+
 use common::{Mask, TestCamera, color_near, count_color, samples, software_gpu};
 use glam::DVec3;
 use octree_core::{BuildLimits, MortonKey, TriangleParams};
@@ -393,7 +395,7 @@ fn a_crawlers_navigation_mesh_is_drawn_where_the_test_projects_it() {
     let prepared = screenshot::prepare(&with_mesh).unwrap();
     assert!(prepared.layers.navmesh);
     // The test's own mesh: the squirrel's, over its surface graph.
-    let scene = viewer::demo::demo_scene();
+    let scene = Arc::new(viewer::demo::demo_scene());
     let profiles = planner::Profiles::load(viewer::session::default_profiles_path()).unwrap();
     let squirrel = profiles.get("squirrel").unwrap();
     let pool = rayon::ThreadPoolBuilder::new()

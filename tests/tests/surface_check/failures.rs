@@ -5,6 +5,8 @@
 //! than its lift, a path inside a closed object; and a crawler that goes
 //! round a trunk, not through it.
 
+use std::sync::Arc;
+
 use super::*;
 
 #[test]
@@ -42,7 +44,7 @@ fn a_slope_limit_below_the_ramp_fails() {
 
 #[test]
 fn a_body_taller_than_the_clearance_fails() {
-    let slab = slab_scene(0.5);
+    let slab = Arc::new(slab_scene(0.5));
     let pool = planner::octree_build::pool(Some(1)).unwrap();
     let slab_id = slab.object_by_name("slab").unwrap();
     for short in [walker(0.15, 0.3, 0.1, 30.0), crawler(0.25)] {
@@ -106,7 +108,7 @@ fn a_link_higher_than_the_step_fails() {
 
 #[test]
 fn a_crawler_down_the_buried_part_of_a_trunk_fails() {
-    let scene = trunk_scene();
+    let scene = Arc::new(trunk_scene());
     let who = crawler(0.25);
     let checker = Checker::new(&scene, &who);
     let local = |p: [f64; 3]| scene.to_local(DVec3::from(p));
@@ -163,7 +165,7 @@ fn a_crawler_down_the_buried_part_of_a_trunk_fails() {
 fn a_path_touching_a_forbidden_object_is_found() {
     // The bank's edge is the river's edge: a walk along it touches the
     // river without standing on one of its faces.
-    let scene = river_scene();
+    let scene = Arc::new(river_scene());
     let mut who = crawler(0.25);
     who.forbidden = vec!["river".into()];
     let checker = Checker::new(&scene, &who);
@@ -263,7 +265,7 @@ fn a_walker_under_a_ceiling_lower_than_its_lift_fails() {
             [-1.0, 0.1, 2.0],
         ],
     );
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     let who = walker(0.15, 0.3, 0.1, 30.0);
     let checker = Checker::new(&scene, &who);
     assert!(checker.derived().lift > 0.12);
@@ -293,7 +295,7 @@ fn a_walker_under_a_ceiling_lower_than_its_lift_fails() {
 fn a_walker_in_a_gap_lower_than_its_lift_fails() {
     // Under a slab 0.1 over the floor the lifted box is inside the slab
     // and meets none of its faces.
-    let scene = slab_scene(0.1);
+    let scene = Arc::new(slab_scene(0.1));
     let who = walker(0.15, 0.3, 0.1, 30.0);
     let checker = Checker::new(&scene, &who);
     let path = manual(
@@ -322,7 +324,7 @@ fn a_path_inside_a_closed_object_fails() {
         DVec3::new(1.0, 2.0, 0.5),
     )
     .unwrap();
-    let scene = b.build().unwrap();
+    let scene = Arc::new(b.build().unwrap());
     for who in [walker(0.15, 0.3, 0.1, 30.0), crawler(0.25)] {
         let checker = Checker::new(&scene, &who);
         assert!(checker.closed(scene.object_by_name("rock").unwrap().index()));
@@ -372,7 +374,7 @@ fn a_path_inside_a_closed_object_fails() {
 /// the ground to the trunk's far side.
 #[test]
 fn a_crawler_goes_round_a_trunk_not_through_it() {
-    let trunk = trunk_scene();
+    let trunk = Arc::new(trunk_scene());
     let pool = planner::octree_build::pool(Some(1)).unwrap();
     let p = planner(&trunk, &crawler(0.25), &pool);
     let path = found(&trunk, &p, [-3.0, 0.0, 0.0], [0.5, 0.5, 0.0]);

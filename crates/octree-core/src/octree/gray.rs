@@ -131,6 +131,14 @@ impl Gray {
         }
     }
 
+    /// The block masks, when the gray leaves are stored as blocks.
+    pub(crate) fn blocks(&self) -> Option<&Blocks> {
+        match self {
+            Self::Blocks(b) => Some(b),
+            Self::Keys(_) => None,
+        }
+    }
+
     /// The number of gray leaves.
     pub(crate) fn len(&self) -> usize {
         match self {

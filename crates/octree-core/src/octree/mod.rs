@@ -112,6 +112,16 @@ impl Leaf {
     }
 }
 
+/// What a local update of an octree did (see
+/// [`LinearOctree::update_occupancy`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct OctreeUpdate {
+    /// Buckets of 64^3 finest cells built again.
+    pub buckets: usize,
+    /// Triangles that differ between the two scenes (both counted).
+    pub triangles: usize,
+}
+
 /// What the payload ids of a gray leaf refer to.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PayloadKind {

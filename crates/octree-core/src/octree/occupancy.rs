@@ -5,8 +5,8 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::voxelize::voxel_words;
-use super::{BuildLimits, LinearOctree, PayloadKind, RootCube};
+use super::voxelize::{update_voxel_words, voxel_words};
+use super::{BuildLimits, LinearOctree, OctreeUpdate, PayloadKind, RootCube};
 use crate::error::OctreeError;
 use crate::morton::{MAX_LEVEL, MortonKey, encode};
 use crate::scene::Scene;
@@ -218,6 +218,49 @@ impl LinearOctree {
                 Ok(Self::from_samples(root, depth, &samples, parallel))
             }
         }
+    }
+
+    /// The occupancy octree of `new` made from this one, which `params`
+    /// built over `old`: only the buckets of 64^3 finest cells that the
+    /// triangles of [`Scene::diff`] reach are voxelised again. The same
+    /// octree as [`LinearOctree::build_occupancy_limited`] over `new` with
+    /// `params`, which it falls back to (the update is then `None`) when
+    /// the local frames differ, when the edit changes the root cube or the
+    /// depth (the scene's bounds moved), for the paper's sampling, or for
+    /// a tree of fewer than two levels.
+    ///
+    /// # Errors
+    /// As [`LinearOctree::build_occupancy_limited`]; the update's own
+    /// memory (the buckets voxelised again) is checked against `limits`.
+    pub fn update_occupancy(
+        &self,
+        (old, new): (&Scene, &Scene),
+        params: &OccupancyParams,
+        limits: &BuildLimits,
+    ) -> Result<(Self, Option<OctreeUpdate>), OctreeError> {
+        let rebuild = || Ok((Self::build_occupancy_limited(new, params, limits)?, None));
+        let (root, depth) = params.resolution.root_and_depth(new)?;
+        let depth = depth.saturating_add(params.refine).min(MAX_LEVEL);
+        let same_grid = root == self.root && depth == self.depth && depth >= 2;
+        let (Some(diff), Marking::Voxelize, true, Some(blocks)) =
+            (old.diff(new), params.marking, same_grid, self.gray.blocks())
+        else {
+            return rebuild();
+        };
+        let parallel = crate::parallel::take(new.triangles().len() >= params.parallel_threshold);
+        let (index, mask, buckets) = update_voxel_words(
+            blocks.parts(),
+            (old, &diff.old),
+            (new, &diff.new),
+            (root, depth, params.inflate),
+            parallel,
+            limits,
+        )?;
+        let update = OctreeUpdate {
+            buckets,
+            triangles: diff.old.len() + diff.new.len(),
+        };
+        Ok((Self::from_words(root, depth, index, mask)?, Some(update)))
     }
 
     fn from_samples(root: RootCube, depth: u8, samples: &[DVec3], parallel: bool) -> Self {

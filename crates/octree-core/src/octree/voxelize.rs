@@ -52,16 +52,72 @@ fn floor_i64(x: f64) -> i64 {
     }
 }
 
+/// The voxeliser's grid: the cells of level `depth` of `root`, in buckets
+/// of `sub` levels, each cell grown by `grow` (cell units).
+struct Grid {
+    sub: u8,
+    scale: f64,
+    origin: DVec3,
+    grow: DVec3,
+    max_cell: f64,
+}
+
+impl Grid {
+    fn new(root: RootCube, depth: u8, inflate: glam::Vec3) -> Self {
+        let scale = f64::from(1u32 << depth) / f64::from(root.size);
+        // Every cell is grown by the inflation (configuration space) and
+        // the rounding slack, in cell units. Growth past the root's side
+        // changes no answer (every triangle lies inside the root) but would
+        // drown a cell's position in rounding (a 1e20 m character lost
+        // every cell): capped.
+        let side = f64::from(1u32 << depth);
+        let grow = (inflate.as_dvec3().max(DVec3::ZERO) * scale).min(DVec3::splat(side + 2.0))
+            + CELL_SLACK;
+        Self {
+            sub: depth.min(BUCKET_DEPTH),
+            scale,
+            origin: root.min.as_dvec3(),
+            grow,
+            max_cell: f64::from((1u32 << depth) - 1),
+        }
+    }
+
+    /// Triangle `t`'s vertices in cell units.
+    fn to_cells(&self, scene: &Scene, t: usize) -> [DVec3; 3] {
+        scene
+            .triangle(t)
+            .map(|p| (p.as_dvec3() - self.origin) * self.scale)
+    }
+
+    /// The Morton codes of the buckets triangle `t`'s grown bounds reach.
+    fn buckets(&self, scene: &Scene, t: usize) -> impl Iterator<Item = u64> {
+        let v = self.to_cells(scene, t);
+        let max = DVec3::splat(self.max_cell);
+        let lo = (v[0].min(v[1]).min(v[2]) - self.grow)
+            .floor()
+            .clamp(DVec3::ZERO, max);
+        let hi = (v[0].max(v[1]).max(v[2]) + self.grow)
+            .floor()
+            .clamp(DVec3::ZERO, max);
+        let sub = u32::from(self.sub);
+        let (lo, hi) = (lo.as_uvec3() >> sub, hi.as_uvec3() >> sub);
+        (lo.x..=hi.x).flat_map(move |x| {
+            (lo.y..=hi.y).flat_map(move |y| (lo.z..=hi.z).map(move |z| encode(UVec3::new(x, y, z))))
+        })
+    }
+
+    /// The bucket of word `index` (a word is 64 cells along the curve).
+    fn bucket_of_word(&self, index: u64) -> u64 {
+        index >> (3 * u32::from(self.sub)).saturating_sub(6)
+    }
+}
+
 /// The cells (level `depth`) a triangle of `scene` overlaps, as words of
 /// 64 cells along the curve: the indices of the non-empty words,
 /// ascending, and their masks (cell `64 * index + bit` for each set bit;
 /// for `depth >= 2` the words are the blocks of [`super::blocks::Blocks`]).
 /// The memory it needs is estimated first and checked against `limits`;
 /// the cancel flag is polled between buckets.
-#[expect(
-    clippy::too_many_lines,
-    reason = "estimate, budget check and the bucketed pass share one set of sizes"
-)]
 pub(super) fn voxel_words(
     scene: &Scene,
     root: RootCube,
@@ -70,57 +126,112 @@ pub(super) fn voxel_words(
     parallel: bool,
     limits: &BuildLimits,
 ) -> Result<(Vec<u64>, Vec<u64>), OctreeError> {
-    let sub = depth.min(BUCKET_DEPTH);
-    let scale = f64::from(1u32 << depth) / f64::from(root.size);
-    let origin = root.min.as_dvec3();
-    // Every cell is grown by the inflation (configuration space) and the
-    // rounding slack, in cell units. Growth past the root's side changes no
-    // answer (every triangle lies inside the root) but would drown a cell's
-    // position in rounding (a 1e20 m character lost every cell): capped.
-    let side = f64::from(1u32 << depth);
-    let grow =
-        (inflate.as_dvec3().max(DVec3::ZERO) * scale).min(DVec3::splat(side + 2.0)) + CELL_SLACK;
-    let max_cell = f64::from((1u32 << depth) - 1);
-    let to_cells = |t: usize| scene.triangle(t).map(|p| (p.as_dvec3() - origin) * scale);
-    // (bucket code, triangle) for every bucket a triangle's bounds reach.
-    let reach = |t: usize| {
-        let v = to_cells(t);
-        let lo = (v[0].min(v[1]).min(v[2]) - grow)
-            .floor()
-            .clamp(DVec3::ZERO, DVec3::splat(max_cell));
-        let hi = (v[0].max(v[1]).max(v[2]) + grow)
-            .floor()
-            .clamp(DVec3::ZERO, DVec3::splat(max_cell));
-        let (lo, hi) = (
-            lo.as_uvec3() >> u32::from(sub),
-            hi.as_uvec3() >> u32::from(sub),
-        );
-        let mut out = Vec::new();
-        for x in lo.x..=hi.x {
-            for y in lo.y..=hi.y {
-                for z in lo.z..=hi.z {
-                    out.push((encode(UVec3::new(x, y, z)), t as u32));
-                }
-            }
-        }
-        out
-    };
-    let n = scene.triangles().len();
+    let grid = Grid::new(root, depth, inflate);
     limits.check_memory(
         "the occupancy build",
-        estimate_bytes(scene, root, depth, grow, sub),
+        estimate_bytes(scene, root, depth, grid.grow, grid.sub),
     )?;
     limits.check_cancel()?;
+    let pairs = bucket_pairs(scene, &grid, 0..scene.triangles().len(), parallel, |_| true);
+    voxelize_buckets(scene, &grid, pairs, parallel, limits)
+}
+
+/// [`voxel_words`] of `new`, made from `words` (the words of a scene that
+/// differs from `new` only in the triangles `changed_old` of its own and
+/// `changed_new` of `new`, over the same root cube, depth and inflation):
+/// only the buckets that those triangles reach are voxelised again, from
+/// every triangle of `new` that reaches them. Returns the words and the
+/// number of buckets voxelised again.
+pub(super) fn update_voxel_words(
+    (index, mask): (&[u64], &[u64]),
+    (old, changed_old): (&Scene, &[u32]),
+    (new, changed_new): (&Scene, &[u32]),
+    (root, depth, inflate): (RootCube, u8, glam::Vec3),
+    parallel: bool,
+    limits: &BuildLimits,
+) -> Result<(Vec<u64>, Vec<u64>, usize), OctreeError> {
+    let grid = Grid::new(root, depth, inflate);
+    let mut dirty: Vec<u64> = changed_old
+        .iter()
+        .flat_map(|&t| grid.buckets(old, t as usize))
+        .chain(
+            changed_new
+                .iter()
+                .flat_map(|&t| grid.buckets(new, t as usize)),
+        )
+        .collect();
+    dirty.sort_unstable();
+    dirty.dedup();
+    let is_dirty = |bucket: u64| dirty.binary_search(&bucket).is_ok();
+    let words_per_bucket = (1u64 << (3 * u32::from(grid.sub))).div_ceil(64);
+    limits.check_memory(
+        "the occupancy update",
+        (dirty.len() as u64).saturating_mul(words_per_bucket * 16 + (1 << 12))
+            + (index.len() as u64) * 16,
+    )?;
+    limits.check_cancel()?;
+    let pairs = bucket_pairs(new, &grid, 0..new.triangles().len(), parallel, is_dirty);
+    let (fresh_index, fresh_mask) = voxelize_buckets(new, &grid, pairs, parallel, limits)?;
+    // The kept words and the fresh ones, merged along the curve (a dirty
+    // bucket's words are all fresh).
+    let n = index.len() + fresh_index.len();
+    let (mut out_index, mut out_mask) = (Vec::with_capacity(n), Vec::with_capacity(n));
+    let mut fresh = fresh_index.iter().zip(&fresh_mask).peekable();
+    for (&i, &m) in index.iter().zip(mask) {
+        while let Some((&fi, &fm)) = fresh.next_if(|&(&fi, _)| fi < i) {
+            out_index.push(fi);
+            out_mask.push(fm);
+        }
+        if !is_dirty(grid.bucket_of_word(i)) {
+            out_index.push(i);
+            out_mask.push(m);
+        }
+    }
+    for (&fi, &fm) in fresh {
+        out_index.push(fi);
+        out_mask.push(fm);
+    }
+    Ok((out_index, out_mask, dirty.len()))
+}
+
+/// `(bucket, triangle)` for every bucket that a triangle of `triangles`
+/// reaches and `keep` keeps, sorted.
+fn bucket_pairs(
+    scene: &Scene,
+    grid: &Grid,
+    triangles: std::ops::Range<usize>,
+    parallel: bool,
+    keep: impl Fn(u64) -> bool + Sync,
+) -> Vec<(u64, u32)> {
+    let reach = |t: usize| {
+        grid.buckets(scene, t)
+            .filter(|&b| keep(b))
+            .map(move |b| (b, t as u32))
+    };
     let mut pairs: Vec<(u64, u32)> = if parallel {
-        (0..n).into_par_iter().flat_map_iter(reach).collect()
+        triangles.into_par_iter().flat_map_iter(reach).collect()
     } else {
-        (0..n).flat_map(reach).collect()
+        triangles.flat_map(reach).collect()
     };
     if parallel {
         pairs.par_sort_unstable();
     } else {
         pairs.sort_unstable();
     }
+    pairs
+}
+
+/// The words of the buckets of `pairs` (sorted `(bucket, triangle)`),
+/// each bucket voxelised from its triangles, in curve order.
+fn voxelize_buckets(
+    scene: &Scene,
+    grid: &Grid,
+    pairs: Vec<(u64, u32)>,
+    parallel: bool,
+    limits: &BuildLimits,
+) -> Result<(Vec<u64>, Vec<u64>), OctreeError> {
+    let sub = grid.sub;
+    let grow = grid.grow;
     // Bucket groups as ranges of `pairs`.
     let mut groups = Vec::new();
     let mut start = 0;
@@ -141,7 +252,7 @@ pub(super) fn voxel_words(
         let lo = cell_lo.as_dvec3();
         let hi = (cell_lo + UVec3::splat(side)).as_dvec3();
         for &(_, t) in &pairs[range] {
-            voxelize(to_cells(t as usize), lo, hi, grow, |cell| {
+            voxelize(grid.to_cells(scene, t as usize), lo, hi, grow, |cell| {
                 let l = (cell - cell_lo).as_usizevec3();
                 let local = DILATED_6[l.x] | (DILATED_6[l.y] << 1) | (DILATED_6[l.z] << 2);
                 bitmap[local / 64] |= 1 << (local % 64);

@@ -32,6 +32,8 @@ pub struct SceneBuilder {
     marker_name_uses: HashMap<String, u32>,
     skipped: SkippedPrimitives,
     cancel: Option<Arc<AtomicBool>>,
+    /// The local frame's origin to keep while the scene's bounds hold it.
+    origin: Option<DVec3>,
 }
 
 fn unique_name(uses: &mut HashMap<String, u32>, name: &str) -> String {
@@ -110,7 +112,18 @@ impl SceneBuilder {
             marker_name_uses: HashMap::new(),
             skipped: SkippedPrimitives::default(),
             cancel: None,
+            origin: None,
         }
+    }
+
+    /// Keeps `origin` as the local frame's origin when the scene's bounds
+    /// hold it (so its `f32` positions lose at most one bit against a
+    /// frame at the bounds' centre), instead of the bounds' centre: an
+    /// edited scene keeps its frame, and the unchanged objects their
+    /// positions bit for bit.
+    pub(crate) fn keep_origin(mut self, origin: DVec3) -> Self {
+        self.origin = Some(origin);
+        self
     }
 
     /// Makes [`Self::build`] stop with [`SceneError::Cancelled`] between its
@@ -278,10 +291,11 @@ impl SceneBuilder {
         self.check_cancel()?;
         let (finite, world_bounds, mut dropped) = self.finite_triangles();
         self.check_cancel()?;
+        let kept_origin = |bounds: &DAabb| self.origin.filter(|&o| bounds.contains(o));
         let origin = if world_bounds.is_empty() {
             DVec3::ZERO
         } else {
-            world_bounds.center()
+            kept_origin(&world_bounds).unwrap_or_else(|| world_bounds.center())
         };
         // Pass 2: move to the local frame, drop zero-area triangles (in the
         // stored f32 precision), remap used vertices in first-use order.
@@ -327,9 +341,12 @@ impl SceneBuilder {
         // centre the frame on what is kept, or its f32 positions lose their
         // precision (a fuzzed navmesh flattened 8 m at a time).
         let mut origin = origin;
-        if !pass.3.is_empty() && pass.3.center() != origin {
-            origin = pass.3.center();
-            pass = local_pass(origin);
+        if !pass.3.is_empty() {
+            let centred = kept_origin(&pass.3).unwrap_or_else(|| pass.3.center());
+            if centred != origin {
+                origin = centred;
+                pass = local_pass(origin);
+            }
         }
         self.check_cancel()?;
         let (positions, triangles, triangle_objects, kept_world_bounds, zero_area) = pass;

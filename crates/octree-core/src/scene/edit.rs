@@ -259,8 +259,10 @@ fn apply(objects: &mut Vec<Piece>, edit: usize, e: &SceneEdit) -> Result<(), Edi
 
 impl Scene {
     /// This scene with `edits` applied in order (see the module docs for
-    /// the frames): a new validated scene, its origin the centre of its
-    /// new bounds. Objects keep their order; added ones come last.
+    /// the frames): a new validated scene, its origin this scene's while
+    /// the new bounds hold it (else their centre), so that the objects the
+    /// edits leave keep their positions bit for bit. Objects keep their
+    /// order; added ones come last.
     ///
     /// # Errors
     /// The first edit that cannot be applied ([`EditError`], numbered from
@@ -270,7 +272,7 @@ impl Scene {
         for (i, e) in edits.iter().enumerate() {
             apply(&mut objects, i + 1, e)?;
         }
-        let mut builder = SceneBuilder::new("edited scene", UpAxis::Y);
+        let mut builder = SceneBuilder::new("edited scene", UpAxis::Y).keep_origin(self.origin());
         let placed: Vec<(usize, String, usize)> = objects
             .iter()
             .filter_map(|p| p.placed.map(|e| (e, p.name.clone(), p.triangles.len())))

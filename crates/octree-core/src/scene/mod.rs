@@ -10,9 +10,11 @@ use crate::error::SceneError;
 use crate::geometry::{Aabb, DAabb};
 
 mod builder;
+mod diff;
 mod edit;
 
 pub use builder::SceneBuilder;
+pub use diff::SceneDiff;
 pub use edit::{EditError, Placement, SceneEdit};
 
 /// Index of an object in [`Scene::objects`].

@@ -1,5 +1,7 @@
 //! A bounding volume hierarchy of a scene's triangles (`obvhs`).
 
+use std::sync::Arc;
+
 use glam::{Vec3, Vec3A};
 use obvhs::aabb::Aabb as BvhAabb;
 use obvhs::bvh2::Bvh2;
@@ -11,17 +13,17 @@ use super::swept_box_meets_triangle;
 /// A bounding volume hierarchy (`obvhs` PLOC BVH2) over a scene's
 /// triangles, for validating many paths: the same answers as
 /// [`first_collision`](super::first_collision), without trying every triangle.
-pub struct TriangleBvh<'a> {
-    scene: &'a Scene,
+pub struct TriangleBvh {
+    scene: Arc<Scene>,
     bvh: Bvh2,
 }
 
-impl<'a> TriangleBvh<'a> {
+impl TriangleBvh {
     /// Builds the hierarchy over `scene`'s triangles (local frame). The
     /// boxes are grown by the scene's tolerance so that f32 rounding never
     /// drops a candidate; the exact test runs in f64 after.
     #[must_use]
-    pub fn new(scene: &'a Scene) -> Self {
+    pub fn new(scene: &Arc<Scene>) -> Self {
         let pad = Vec3A::splat(scene.eps());
         let boxes: Vec<BvhAabb> = (0..scene.triangles().len())
             .map(|t| {
@@ -37,7 +39,10 @@ impl<'a> TriangleBvh<'a> {
             SortPrecision::U64,
             0,
         );
-        Self { scene, bvh }
+        Self {
+            scene: Arc::clone(scene),
+            bvh,
+        }
     }
 
     /// [`first_collision`](super::first_collision) through the hierarchy: the segment and the
@@ -45,7 +50,7 @@ impl<'a> TriangleBvh<'a> {
     /// box (shrunk by the tolerance), if any.
     #[must_use]
     pub fn first_collision(&self, points: &[Vec3], half: Vec3) -> Option<(usize, u32)> {
-        let scene = self.scene;
+        let scene = &*self.scene;
         let half = (half - scene.eps()).max(Vec3::ZERO).as_dvec3();
         for (s, w) in points.windows(2).enumerate() {
             let (a, b) = (w[0].as_dvec3(), w[1].as_dvec3());
@@ -112,7 +117,7 @@ impl Slabs {
     }
 }
 
-impl TriangleBvh<'_> {
+impl TriangleBvh {
     /// Calls `visit` on each triangle of every leaf whose box, grown by
     /// `grow`, the segment `a..b` meets (local frame): every triangle whose
     /// (tolerance-grown) bounds come within `grow` of the segment, and
@@ -178,7 +183,7 @@ impl TriangleBvh<'_> {
     /// tolerance, swept from `a` to `b` (local frame) meets any triangle.
     #[must_use]
     pub fn sweep_hits(&self, a: Vec3, b: Vec3, half: Vec3) -> bool {
-        let scene = self.scene;
+        let scene = &*self.scene;
         let eps = scene.eps();
         let half = (half - eps).max(Vec3::ZERO);
         let (da, db, dh) = (a.as_dvec3(), b.as_dvec3(), half.as_dvec3());
@@ -189,8 +194,8 @@ impl TriangleBvh<'_> {
 
     /// The scene the hierarchy was built over.
     #[must_use]
-    pub fn scene(&self) -> &Scene {
-        self.scene
+    pub fn scene(&self) -> &Arc<Scene> {
+        &self.scene
     }
 }
 
@@ -220,7 +225,7 @@ mod tests {
             let base = builder.add_vertices(corners).unwrap();
             builder.add_triangle(object, [base, base + 1, base + 2]);
         }
-        let scene = builder.build().unwrap();
+        let scene = Arc::new(builder.build().unwrap());
         let bvh = TriangleBvh::new(&scene);
         let (mut hits, mut misses) = (0, 0);
         for _ in 0..2_000 {
@@ -276,7 +281,7 @@ mod tests {
             let base = builder.add_vertices(corners).unwrap();
             builder.add_triangle(object, [base, base + 1, base + 2]);
         }
-        let scene = builder.build().unwrap();
+        let scene = Arc::new(builder.build().unwrap());
         let bvh = TriangleBvh::new(&scene);
         let eps = f64::from(scene.eps());
         let (mut near, mut visited, mut boxed_total) = (0, 0, 0);

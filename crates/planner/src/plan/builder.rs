@@ -2,6 +2,7 @@
 //! scene and the character.
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 use octree_core::{BuildLimits, Scene, UpAxis};
 
@@ -16,7 +17,7 @@ use crate::octree_build::pool;
 /// # use planner::{Character, Planner, Role, glam::Vec3};
 /// # let scene = planner::load("scene.glb", &Default::default())?;
 /// let rabbit = Character::new("rabbit", Role::Walk, Vec3::new(0.3, 0.3, 0.4));
-/// let planner = Planner::builder(&scene, &rabbit)
+/// let planner = Planner::builder(scene, &rabbit)
 ///     .saved("scene.rabbit.octree") // read when it matches, else built and written
 ///     .navmesh(true)                // walkers and crawlers: query a navigation mesh first
 ///     .threads(2)
@@ -25,8 +26,8 @@ use crate::octree_build::pool;
 /// ```
 #[derive(Clone, Debug)]
 #[must_use = "a builder does nothing until `build` is called"]
-pub struct PlannerBuilder<'s> {
-    scene: &'s Scene,
+pub struct PlannerBuilder {
+    scene: Arc<Scene>,
     character: Character,
     up: UpAxis,
     refine: u8,
@@ -37,14 +38,14 @@ pub struct PlannerBuilder<'s> {
     landmarks: usize,
 }
 
-impl<'s> Planner<'s> {
+impl Planner {
     /// A builder for `character`'s planner over `scene` with the command
     /// line's defaults: all cores, no saved octree, no navigation mesh,
     /// [`DEFAULT_LANDMARKS`](crate::flight::DEFAULT_LANDMARKS) landmarks for
     /// flyers, the default refinement and memory budget.
-    pub fn builder(scene: &'s Scene, character: &Character) -> PlannerBuilder<'s> {
+    pub fn builder(scene: impl Into<Arc<Scene>>, character: &Character) -> PlannerBuilder {
         PlannerBuilder {
-            scene,
+            scene: scene.into(),
             character: character.clone(),
             up: UpAxis::Y,
             refine: DEFAULT_REFINE,
@@ -57,7 +58,7 @@ impl<'s> Planner<'s> {
     }
 }
 
-impl<'s> PlannerBuilder<'s> {
+impl PlannerBuilder {
     /// The up axis the scene was loaded with (default Y); a saved octree
     /// records it, so a file read with the other axis is rebuilt.
     pub fn up(mut self, up: UpAxis) -> Self {
@@ -77,6 +78,19 @@ impl<'s> PlannerBuilder<'s> {
     /// and character, otherwise built and written there.
     pub fn saved(mut self, path: impl AsRef<Path>) -> Self {
         self.saved = Some(path.as_ref().to_path_buf());
+        self
+    }
+
+    /// The same settings for another scene (a [`LivePlanner`](super::LivePlanner)'s
+    /// next version).
+    pub(crate) fn scene(mut self, scene: impl Into<Arc<Scene>>) -> Self {
+        self.scene = scene.into();
+        self
+    }
+
+    /// The same settings without a saved octree.
+    pub(crate) fn without_saved(mut self) -> Self {
+        self.saved = None;
         self
     }
 
@@ -120,17 +134,32 @@ impl<'s> PlannerBuilder<'s> {
     /// budget, a cancelled build or a thread pool that cannot start; [`PlanError::Store`] for a damaged saved octree or one that
     /// cannot be written; [`PlanError::Surface`] when a walker's or
     /// crawler's surface graph cannot be built.
-    pub fn build(self) -> Result<Planner<'s>, PlanError> {
+    pub fn build(self) -> Result<Planner, PlanError> {
+        self.build_from(None)
+    }
+
+    /// [`PlannerBuilder::build`] over an edited version of `base`'s scene,
+    /// its octree updated from `base`'s where the edits reach (a
+    /// [`LivePlanner`](super::LivePlanner)'s next version).
+    pub(crate) fn build_after(self, base: &Planner) -> Result<Planner, PlanError> {
+        self.build_from(Some(base))
+    }
+
+    fn build_from(self, base: Option<&Planner>) -> Result<Planner, PlanError> {
         let pool = pool(self.threads)?;
-        let mut planner = Planner::new(
-            self.scene,
-            self.up,
-            &self.character,
-            self.refine,
-            self.saved.as_deref(),
-            &pool,
-            &self.limits,
-        )?;
+        let settings = (self.up, &self.character, self.refine);
+        let mut planner = match base {
+            Some(base) => Planner::after_edit(base, self.scene, settings, &pool, &self.limits)?,
+            None => Planner::new(
+                self.scene,
+                self.up,
+                &self.character,
+                self.refine,
+                self.saved.as_deref(),
+                &pool,
+                &self.limits,
+            )?,
+        };
         if self.navmesh {
             pool.install(|| planner.attach_navmesh_or_warn())?;
         }

@@ -13,7 +13,7 @@ use crate::outcome::{Answer, Status};
 use crate::store::{self, StoreError};
 use crate::surface::{CrawlMesh, DEFAULT_WALK_SNAP, SurfaceModel, SurfaceOptions};
 
-impl<'s> Planner<'s> {
+impl Planner {
     /// Walkers: builds the navigation meshes ([`WalkMesh`]) that queries
     /// try before the surface graph, and notes their time, polygons and
     /// bytes in [`Planner::setup`]: the meshes of [`WalkerMeshes`] (up to
@@ -47,7 +47,7 @@ impl<'s> Planner<'s> {
         let had_meshes = saved.is_some();
         let stored = match (saved, &self.saved_at) {
             (Some(saved), Some(path)) => {
-                WalkerMeshes::from_saved(saved, self.scene, &self.character).map_err(|e| {
+                WalkerMeshes::from_saved(saved, &self.scene, &self.character).map_err(|e| {
                     StoreError::Bad {
                         path: path.clone(),
                         message: e.to_string(),
@@ -59,7 +59,7 @@ impl<'s> Planner<'s> {
         let read = stored.is_some();
         let walker = match stored {
             Some(walker) => walker,
-            None => WalkerMeshes::build(self.scene, &self.character)?,
+            None => WalkerMeshes::build(&self.scene, &self.character)?,
         };
         let ground = match &mut self.model {
             Model::Surface(model) => model.prepare_drape(),
@@ -176,7 +176,7 @@ impl<'s> Planner<'s> {
     /// without meshes or where none does. `clock` started with the query.
     pub(super) fn plan_on_meshes(
         &self,
-        model: &SurfaceModel<'s>,
+        model: &SurfaceModel,
         (s, g): (Vec3, Vec3),
         options: &SurfaceOptions,
         clock: Instant,
@@ -210,7 +210,7 @@ impl<'s> Planner<'s> {
     /// the rest.
     fn walk_on_meshes(
         &self,
-        model: &SurfaceModel<'s>,
+        model: &SurfaceModel,
         (s, g): (Vec3, Vec3),
         options: &SurfaceOptions,
         (clock, onto_goal): (Instant, bool),

@@ -8,15 +8,19 @@
 //! the role once; `builder` (the [`PlannerBuilder`] and its defaults);
 //! `output` (what a plan answers, and how the planner was set up);
 //! `endpoint` (starts and goals as points or marker names); `meshes`
-//! (navigation meshes tried before the surface graph).
+//! (navigation meshes tried before the surface graph); `repair` (earlier
+//! paths rechecked after an edit); `live` (a planner whose scene edits
+//! change while queries run).
 
 mod builder;
 mod endpoint;
+mod live;
 mod meshes;
 mod output;
 mod repair;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use glam::DVec3;
@@ -28,13 +32,14 @@ use crate::collide::TriangleBvh;
 use crate::flight::{FlightError, FlightModel, FlightOptions, Landmarks};
 use crate::forbidden::ForbiddenSet;
 use crate::navmesh::{NavmeshError, SavedNavmesh, WalkMesh};
-use crate::octree_build::{BuildError, BuildRequest, build_tree};
+use crate::octree_build::{BuildError, BuildRequest, build_tree, update_tree};
 use crate::outcome::Answer;
 use crate::store::{self, StoreError, StoreHeader, StoredParts};
 use crate::surface::{CrawlMesh, DEFAULT_MAX_NODES, PathFault, SurfaceModel, SurfaceOptions};
 
 pub use builder::PlannerBuilder;
 pub use endpoint::{Endpoint, EndpointError};
+pub use live::{LivePlanner, Prepared, UpdateError, Version};
 pub use output::{CHECK_SURFACE_BODY, CHECK_SWEPT_BOX, CacheUse, PlanOutput, Setup};
 pub use repair::{PathInvalid, Repair};
 
@@ -135,20 +140,33 @@ pub(crate) const NAVMESH_PUSH: f32 = 0.05;
 /// mesh (or the surface graph) is tried.
 pub(crate) const NAVMESH_ROUNDS: usize = 10;
 
+/// Where [`Planner::assemble`] takes the octree from when it does not
+/// build it.
+#[derive(Clone, Copy)]
+enum Source<'a> {
+    /// A saved octree, read when it matches and written when it does not.
+    Saved(Option<&'a Path>),
+    /// The planner of the scene before an edit.
+    Base(&'a Planner),
+}
+
 /// A role's search structure.
-enum Model<'s> {
+enum Model {
     /// Flyers: the configuration-space octree, and the BVH their paths are
     /// checked with (walkers and crawlers check with their model's).
-    Flight(Box<FlightModel>, TriangleBvh<'s>),
+    Flight(Box<FlightModel>, TriangleBvh),
     /// Walkers and crawlers: the surface graph (with its triangle octree).
-    Surface(Box<SurfaceModel<'s>>),
+    Surface(Box<SurfaceModel>),
 }
 
 /// A character's planner over one scene.
-pub struct Planner<'s> {
-    scene: &'s Scene,
+pub struct Planner {
+    scene: Arc<Scene>,
+    /// The octree it was built with, and the scene's up axis.
+    request: BuildRequest,
+    up: UpAxis,
     character: Character,
-    model: Model<'s>,
+    model: Model,
     /// Walkers: the navigation meshes tried, in order, before the surface
     /// graph (empty without).
     navmesh: Vec<WalkMesh>,
@@ -164,7 +182,7 @@ pub struct Planner<'s> {
     pub setup: Setup,
 }
 
-impl<'s> Planner<'s> {
+impl Planner {
     /// Builds the character's structure on `pool` under `limits`, or reads it from
     /// `saved` when that file exists and matches (scene, up axis, mode,
     /// parameters); a stale file is rebuilt and overwritten, a missing one
@@ -181,7 +199,7 @@ impl<'s> Planner<'s> {
     /// budget or cancelled; [`PlanError::Surface`] when a walker's or
     /// crawler's surface graph cannot be built (the same limits).
     pub fn new(
-        scene: &'s Scene,
+        scene: impl Into<Arc<Scene>>,
         up: UpAxis,
         character: &Character,
         refine: u8,
@@ -189,18 +207,50 @@ impl<'s> Planner<'s> {
         pool: &rayon::ThreadPool,
         limits: &BuildLimits,
     ) -> Result<Self, PlanError> {
+        let source = Source::Saved(saved);
+        Self::assemble(scene.into(), (up, character, refine), source, pool, limits)
+    }
+
+    /// [`Planner::new`] over `scene`, an edited version of `base`'s scene:
+    /// the octree is updated from `base`'s where only the edited objects
+    /// reach ([`update_tree`]) when it is the same character's, else built.
+    pub(crate) fn after_edit(
+        base: &Self,
+        scene: Arc<Scene>,
+        (up, character, refine): (UpAxis, &Character, u8),
+        pool: &rayon::ThreadPool,
+        limits: &BuildLimits,
+    ) -> Result<Self, PlanError> {
+        let source = Source::Base(base);
+        Self::assemble(scene, (up, character, refine), source, pool, limits)
+    }
+
+    /// [`Planner::new`] and [`Planner::after_edit`]: the octree read,
+    /// updated or built, then the role's structures over it.
+    fn assemble(
+        shared: Arc<Scene>,
+        (up, character, refine): (UpAxis, &Character, u8),
+        source: Source<'_>,
+        pool: &rayon::ThreadPool,
+        limits: &BuildLimits,
+    ) -> Result<Self, PlanError> {
+        let scene = &*shared;
         character.check_size().map_err(FlightError::from)?;
         let request = BuildRequest::for_character(character, refine);
         let header = StoreHeader::new(scene, up, request.key());
         let mut setup = Setup::new(pool.current_num_threads());
+        let (saved, base) = match source {
+            Source::Saved(saved) => (saved, None),
+            Source::Base(base) => (None, Some(base)),
+        };
         let stored = read_saved(saved, &header, scene, &mut setup)?;
         // Written when it was not read: missing or stale.
         let write_to = saved.filter(|_| stored.is_none());
         let (tree, components, stored_navmesh) = if let Some(parts) = stored {
             (parts.tree, parts.components, parts.navmesh)
         } else {
-            let (tree, ms) = build_tree(scene, &request, pool, limits)?;
-            setup.build_ms = ms;
+            let base = base.filter(|b| b.request == request && b.up == up);
+            let tree = updated_or_built(scene, base, &request, (pool, limits), &mut setup)?;
             (tree, None, None)
         };
         let save = |setup: &mut Setup, tree: &LinearOctree, c: Option<&FreeComponents>| {
@@ -213,7 +263,7 @@ impl<'s> Planner<'s> {
         };
         let model = if character.role == Role::Fly {
             let clock = Instant::now();
-            let bvh = TriangleBvh::new(scene);
+            let bvh = TriangleBvh::new(&shared);
             setup.bvh_ms = clock.elapsed().as_secs_f64() * 1e3;
             let (half, edge) = (character.half_extents(), character.largest_edge());
             let mut model = match components {
@@ -232,7 +282,7 @@ impl<'s> Planner<'s> {
             let surface = pool
                 .install(|| {
                     SurfaceModel::build(
-                        scene,
+                        &shared,
                         tree,
                         character,
                         &forbidden,
@@ -246,21 +296,11 @@ impl<'s> Planner<'s> {
             setup.surface = Some(surface.stats);
             Model::Surface(Box::new(surface))
         };
-        log::debug!(
-            "{} ({}): structure {} in {:.1} ms (read {:.1} ms, BVH {:.1} ms) on {} threads",
-            character.name,
-            character.role.as_str(),
-            setup.cache.as_str(),
-            setup.build_ms,
-            setup.store_read_ms.unwrap_or(0.0),
-            setup.bvh_ms,
-            setup.threads,
-        );
-        for w in &setup.warnings {
-            log::debug!("{}: {w}", character.name);
-        }
+        log_setup(character, &setup);
         Ok(Self {
-            scene,
+            scene: shared,
+            request,
+            up,
             character: character.clone(),
             model,
             navmesh: Vec::new(),
@@ -286,6 +326,13 @@ impl<'s> Planner<'s> {
         }
     }
 
+    /// The scene it plans in (shared: clone the `Arc` to keep it past the
+    /// planner).
+    #[must_use]
+    pub fn scene(&self) -> &Arc<Scene> {
+        &self.scene
+    }
+
     /// The character.
     #[must_use]
     pub fn character(&self) -> &Character {
@@ -296,17 +343,17 @@ impl<'s> Planner<'s> {
     #[must_use]
     pub fn flight_model(&self) -> Option<&FlightModel> {
         match &self.model {
-            Model::Flight(m, _) => Some(m),
+            Model::Flight(m, _) => Some(&**m),
             Model::Surface(_) => None,
         }
     }
 
     /// The surface graph (walkers and crawlers only).
     #[must_use]
-    pub fn surface_model(&self) -> Option<&SurfaceModel<'s>> {
+    pub fn surface_model(&self) -> Option<&SurfaceModel> {
         match &self.model {
             Model::Flight(..) => None,
-            Model::Surface(m) => Some(m),
+            Model::Surface(m) => Some(&**m),
         }
     }
 
@@ -366,7 +413,7 @@ impl<'s> Planner<'s> {
         goal: &Endpoint,
         options: &PlanOptions,
     ) -> Result<PlanOutput, PlanError> {
-        let (s, g) = (start.resolve(self.scene)?, goal.resolve(self.scene)?);
+        let (s, g) = (start.resolve(&self.scene)?, goal.resolve(&self.scene)?);
         self.plan(s, g, options)
     }
 
@@ -386,7 +433,7 @@ impl<'s> Planner<'s> {
                 .into());
             }
         }
-        let scene = self.scene;
+        let scene = &*self.scene;
         let (model, bvh) = match &self.model {
             Model::Flight(m, bvh) => (m, bvh),
             Model::Surface(m) => {
@@ -414,12 +461,12 @@ impl<'s> Planner<'s> {
     /// A walker's or crawler's plan, checked independently of the search.
     fn plan_surface(
         &self,
-        model: &SurfaceModel<'s>,
+        model: &SurfaceModel,
         start: DVec3,
         goal: DVec3,
         options: &SurfaceOptions,
     ) -> Result<PlanOutput, PlanError> {
-        let scene = self.scene;
+        let scene = &*self.scene;
         let (s, g) = (scene.to_local(start), scene.to_local(goal));
         let clock = Instant::now();
         // The mesh's path on the faces, when it passes the check (its time
@@ -473,7 +520,7 @@ impl<'s> Planner<'s> {
         (start, goal): (DVec3, DVec3),
         waypoint_objects: Vec<Option<String>>,
     ) -> PlanOutput {
-        let scene = self.scene;
+        let scene = &*self.scene;
         let (start_snap, goal_snap) = (answer.start_snap, answer.goal_snap);
         let waypoints = &answer.waypoints;
         PlanOutput {
@@ -503,6 +550,47 @@ impl<'s> Planner<'s> {
             validated: check.validated,
             navmesh: None,
         }
+    }
+}
+
+/// The octree of `request` over `scene`: updated from `base`'s (the same
+/// request's, over the scene before an edit) where it has one, else built;
+/// its time and how it was made go into `setup`.
+fn updated_or_built(
+    scene: &Scene,
+    base: Option<&Planner>,
+    request: &BuildRequest,
+    (pool, limits): (&rayon::ThreadPool, &BuildLimits),
+    setup: &mut Setup,
+) -> Result<LinearOctree, PlanError> {
+    let Some(base) = base else {
+        let (tree, ms) = build_tree(scene, request, pool, limits)?;
+        setup.build_ms = ms;
+        return Ok(tree);
+    };
+    let (tree, ms, update) = update_tree(base.tree(), (&base.scene, scene), request, pool, limits)?;
+    setup.build_ms = ms;
+    if let Some(update) = update {
+        setup.cache = CacheUse::Updated;
+        setup.updated_buckets = Some(update.buckets);
+    }
+    Ok(tree)
+}
+
+/// Logs how `character`'s structure was set up (debug level).
+fn log_setup(character: &Character, setup: &Setup) {
+    log::debug!(
+        "{} ({}): structure {} in {:.1} ms (read {:.1} ms, BVH {:.1} ms) on {} threads",
+        character.name,
+        character.role.as_str(),
+        setup.cache.as_str(),
+        setup.build_ms,
+        setup.store_read_ms.unwrap_or(0.0),
+        setup.bvh_ms,
+        setup.threads,
+    );
+    for w in &setup.warnings {
+        log::debug!("{}: {w}", character.name);
     }
 }
 

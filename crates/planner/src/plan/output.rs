@@ -23,11 +23,14 @@ pub enum CacheUse {
     Rebuilt,
     /// No saved octree yet: built and written.
     Written,
+    /// Updated from the octree of the scene before an edit, where the
+    /// edited objects reach ([`LivePlanner`](crate::LivePlanner)).
+    Updated,
 }
 
 impl CacheUse {
     /// The name the JSON output uses (`built`, `hit`, `rebuilt`,
-    /// `written`).
+    /// `written`, `updated`).
     #[must_use]
     pub fn as_str(self) -> &'static str {
         match self {
@@ -35,6 +38,7 @@ impl CacheUse {
             Self::Hit => "hit",
             Self::Rebuilt => "rebuilt",
             Self::Written => "written",
+            Self::Updated => "updated",
         }
     }
 }
@@ -94,6 +98,11 @@ pub struct Setup {
     /// Its structures are then built afresh, in the fields above.
     #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
     pub update_ms: Option<f64>,
+    /// An octree updated after an edit ([`CacheUse::Updated`]): the
+    /// buckets of 64^3 finest cells voxelised again (its time is
+    /// `build_ms`).
+    #[cfg_attr(feature = "serde", serde(skip_serializing_if = "Option::is_none"))]
+    pub updated_buckets: Option<usize>,
     /// How the structure was obtained.
     pub cache: CacheUse,
     /// Worker threads of the build.
@@ -123,6 +132,7 @@ impl Setup {
             navmesh_polygons: None,
             navmesh_bytes: None,
             update_ms: None,
+            updated_buckets: None,
             components: None,
             sealed_components: None,
             cache: CacheUse::Built,

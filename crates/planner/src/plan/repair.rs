@@ -38,7 +38,7 @@ pub enum Repair {
     Replanned(PathInvalid, Box<PlanOutput>),
 }
 
-impl Planner<'_> {
+impl Planner {
     /// Whether `path` (an answer of any planner for this character, such
     /// as one planned before the scene was edited) holds on this
     /// planner's scene: a flyer's box swept along it meets no triangle; a

@@ -41,7 +41,7 @@ pub enum PathFault {
     },
 }
 
-impl SurfaceModel<'_> {
+impl SurfaceModel {
     /// Checks a planned path without the search's structures: every
     /// waypoint on an allowed face (within 1e-4 of the scene's size); each
     /// move between two points of one face, or a link within the step (or
@@ -53,7 +53,7 @@ impl SurfaceModel<'_> {
     /// The first failure, as a [`PathFault`] naming the waypoint or
     /// segment and the face or triangle.
     pub fn check_path(&self, path: &Answer) -> Result<(), PathFault> {
-        let scene = self.scene;
+        let scene = &*self.scene;
         let tol = 1e-4 * f64::from(scene.bounds().diagonal());
         let on = |p: Vec3, f: u32| {
             let tri = scene.triangle(f as usize).map(Vec3::as_dvec3);

@@ -9,7 +9,7 @@ use super::ground::push;
 use crate::navmesh::xz;
 use crate::outcome::{Answer, Status, polyline_length};
 
-impl SurfaceModel<'_> {
+impl SurfaceModel {
     /// The height of face `t`'s plane at `q` (xz), `None` for a face seen
     /// edge-on from above.
     pub(super) fn height_on(&self, t: u32, q: Vec2) -> Option<f32> {
@@ -363,7 +363,7 @@ impl SurfaceModel<'_> {
     }
 }
 
-impl SurfaceModel<'_> {
+impl SurfaceModel {
     /// [`SurfaceModel::drape`] and [`SurfaceModel::check_path`] together:
     /// where the laid path's body meets a triangle, the polyline's inner
     /// corners at the ends of the leg it met it on move `push` metres out

@@ -2,8 +2,8 @@
 //! nodes and arcs, where the body fits, and the graph's connected
 //! components.
 
-use std::sync::Mutex;
 use std::sync::atomic::AtomicU8;
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use glam::Vec3;
@@ -93,7 +93,7 @@ impl Rows {
     }
 }
 
-impl<'s> SurfaceModel<'s> {
+impl SurfaceModel {
     /// Builds the graph of `scene` for a walking or crawling `character`,
     /// with the contacts found through `tree` (a triangle octree of the
     /// scene) and the objects of `forbidden` closed to it.
@@ -102,7 +102,7 @@ impl<'s> SurfaceModel<'s> {
     /// A flying character, bad sizes, a graph over the memory budget, or a
     /// cancelled build.
     pub fn build(
-        scene: &'s Scene,
+        scene: &Arc<Scene>,
         tree: LinearOctree,
         character: &Character,
         forbidden: &ForbiddenSet,
@@ -147,7 +147,7 @@ impl<'s> SurfaceModel<'s> {
         let (arcs, arc_face) = Rows::arcs(&nodes, &face_nodes, &links, spacing, &mut stats);
         let arc_count = arc_face.len();
         let mut model = Self {
-            scene,
+            scene: Arc::clone(scene),
             tree,
             bvh,
             markers: MarkerSearch::default(),
@@ -313,10 +313,10 @@ fn check_surface_character(character: &Character) -> Result<(), OctreeError> {
 }
 
 /// The graph's nodes and links, and the BVH that found the links.
-struct NodeBuild<'s> {
+struct NodeBuild {
     nodes: NodeSet,
     links: Vec<(u32, u32)>,
-    bvh: TriangleBvh<'s>,
+    bvh: TriangleBvh,
     contacts: usize,
     contacts_ms: f64,
     bvh_ms: f64,
@@ -324,15 +324,15 @@ struct NodeBuild<'s> {
 
 /// The nodes on the `(allowed, normal)` faces: vertices and edges, face
 /// lattices, contacts (found through `tree`), and walkers' step links.
-fn build_nodes<'s>(
-    scene: &'s Scene,
+fn build_nodes(
+    scene: &Arc<Scene>,
     tree: &LinearOctree,
     mesh: &SurfaceMesh,
     (allowed, normal): (&[bool], &[Vec3]),
     body: &Body,
     spacing: f32,
     limits: &BuildLimits,
-) -> Result<NodeBuild<'s>, OctreeError> {
+) -> Result<NodeBuild, OctreeError> {
     let mut nodes = NodeSet::default();
     let (vnode, edge_nodes) = nodes.add_vertices_and_edges(scene, mesh, allowed, spacing);
     limits.check_cancel()?;

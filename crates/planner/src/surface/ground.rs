@@ -65,7 +65,7 @@ fn interiors_overlap(p: [Vec2; 3], q: [Vec2; 3], tol: f32) -> bool {
 /// planes, affine in xz, is at most its largest value at the two faces'
 /// corners, so `false` there means `g` is nowhere above `f`.
 fn rises_above<'p>(
-    model: &SurfaceModel<'_>,
+    model: &SurfaceModel,
     g: u32,
     f: u32,
     points: impl Iterator<Item = &'p Vec3>,
@@ -82,8 +82,8 @@ fn rises_above<'p>(
 impl Ground {
     /// The ground of `model`'s allowed faces (joined as in `mesh`), the
     /// covered test run in parallel.
-    pub(super) fn new(model: &SurfaceModel<'_>, mesh: &SurfaceMesh) -> Self {
-        let scene = model.scene;
+    pub(super) fn new(model: &SurfaceModel, mesh: &SurfaceMesh) -> Self {
+        let scene = &*model.scene;
         let n = scene.triangles().len();
         let allowed = &model.allowed;
         let across: Vec<[u32; 3]> = (0..n)
@@ -165,7 +165,7 @@ impl Ground {
     /// the ground is not one simple sheet under the segment.
     pub(super) fn walk(
         &self,
-        model: &SurfaceModel<'_>,
+        model: &SurfaceModel,
         (a, b): (Vec2, Vec2),
         (mut face, mut at): (u32, Vec3),
         path: &mut Answer,

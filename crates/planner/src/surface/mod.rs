@@ -47,8 +47,8 @@ mod shorten;
 mod snap;
 mod walk;
 
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicU8, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
 use glam::Vec3;
@@ -146,13 +146,13 @@ pub enum MarkerSearch {
 }
 
 /// A character's surface graph over a scene.
-pub struct SurfaceModel<'s> {
-    scene: &'s Scene,
+pub struct SurfaceModel {
+    scene: Arc<Scene>,
     /// The triangle octree: crawlers' marker segments walk its gray leaves.
     tree: LinearOctree,
     /// Candidates for walkers' swept boxes, snapping, links and (by
     /// default) crawlers' marker segments.
-    bvh: TriangleBvh<'s>,
+    bvh: TriangleBvh,
     markers: MarkerSearch,
     body: Body,
     eps: f32,
@@ -193,7 +193,7 @@ pub struct SurfaceModel<'s> {
     pub stats: SurfaceStats,
 }
 
-impl<'s> SurfaceModel<'s> {
+impl SurfaceModel {
     /// Heap bytes of the graph's arrays (not the BVH's).
     fn heap_bytes(&self) -> usize {
         self.pos.len() * 12
@@ -216,7 +216,7 @@ impl<'s> SurfaceModel<'s> {
     /// edges. Returns the heap bytes that holds (none for crawlers).
     pub fn prepare_drape(&mut self) -> usize {
         if self.ground.is_none() && !self.body.crawl {
-            let mesh = SurfaceMesh::new(self.scene);
+            let mesh = SurfaceMesh::new(&self.scene);
             self.ground = Some(ground::Ground::new(self, &mesh));
         }
         self.ground.as_ref().map_or(0, ground::Ground::heap_bytes)
@@ -246,7 +246,7 @@ impl<'s> SurfaceModel<'s> {
 
     /// The BVH of the scene's triangles the moves are tested against.
     #[must_use]
-    pub fn bvh(&self) -> &TriangleBvh<'s> {
+    pub fn bvh(&self) -> &TriangleBvh {
         &self.bvh
     }
 

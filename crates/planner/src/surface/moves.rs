@@ -29,7 +29,7 @@ pub(super) const MOVE_FREE: u8 = 1;
 /// The move is blocked.
 pub(super) const MOVE_BLOCKED: u8 = 2;
 
-impl SurfaceModel<'_> {
+impl SurfaceModel {
     /// Whether a crawler's marker segment `a..b` crosses a triangle.
     pub(super) fn crosses(&self, a: Vec3, b: Vec3) -> bool {
         let (da, db) = (a.as_dvec3(), b.as_dvec3());

@@ -34,7 +34,7 @@ pub(super) type EdgeNodes = HashMap<(u32, u32), (u32, u32)>;
 pub(super) struct LinkInput<'a> {
     pub(super) scene: &'a Scene,
     pub(super) mesh: &'a SurfaceMesh,
-    pub(super) bvh: &'a TriangleBvh<'a>,
+    pub(super) bvh: &'a TriangleBvh,
     pub(super) allowed: &'a [bool],
     pub(super) body: &'a Body,
     pub(super) vnode: &'a [u32],

@@ -20,7 +20,7 @@ pub(super) struct Way {
     pub(super) face: u32,
 }
 
-impl SurfaceModel<'_> {
+impl SurfaceModel {
     /// The faces a waypoint lies on.
     pub(super) fn way_faces<'a>(&'a self, w: &'a Way) -> &'a [u32] {
         if w.node == NONE {

@@ -7,7 +7,7 @@ use super::SurfaceModel;
 use crate::collide::closest_on_triangle;
 use crate::outcome::Reason;
 
-impl SurfaceModel<'_> {
+impl SurfaceModel {
     /// [`SurfaceModel::attach`]'s point: where the graph puts an end
     /// given at `p`, `None` where it puts none.
     pub(crate) fn attach_point(&self, p: Vec3, snap: f32) -> Option<Vec3> {

@@ -8,7 +8,7 @@ use super::{NONE, SurfaceModel, SurfaceOptions};
 use crate::outcome::Status;
 use crate::search::{self, Arrival, BinaryOpen, Limits, Space, Step};
 
-impl SurfaceModel<'_> {
+impl SurfaceModel {
     /// Lazy A* over the graph from `s` on face `sf` to `g` on `gf` (the
     /// search core with arrivals: a move is tested when it pops, and a
     /// failed move reopens its target from its closed neighbours).
@@ -81,8 +81,8 @@ pub(super) struct Searched {
 /// (the nearest eight when none is that near; shortening straightens what
 /// this costs). A node's label is the face of the move into it (`NONE`
 /// for a link).
-pub(super) struct Walk<'m, 's> {
-    pub(super) model: &'m SurfaceModel<'s>,
+pub(super) struct Walk<'m> {
+    pub(super) model: &'m SurfaceModel,
     pub(super) s: Vec3,
     pub(super) sf: u32,
     pub(super) g: Vec3,
@@ -98,8 +98,8 @@ pub(super) struct Walk<'m, 's> {
     pub(super) tests: usize,
 }
 
-impl<'m, 's> Walk<'m, 's> {
-    pub(super) fn new(model: &'m SurfaceModel<'s>, s: Vec3, sf: u32, g: Vec3, gf: u32) -> Self {
+impl<'m> Walk<'m> {
+    pub(super) fn new(model: &'m SurfaceModel, s: Vec3, sf: u32, g: Vec3, gf: u32) -> Self {
         let near = |p: Vec3, f: u32| -> Vec<u32> {
             let nodes = model.face_nodes.get(f as usize);
             let r = 3.0 * model.stats.spacing;
@@ -151,7 +151,7 @@ impl<'m, 's> Walk<'m, 's> {
     }
 }
 
-impl Space for Walk<'_, '_> {
+impl Space for Walk<'_> {
     type Node = u32;
     type Label = u32;
     type Cost = f32;

@@ -4,8 +4,9 @@
 #![allow(dead_code, reason = "each test file uses a part of the helpers")]
 #![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
-use glam::DVec3;
+use glam::{DVec3, Vec3};
 use octree_core::{Scene, SceneBuilder, UpAxis};
+use planner::{Character, PlanOptions, Role};
 
 /// A horizontal quad over `x0..x1`, `z0..z1` at height `y`, facing up,
 /// split into `n` by `n` squares (two triangles each).
@@ -40,4 +41,43 @@ pub fn trunk(n: usize) -> Scene {
     )
     .unwrap();
     b.build().unwrap()
+}
+
+/// Two floors (x < 0 and x > 0) cut apart by a 3 m wall along x = 0 whose
+/// 2 m doorway at z = 0 a door fills, and a crate in a far corner.
+pub fn door_room() -> Scene {
+    let mut b = SceneBuilder::new("room", UpAxis::Y);
+    let boxes = [
+        ("floor-west", [-10.0, -0.2, -5.0], [0.0, 0.0, 5.0]),
+        ("floor-east", [0.0, -0.2, -5.0], [10.0, 0.0, 5.0]),
+        ("wall-south", [-0.1, 0.0, -5.0], [0.1, 3.0, -1.0]),
+        ("wall-north", [-0.1, 0.0, 1.0], [0.1, 3.0, 5.0]),
+        ("door", [-0.1, 0.0, -1.0], [0.1, 3.0, 1.0]),
+        ("crate", [7.0, 0.0, 3.0], [8.0, 1.0, 4.0]),
+    ];
+    for (name, lo, hi) in boxes {
+        b.add_box(name, DVec3::from(lo), DVec3::from(hi)).unwrap();
+    }
+    b.build().unwrap()
+}
+
+/// A walker that fits the door room's doorway.
+pub fn room_walker() -> Character {
+    let mut c = Character::new("walker", Role::Walk, Vec3::new(0.5, 1.6, 0.5));
+    c.max_step = 0.3;
+    c.max_slope_rad = 30f32.to_radians();
+    c
+}
+
+/// A flyer that fits the door room's doorway.
+pub fn room_flyer() -> Character {
+    Character::new("flyer", Role::Fly, Vec3::splat(0.5))
+}
+
+/// Options that answer `unreachable` instead of a partial path.
+pub fn no_partial() -> PlanOptions {
+    let mut options = PlanOptions::default();
+    options.surface.partial = false;
+    options.flight.partial = false;
+    options
 }

@@ -72,9 +72,9 @@ fn ms_since(clock: Instant) -> f64 {
 }
 
 /// A character's structures and its name.
-struct Model<'s> {
+struct Model {
     name: String,
-    model: session::CharacterModel<'s>,
+    model: session::CharacterModel,
 }
 
 /// How serving one scene ended.
@@ -165,8 +165,9 @@ impl Thread<'_> {
     /// Runs jobs against `scene` until another scene loads or the UI is
     /// gone.
     fn serve(&mut self, scene: &Loaded) -> Served {
-        let (scene, up) = (&*scene.0, scene.1);
-        let mut model: Option<Model<'_>> = None;
+        let (shared, up) = (&scene.0, scene.1);
+        let scene = &**shared;
+        let mut model: Option<Model> = None;
         loop {
             let Some(job) = self.next() else {
                 return Served::Quit;
@@ -182,12 +183,12 @@ impl Thread<'_> {
                 Job::Character(character, refine) => {
                     // The old structures go before the new ones are built.
                     drop(model.take());
-                    model = self.build(scene, up, &character, refine);
+                    model = self.build(shared, up, &character, refine);
                 }
                 Job::Boxes(filter, eye) => self.boxes(model.as_ref(), &filter, eye),
                 Job::Contacts => self.contacts(scene),
                 Job::Samples(agent_size) => self.samples(scene, agent_size),
-                Job::Navmesh(character) => self.navmesh(scene, &character, model.as_ref()),
+                Job::Navmesh(character) => self.navmesh(shared, &character, model.as_ref()),
                 Job::Plan {
                     start,
                     goal,
@@ -275,13 +276,13 @@ impl Thread<'_> {
         Some((scene, up))
     }
 
-    fn build<'s>(
+    fn build(
         &self,
-        scene: &'s Scene,
+        scene: &Arc<Scene>,
         up: UpAxis,
         character: &Character,
         refine: u8,
-    ) -> Option<Model<'s>> {
+    ) -> Option<Model> {
         (self.send)(Report::Started(Stage::Build(character.name.clone())));
         let built =
             session::build_character(scene, up, character, refine, &self.pool, &self.limits);
@@ -311,7 +312,7 @@ impl Thread<'_> {
         }
     }
 
-    fn boxes(&self, model: Option<&Model<'_>>, filter: &BoxFilter, eye: Option<glam::Vec3>) {
+    fn boxes(&self, model: Option<&Model>, filter: &BoxFilter, eye: Option<glam::Vec3>) {
         if let Some(m) = model {
             (self.send)(Report::Started(Stage::Boxes));
             (self.send)(Report::Boxes(draw_data::select_boxes(
@@ -355,7 +356,7 @@ impl Thread<'_> {
         );
     }
 
-    fn navmesh(&self, scene: &Scene, walker: &Character, model: Option<&Model<'_>>) {
+    fn navmesh(&self, scene: &Arc<Scene>, walker: &Character, model: Option<&Model>) {
         (self.send)(Report::Started(Stage::Navmesh));
         let clock = Instant::now();
         if walker.role == planner::Role::Crawl {
@@ -398,11 +399,11 @@ impl Thread<'_> {
     /// built for it, else one built here.
     fn crawl_mesh(
         &self,
-        scene: &Scene,
+        scene: &Arc<Scene>,
         crawler: &Character,
-        model: Option<&Model<'_>>,
+        model: Option<&Model>,
     ) -> Result<Option<planner::surface::CrawlMesh>, String> {
-        let mesh = |p: &planner::Planner<'_>| {
+        let mesh = |p: &planner::Planner| {
             p.surface_model()
                 .and_then(|m| self.pool.install(|| m.build_crawl_mesh()))
         };
@@ -420,7 +421,7 @@ impl Thread<'_> {
         Ok(mesh(&built.planner))
     }
 
-    fn plan(&self, model: Option<&Model<'_>>, start: DVec3, goal: DVec3, options: &PlanOptions) {
+    fn plan(&self, model: Option<&Model>, start: DVec3, goal: DVec3, options: &PlanOptions) {
         let Some(m) = model else {
             (self.send)(Report::Failed {
                 stage: Stage::Plan(None),

@@ -7,6 +7,7 @@
 mod common;
 mod oracles;
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use egui_kittest::Harness;
@@ -362,9 +363,7 @@ fn ui_edits_forbidden_objects_and_opens_files() {
     // Drop another file on the window.
     let dropped = dir.join("dropped.obj");
     std::fs::copy(dir.join("tiny.obj"), &dropped).unwrap();
-    h.input_mut()
-        .dropped_files
-        .push(std::sync::Arc::new(Dropped(dropped)));
+    h.input_mut().dropped_files.push(Arc::new(Dropped(dropped)));
     settle(&mut h);
     let scene = h.state().session.scene.as_ref().expect("a scene");
     assert!(scene.name.ends_with("dropped.obj"), "{}", scene.name);
@@ -571,7 +570,7 @@ fn ui_removes_an_object_from_the_scene_and_plans_again() {
         .edited(&[octree_core::SceneEdit::Remove("wall-left".into())])
         .unwrap();
     let character = h.state().character().unwrap().clone();
-    let expected = with_library_model_on(&edited, &character, |_, model| {
+    let expected = with_library_model_on(edited, &character, |_, model| {
         model
             .plan(
                 start.unwrap(),

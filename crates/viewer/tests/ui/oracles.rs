@@ -2,26 +2,28 @@
 //! and camera rays written out from the camera's parameters (not the
 //! viewer's ray code).
 
+use std::sync::Arc;
 use viewer::app::ViewerApp;
 
 /// Runs `f` on the demo scene and the character built by the library, as
 /// the viewer's worker and `planner plan` build it.
 pub fn with_library_model<R>(
     character: &planner::Character,
-    f: impl FnOnce(&octree_core::Scene, &viewer::session::CharacterModel<'_>) -> R,
+    f: impl FnOnce(&octree_core::Scene, &viewer::session::CharacterModel) -> R,
 ) -> R {
-    with_library_model_on(&viewer::demo::demo_scene(), character, f)
+    with_library_model_on(viewer::demo::demo_scene(), character, f)
 }
 
 /// [`with_library_model`] on `scene`.
 pub fn with_library_model_on<R>(
-    scene: &octree_core::Scene,
+    scene: octree_core::Scene,
     character: &planner::Character,
-    f: impl FnOnce(&octree_core::Scene, &viewer::session::CharacterModel<'_>) -> R,
+    f: impl FnOnce(&octree_core::Scene, &viewer::session::CharacterModel) -> R,
 ) -> R {
     let pool = planner::octree_build::pool(None).expect("a thread pool");
+    let scene = Arc::new(scene);
     let model = viewer::session::build_character(
-        scene,
+        &scene,
         octree_core::UpAxis::Y,
         character,
         planner::flight::DEFAULT_REFINE,
@@ -29,7 +31,7 @@ pub fn with_library_model_on<R>(
         &octree_core::BuildLimits::default(),
     )
     .expect("the character builds");
-    f(scene, &model)
+    f(&scene, &model)
 }
 
 /// What the planner itself gives on the demo scene from S to T: leaves of

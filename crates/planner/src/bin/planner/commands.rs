@@ -2,6 +2,7 @@
 //! print the answer as JSON or text.
 
 use std::path::Path;
+use std::sync::Arc;
 use std::time::Instant;
 
 use octree_core::{BuildLimits, LoadOptions, Marking, OccupancyParams, Resolution, Scene};
@@ -107,7 +108,7 @@ fn build_request(args: &BuildArgs) -> Result<BuildRequest, CliError> {
 pub(crate) fn build(args: &BuildArgs) -> Result<(), CliError> {
     let limits = limits(args.memory_budget)?;
     let up: UpAxis = args.up.into();
-    let loaded = octree_core::load(&args.scene, &LoadOptions::up(up))?;
+    let loaded = Arc::new(octree_core::load(&args.scene, &LoadOptions::up(up))?);
     let request = build_request(args)?;
     // A walker's or a crawler's navigation mesh, checked before the
     // octree's build.
@@ -181,7 +182,7 @@ pub(crate) fn build(args: &BuildArgs) -> Result<(), CliError> {
 /// `build --navmesh` for a crawler: its mesh built over the octree saved
 /// at `path` and written into that file.
 fn crawl_mesh_into(
-    loaded: &Scene,
+    loaded: &Arc<Scene>,
     character: &Character,
     args: &BuildArgs,
     path: &Path,
@@ -189,7 +190,7 @@ fn crawl_mesh_into(
 ) -> Result<NavmeshReport, CliError> {
     let pool = planner::octree_build::pool(args.threads)?;
     let mut planner = Planner::new(
-        loaded,
+        Arc::clone(loaded),
         args.up.into(),
         character,
         args.refine,
@@ -347,7 +348,7 @@ fn character_named(profiles: &Path, name: &str) -> Result<Character, CliError> {
 
 /// A loaded (and edited) scene and character for `plan` and `batch`.
 struct Session {
-    scene: Scene,
+    scene: Arc<Scene>,
     character: Character,
     load_ms: f64,
     /// Edits applied, and the milliseconds they took.
@@ -381,7 +382,7 @@ impl Session {
         }
         let pool = planner::octree_build::pool(args.threads)?;
         Ok(Self {
-            scene,
+            scene: Arc::new(scene),
             character,
             load_ms,
             edits,
@@ -391,11 +392,11 @@ impl Session {
         })
     }
 
-    fn planner(&self, args: &PlanArgs) -> Result<Planner<'_>, CliError> {
+    fn planner(&self, args: &PlanArgs) -> Result<Planner, CliError> {
         let show = !args.json || args.progress;
         let mut planner = with_progress(show, "building the octree", || {
             Planner::new(
-                &self.scene,
+                Arc::clone(&self.scene),
                 args.up.into(),
                 &self.character,
                 args.refine,

@@ -90,7 +90,7 @@ fn area2(poly: &[DVec2]) -> f64 {
 /// it, seen along its normal (a segment where that is a sliver), and
 /// `cuts` (contacts on `f`).
 fn constraints(model: &SurfaceModel, f: u32, frame: &Frame, tol: f64) -> Vec<(u32, Outline)> {
-    let scene = model.scene;
+    let scene = &*model.scene;
     let tri = scene.triangle(f as usize).map(Vec3::as_dvec3);
     let tri2 = tri.map(|p| frame.to_2d(p));
     let height = f64::from(model.body.heights[2]);

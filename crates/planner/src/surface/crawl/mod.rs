@@ -122,7 +122,7 @@ impl Laid {
 /// segments where they meet (a coplanar overlap's outline).
 type Meeting = (u32, u32, Vec<[Vec3; 2]>);
 
-impl SurfaceModel<'_> {
+impl SurfaceModel {
     /// Builds a crawler's navigation mesh (`None` for walkers): the
     /// faces' cells in parallel, then their portals.
     #[must_use]
@@ -131,7 +131,7 @@ impl SurfaceModel<'_> {
             return None;
         }
         let clock = Instant::now();
-        let mesh = SurfaceMesh::new(self.scene);
+        let mesh = SurfaceMesh::new(&self.scene);
         let contacts = self.crawl_contacts(&mesh);
         let mut cuts: Vec<Vec<[Vec3; 2]>> = vec![Vec::new(); self.scene.triangles().len()];
         for (a, b, segs) in &contacts {
@@ -160,7 +160,7 @@ impl SurfaceModel<'_> {
     /// The contacts of the intersection pass between faces the crawler
     /// may use.
     fn crawl_contacts(&self, mesh: &SurfaceMesh) -> Vec<Meeting> {
-        let scene = self.scene;
+        let scene = &*self.scene;
         contacts_between_groups(scene, &self.tree, &mesh.contact_groups(scene), self.eps)
             .into_iter()
             .filter(|c| self.allowed[c.a as usize] && self.allowed[c.b as usize])
@@ -200,7 +200,7 @@ impl SurfaceModel<'_> {
         (faces, laid): (&[FaceCells], &Laid),
         pairs: &mut Vec<Pair>,
     ) {
-        let scene = self.scene;
+        let scene = &*self.scene;
         let triangle = |t: u32| scene.triangle(t as usize);
         let side = |f: usize| Side {
             cells: &faces[f],

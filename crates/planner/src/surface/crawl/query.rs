@@ -155,7 +155,7 @@ impl Space for Cells<'_> {
     }
 }
 
-impl SurfaceModel<'_> {
+impl SurfaceModel {
     /// A crawler's path on `mesh` from `start` to `goal` (local frame),
     /// each end put on the surface as [`SurfaceModel::plan`] does; `None`
     /// when the mesh cannot answer (an end off its cells, ends in

@@ -159,7 +159,7 @@ impl CrawlMesh {
     }
 }
 
-impl SurfaceModel<'_> {
+impl SurfaceModel {
     /// The body figures a crawler's mesh depends on (see
     /// [`RawCrawlMesh::body`]).
     fn crawl_key(&self) -> [f32; 5] {
