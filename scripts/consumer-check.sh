@@ -43,7 +43,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     ] {
         let scene = planner::load(format!("{assets}/scenes/{file}"), &Default::default())?;
         let character = profiles.get(name).ok_or("no such character")?;
-        let planner = Planner::builder(&scene, character).build()?;
+        let planner = Planner::builder(scene, character).build()?;
         let path = planner.plan_between(&from.parse()?, &to.parse()?, &PlanOptions::default())?;
         let length = path.length.unwrap_or(0.0);
         println!("{name} ({:?}): {} {from} -> {to}, {length:.2} m", character.role, path.status.as_str());

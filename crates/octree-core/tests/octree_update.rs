@@ -191,3 +191,32 @@ fn an_edit_that_moves_the_bounds_is_built_afresh() {
     assert_eq!(update, None);
     assert!(updated == LinearOctree::build_occupancy(&moved, &sampled).unwrap());
 }
+
+#[test]
+fn an_update_keeps_to_the_memory_budget_and_stops_when_cancelled() {
+    let mut rng = Rng(11);
+    let scene = yard(&mut rng, 4);
+    let tree = LinearOctree::build_occupancy(&scene, &params()).unwrap();
+    let moved = scene.edited(&[SceneEdit::Remove("crate0".into())]).unwrap();
+    let tight = BuildLimits {
+        memory_budget: 1 << 10,
+        cancel: None,
+    };
+    let over = tree.update_occupancy((&scene, &moved), &params(), &tight);
+    assert!(
+        matches!(over, Err(octree_core::OctreeError::OverBudget { .. })),
+        "{:?}",
+        over.map(|r| r.1)
+    );
+    let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let cancelled = BuildLimits {
+        cancel: Some(flag),
+        ..BuildLimits::default()
+    };
+    let stopped = tree.update_occupancy((&scene, &moved), &params(), &cancelled);
+    assert!(
+        matches!(stopped, Err(octree_core::OctreeError::Cancelled)),
+        "{:?}",
+        stopped.map(|r| r.1)
+    );
+}

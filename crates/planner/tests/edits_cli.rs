@@ -2,7 +2,9 @@
 //! FILE.toml`): a door closing the only way between two halves of a room
 //! makes a walk `unreachable`; removing it makes it `found`; adding it
 //! back, from its own file, makes it `unreachable` again. Bad edits are
-//! one-line errors naming the file, the entry and the key.
+//! one-line errors naming the file, the entry and the key. A saved octree
+//! of the loaded scene is read and updated to the edited one: the same
+//! answers as a fresh build.
 
 #![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
@@ -70,7 +72,8 @@ fn files(dir: &Path) -> (String, String) {
     let profiles = dir.join("characters.toml");
     std::fs::write(
         &profiles,
-        "[characters.walker]\nrole = \"walk\"\nsize = [0.5, 1.6, 0.5]\nmax_slope_deg = 30\nmax_step = 0.3\n",
+        "[characters.walker]\nrole = \"walk\"\nsize = [0.5, 1.6, 0.5]\nmax_slope_deg = 30\nmax_step = 0.3\n\
+         [characters.flyer]\nrole = \"fly\"\nsize = [0.5, 0.5, 0.5]\n",
     )
     .unwrap();
     (
@@ -79,13 +82,18 @@ fn files(dir: &Path) -> (String, String) {
     )
 }
 
-/// `plan` across the wall with `extra` arguments.
+/// The walker's `plan` across the wall with `extra` arguments.
 fn walk(scene: &str, profiles: &str, extra: &[&str]) -> Value {
+    plan("walker", scene, profiles, extra)
+}
+
+/// `who`'s `plan` across the wall with `extra` arguments.
+fn plan(who: &str, scene: &str, profiles: &str, extra: &[&str]) -> Value {
     let mut args = vec![
         "plan",
         scene,
         "--character",
-        "walker",
+        who,
         "--profiles",
         profiles,
         "--from",
@@ -225,11 +233,54 @@ fn bad_edits_are_one_error_line_naming_the_entry_and_key() {
     assert!(run(&typo, &[]).contains("rotate"));
     let missing = dir.path().join("none.toml").display().to_string();
     assert!(run(&missing, &[]).contains("none.toml: cannot read"));
-    // A saved octree is of the unedited scene.
-    let octree = dir.path().join("room.oct").display().to_string();
-    let line = run(&unknown, &["--octree", &octree]);
-    assert!(
-        line.contains("--octree") || line.contains("--edits"),
-        "{line}"
+}
+
+#[test]
+fn a_saved_octree_of_the_loaded_scene_is_updated_to_the_edited_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let (scene, profiles) = files(dir.path());
+    // The door slides into the wall beside it: the bounds stay.
+    let slide = edits(
+        dir.path(),
+        "slide.toml",
+        "[[edit]]\nmove = \"door\"\ntranslation = [0.0, 0.0, 3.0]\n",
     );
+    let octree = dir.path().join("room.oct").display().to_string();
+    let answer = |v: &Value| {
+        (
+            v["status"].clone(),
+            v["length"].clone(),
+            v["waypoints"].clone(),
+        )
+    };
+    for who in ["flyer", "walker"] {
+        let fresh = plan(who, &scene, &profiles, &["--edits", &slide]);
+        assert_eq!(fresh["status"], "found", "{who}: {fresh}");
+        assert_eq!(fresh["setup"]["cache"], "built");
+        // Written for the loaded scene, then read back: either way the
+        // answer is the fresh build's.
+        for (run, read) in [("first", false), ("second", true)] {
+            let saved = plan(
+                who,
+                &scene,
+                &profiles,
+                &["--edits", &slide, "--octree", &octree],
+            );
+            assert_eq!(answer(&saved), answer(&fresh), "{who}, {run} run");
+            assert_eq!(saved["edits"], 1);
+            assert_eq!(
+                saved["setup"]["store_read_ms"].is_number(),
+                read,
+                "{who}: {saved}"
+            );
+            if who == "flyer" {
+                assert_eq!(saved["setup"]["cache"], "updated", "{saved}");
+                assert!(saved["setup"]["updated_buckets"].as_u64().unwrap() >= 1);
+            } else {
+                // Walkers' structures are built afresh for the edited scene.
+                assert_eq!(saved["setup"]["cache"], "built", "{saved}");
+            }
+        }
+        std::fs::remove_file(&octree).unwrap();
+    }
 }

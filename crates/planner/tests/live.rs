@@ -3,7 +3,8 @@
 //! version is seen only once published, and a stale one is refused; and
 //! queries from two threads while another thread opens and closes the
 //! door each give the answer of a planner built from scratch over the
-//! scene of the version they ran on.
+//! scene of the version they ran on; an update stops on the build's
+//! cancel flag.
 
 #![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
@@ -233,4 +234,28 @@ fn live_planners_and_their_versions_go_between_threads() {
     shared::<LivePlanner>();
     shared::<Version>();
     shared::<Arc<Version>>();
+}
+
+#[test]
+fn an_update_stops_on_the_cancel_flag_and_keeps_the_current_version() {
+    let flag = Arc::new(AtomicBool::new(false));
+    let limits = octree_core::BuildLimits {
+        cancel: Some(Arc::clone(&flag)),
+        ..octree_core::BuildLimits::default()
+    };
+    let flyer = scenes::room_flyer();
+    let builder = Planner::builder(scenes::door_room(), &flyer)
+        .threads(1)
+        .limits(limits);
+    let live = LivePlanner::new(builder).unwrap();
+    flag.store(true, Ordering::Relaxed);
+    let stopped = live.update(&[move_door(3.0)]);
+    assert!(
+        matches!(stopped, Err(UpdateError::Plan(_))),
+        "{:?}",
+        stopped.err()
+    );
+    assert_eq!(live.current().number(), 0);
+    flag.store(false, Ordering::Relaxed);
+    assert_eq!(live.update(&[move_door(3.0)]).unwrap().number(), 1);
 }

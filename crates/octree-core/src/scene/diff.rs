@@ -2,6 +2,8 @@
 //! objects that one has and the other has not, or has elsewhere. The
 //! octrees' local updates voxelise again only where those reach.
 
+use std::collections::HashMap;
+
 use super::Scene;
 
 /// The triangles of the objects that differ between two scenes with the
@@ -43,21 +45,25 @@ impl Scene {
             return None;
         }
         let (old_rows, new_rows) = (by_object(self), by_object(new));
+        let old_names: HashMap<&str, usize> = self
+            .objects()
+            .iter()
+            .enumerate()
+            .map(|(i, o)| (o.name.as_str(), i))
+            .collect();
+        let same_corners = |old_row: &[u32], row: &[u32]| {
+            old_row.len() == row.len()
+                && old_row
+                    .iter()
+                    .zip(row)
+                    .all(|(&a, &b)| self.triangle(a as usize) == new.triangle(b as usize))
+        };
         let mut diff = SceneDiff::default();
         let mut matched = vec![false; old_rows.len()];
         for (o, row) in new_rows.iter().enumerate() {
-            let same =
-                self.object_by_name(&new.objects()[o].name)
-                    .filter(|id| {
-                        let old_row = &old_rows[id.index()];
-                        old_row.len() == row.len()
-                            && old_row.iter().zip(row).all(|(&a, &b)| {
-                                self.triangle(a as usize) == new.triangle(b as usize)
-                            })
-                    })
-                    .inspect(|id| matched[id.index()] = true);
-            if same.is_none() {
-                diff.new.extend(row);
+            match old_names.get(new.objects()[o].name.as_str()) {
+                Some(&id) if same_corners(&old_rows[id], row) => matched[id] = true,
+                _ => diff.new.extend(row),
             }
         }
         for (row, _) in old_rows.iter().zip(&matched).filter(|(_, m)| !**m) {

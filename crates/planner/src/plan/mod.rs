@@ -211,6 +211,34 @@ impl Planner {
         Self::assemble(scene.into(), (up, character, refine), source, pool, limits)
     }
 
+    /// The same character's planner over `scene`, an edited version of
+    /// this planner's scene ([`Scene::edited`]), built on `pool` under
+    /// `limits`: a flyer's configuration-space octree is updated from this
+    /// one's where the edited objects reach
+    /// ([`LinearOctree::update_occupancy`], the same octree as a fresh
+    /// build; [`CacheUse::Updated`] in its [`Setup`]), and the rest is
+    /// built as [`Planner::new`] builds it. Landmarks and navigation
+    /// meshes are not attached (see [`LivePlanner`], which keeps a
+    /// builder's settings from version to version).
+    ///
+    /// # Errors
+    /// As [`Planner::new`].
+    pub fn edited(
+        &self,
+        scene: impl Into<Arc<Scene>>,
+        pool: &rayon::ThreadPool,
+        limits: &BuildLimits,
+    ) -> Result<Self, PlanError> {
+        let refine = match self.request {
+            BuildRequest::Flight { refine, .. } => refine,
+            _ => crate::flight::DEFAULT_REFINE,
+        };
+        let settings = (self.up, &self.character, refine);
+        let mut planner = Self::after_edit(self, scene.into(), settings, pool, limits)?;
+        planner.setup.store_read_ms = self.setup.store_read_ms;
+        Ok(planner)
+    }
+
     /// [`Planner::new`] over `scene`, an edited version of `base`'s scene:
     /// the octree is updated from `base`'s where only the edited objects
     /// reach ([`update_tree`]) when it is the same character's, else built.

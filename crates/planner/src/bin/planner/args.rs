@@ -135,9 +135,9 @@ pub(crate) struct PlanArgs {
     pub(crate) octree: Option<PathBuf>,
     /// Scene edits applied in order before the queries (a TOML file of
     /// `[[edit]]` entries: `remove`, `add` or `move` an object by name;
-    /// see the README). The edited scene's structures are built afresh,
-    /// so not with --octree.
-    #[arg(long, conflicts_with = "octree")]
+    /// see the README). With --octree, the saved octree is the loaded
+    /// scene's, and a flyer's is updated from it where the edits reach.
+    #[arg(long)]
     pub(crate) edits: Option<PathBuf>,
     /// Worker threads for the build (default: all cores).
     #[arg(long)]

@@ -348,6 +348,8 @@ fn character_named(profiles: &Path, name: &str) -> Result<Character, CliError> {
 
 /// A loaded (and edited) scene and character for `plan` and `batch`.
 struct Session {
+    /// The scene as loaded, and as edited when there are edits.
+    loaded: Arc<Scene>,
     scene: Arc<Scene>,
     character: Character,
     load_ms: f64,
@@ -370,19 +372,20 @@ impl Session {
         }
         let clock = Instant::now();
         let options = LoadOptions::up(args.up.into());
-        let mut scene = octree_core::load(&args.scene, &options)?;
+        let loaded = Arc::new(octree_core::load(&args.scene, &options)?);
         let load_ms = clock.elapsed().as_secs_f64() * 1e3;
-        let (mut edits, mut update_ms) = (None, None);
+        let (mut scene, mut edits, mut update_ms) = (Arc::clone(&loaded), None, None);
         if let Some(path) = &args.edits {
             let clock = Instant::now();
-            let (edited, count) = planner::edits::apply_edits(&scene, path, &options)?;
-            scene = edited;
+            let (edited, count) = planner::edits::apply_edits(&loaded, path, &options)?;
+            scene = Arc::new(edited);
             edits = Some(count);
             update_ms = Some(clock.elapsed().as_secs_f64() * 1e3);
         }
         let pool = planner::octree_build::pool(args.threads)?;
         Ok(Self {
-            scene: Arc::new(scene),
+            loaded,
+            scene,
             character,
             load_ms,
             edits,
@@ -394,16 +397,27 @@ impl Session {
 
     fn planner(&self, args: &PlanArgs) -> Result<Planner, CliError> {
         let show = !args.json || args.progress;
+        // A saved octree is the loaded scene's: read (or built and
+        // written) for it, then updated to the edited scene.
+        let first = if args.octree.is_some() {
+            &self.loaded
+        } else {
+            &self.scene
+        };
         let mut planner = with_progress(show, "building the octree", || {
-            Planner::new(
-                Arc::clone(&self.scene),
+            let planner = Planner::new(
+                Arc::clone(first),
                 args.up.into(),
                 &self.character,
                 args.refine,
                 args.octree.as_deref(),
                 &self.pool,
                 &self.limits,
-            )
+            )?;
+            if Arc::ptr_eq(first, &self.scene) {
+                return Ok(planner);
+            }
+            planner.edited(Arc::clone(&self.scene), &self.pool, &self.limits)
         })?;
         planner.setup.update_ms = self.update_ms;
         if args.landmarks > 0 {
