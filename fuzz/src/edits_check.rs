@@ -13,6 +13,7 @@ use std::collections::BTreeSet;
 use std::path::Path;
 
 use glam::{DQuat, DVec3, Vec3};
+use octree_core::octree::FreeGraph;
 use octree_core::{
     BuildLimits, LinearOctree, LoadOptions, OccupancyParams, Placement, Scene, SceneBuilder,
     SceneEdit, UpAxis,
@@ -152,7 +153,8 @@ pub fn scene_edits(data: &[u8]) {
 }
 
 /// A flyer's configuration-space octree of `base` updated to `edited`
-/// where the edits reach is the one built from scratch over `edited`.
+/// where the edits reach is the one built from scratch over `edited`, and
+/// so is its free-leaf graph.
 fn check_update(base: &Scene, edited: &Scene) {
     let params = OccupancyParams {
         inflate: Vec3::splat(0.25),
@@ -174,4 +176,16 @@ fn check_update(base: &Scene, edited: &Scene) {
         updated == after,
         "the update differs from the build ({update:?})"
     );
+    // The free-leaf graph updated with it is the one built afresh.
+    let (Some(update), Ok(graph), Ok(fresh)) = (
+        update,
+        FreeGraph::build(&before, &limits),
+        FreeGraph::build(&after, &limits),
+    ) else {
+        return;
+    };
+    let graph = graph
+        .update((&before, &updated), &update.buckets, &limits)
+        .expect("a graph update within the builds' budget");
+    assert!(graph == fresh, "the updated graph differs from the build");
 }

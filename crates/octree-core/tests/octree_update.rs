@@ -2,12 +2,14 @@
 //! (`LinearOctree::update_occupancy`): after every step of seeded random
 //! edit sequences (objects moved, turned, removed and added) on a yard of
 //! boxes and loose triangles, the updated octree is the octree built from
-//! scratch over the edited scene, on one thread and on two; an edit that
-//! moves the scene's bounds is built afresh.
+//! scratch over the edited scene, on one thread and on two, and so is the
+//! free-leaf graph updated with it; an edit that moves the scene's bounds
+//! is built afresh.
 
 #![expect(clippy::unwrap_used, reason = "test helpers fail loudly")]
 
 use glam::{DQuat, DVec3, Vec3};
+use octree_core::octree::FreeGraph;
 use octree_core::{
     BuildLimits, LinearOctree, Marking, OccupancyParams, Placement, Resolution, Scene,
     SceneBuilder, SceneEdit, UpAxis,
@@ -128,6 +130,7 @@ fn updated_octrees_are_the_octrees_built_from_scratch() {
         let mut rng = Rng(seed);
         let mut scene = yard(&mut rng, 10);
         let mut tree = LinearOctree::build_occupancy(&scene, &params()).unwrap();
+        let mut graph = FreeGraph::build(&tree, &limits).unwrap();
         let mut added = 0;
         for step in 0..8 {
             let edits: Vec<SceneEdit> = (0..=(rng.f() * 2.0) as usize)
@@ -150,9 +153,21 @@ fn updated_octrees_are_the_octrees_built_from_scratch() {
             assert!(on_two == full, "seed {seed} step {step}, two threads");
             assert_eq!(update, again);
             let update = update.unwrap_or_else(|| panic!("seed {seed} step {step}: rebuilt"));
-            assert!(update.buckets > 0 && update.triangles > 0, "{update:?}");
-            local += usize::from(update.buckets < 512);
-            (scene, tree) = (edited, on_one);
+            assert!(
+                !update.buckets.is_empty() && update.triangles > 0,
+                "{update:?}"
+            );
+            local += usize::from(update.buckets.len() < 512);
+            // The free-leaf graph follows: the graph built afresh.
+            let updated = graph
+                .update((&tree, &on_one), &update.buckets, &limits)
+                .unwrap();
+            let fresh = FreeGraph::build(&full, &limits).unwrap();
+            assert!(
+                updated == fresh,
+                "seed {seed} step {step}: the graph differs"
+            );
+            (scene, tree, graph) = (edited, on_one, updated);
         }
     }
     // Most edits touch a few of the 512 buckets.
@@ -176,7 +191,7 @@ fn an_edit_that_moves_the_bounds_is_built_afresh() {
         .update_occupancy((&scene, &scene), &params(), &limits)
         .unwrap();
     assert!(same == tree);
-    assert_eq!(update.map(|u| u.buckets), Some(0));
+    assert_eq!(update.map(|u| u.buckets.len()), Some(0));
     // The paper's sampling is built afresh.
     let sampled = OccupancyParams {
         marking: Marking::PaperSamples { spacing: None },

@@ -10,6 +10,8 @@
 //! for a 1 m flyer), not a city at a bird's resolution: the build refuses
 //! a graph whose [`FreeGraph::estimate_bytes`] exceeds its budget.
 
+use std::ops::Range;
+
 use glam::{U64Vec3, UVec3};
 use rayon::prelude::*;
 
@@ -125,6 +127,155 @@ impl FreeGraph {
         })
     }
 
+    /// The graph of `new`, made from this one (the graph of `old`), where
+    /// `new` and `old` have the same root and depth and differ only inside
+    /// the cells `dirty` (the buckets that
+    /// [`LinearOctree::update_occupancy`] voxelised again): the free
+    /// leaves of either tree that overlap those cells are dropped and
+    /// added again, the rows of the leaves next to them are found again
+    /// in `new`, and every other row is kept with its leaves renumbered.
+    /// The same graph as [`FreeGraph::build`] over `new`.
+    ///
+    /// # Errors
+    /// As [`FreeGraph::build`].
+    pub fn update(
+        &self,
+        (old, new): (&LinearOctree, &LinearOctree),
+        dirty: &[MortonKey],
+        limits: &BuildLimits,
+    ) -> Result<Self, OctreeError> {
+        let region = region_of(old, new, dirty);
+        let mut removed = vec![false; self.keys.len()];
+        for range in &region {
+            for key in free_leaves_between(old, range.clone()) {
+                if let Some(i) = self.index_of(key) {
+                    removed[i as usize] = true;
+                }
+            }
+        }
+        let mut added: Vec<MortonKey> = region
+            .iter()
+            .flat_map(|r| free_leaves_between(new, r.clone()))
+            .collect();
+        added.sort_unstable_by_key(|k| k.raw());
+        let n = self.keys.len() - removed.iter().filter(|&&r| r).count() + added.len();
+        let estimate = Self::estimate_bytes(n);
+        limits.check_memory("free-leaf graph", estimate)?;
+        let too_many = || OctreeError::OverBudget {
+            what: "free-leaf graph (more than 2^32 leaves or links)".to_owned(),
+            estimate,
+            limit: limits.memory_budget,
+        };
+        u32::try_from(n).map_err(|_| too_many())?;
+        limits.check_cancel()?;
+        let merged = self.merged_keys(&removed, &added);
+        let fresh = self.fresh_rows(new, &merged, &removed, &added);
+        limits.check_cancel()?;
+        let (rows, targets) = self.rows_after(new, &merged, &fresh);
+        u32::try_from(targets.len()).map_err(|_| too_many())?;
+        let cells = merged.keys.iter().map(|&k| Cell::of(k)).collect();
+        Ok(Self {
+            keys: merged.keys,
+            cells,
+            rows,
+            targets,
+            gray_count: new.gray_count(),
+            depth: new.depth(),
+        })
+    }
+
+    /// The leaves after an update by raw key: the kept ones (not
+    /// `removed`) and the `added` ones (sorted by raw key) merged.
+    fn merged_keys(&self, removed: &[bool], added: &[MortonKey]) -> Merged {
+        let n = self.keys.len() - removed.iter().filter(|&&r| r).count() + added.len();
+        let mut keys = Vec::with_capacity(n);
+        let mut is_added = Vec::with_capacity(n);
+        let mut old_to_new = vec![u32::MAX; self.keys.len()];
+        let mut next_added = added.iter().peekable();
+        for (i, key) in self.keys.iter().enumerate() {
+            while let Some(a) = next_added.next_if(|a| a.raw() < key.raw()) {
+                keys.push(*a);
+                is_added.push(true);
+            }
+            if !removed[i] {
+                old_to_new[i] = keys.len() as u32;
+                keys.push(*key);
+                is_added.push(false);
+            }
+        }
+        for a in next_added {
+            keys.push(*a);
+            is_added.push(true);
+        }
+        Merged {
+            keys,
+            is_added,
+            old_to_new,
+        }
+    }
+
+    /// Which leaves' rows are found again in `new`: the added ones, and
+    /// the kept ones next to a removed or an added one.
+    fn fresh_rows(
+        &self,
+        new: &LinearOctree,
+        merged: &Merged,
+        removed: &[bool],
+        added: &[MortonKey],
+    ) -> Vec<bool> {
+        let mut fresh = merged.is_added.clone();
+        for (i, _) in removed.iter().enumerate().filter(|(_, r)| **r) {
+            for &j in self.neighbors(i as u32) {
+                if let Some(&to) = merged
+                    .old_to_new
+                    .get(j as usize)
+                    .filter(|&&t| t != u32::MAX)
+                {
+                    fresh[to as usize] = true;
+                }
+            }
+        }
+        let mut near = Vec::new();
+        for &a in added {
+            new.free_neighbors_into(a, super::Adjacency::Face, &mut near);
+            for leaf in &near {
+                if let Some(j) = merged.index_of(leaf.key) {
+                    fresh[j as usize] = true;
+                }
+            }
+        }
+        fresh
+    }
+
+    /// The rows after an update: the `fresh` ones found in `new`, the
+    /// others this graph's, renumbered (the same keys, so the same order).
+    fn rows_after(
+        &self,
+        new: &LinearOctree,
+        merged: &Merged,
+        fresh: &[bool],
+    ) -> (Vec<u32>, Vec<u32>) {
+        let mut rows = Vec::with_capacity(merged.keys.len() + 1);
+        let mut targets = Vec::with_capacity(self.targets.len());
+        let mut near = Vec::new();
+        let mut old = 0usize;
+        for (i, key) in merged.keys.iter().enumerate() {
+            rows.push(targets.len() as u32);
+            if fresh[i] {
+                new.free_neighbors_into(*key, super::Adjacency::Face, &mut near);
+                targets.extend(near.iter().filter_map(|l| merged.index_of(l.key)));
+            } else {
+                while merged.old_to_new[old] != i as u32 {
+                    old += 1;
+                }
+                let row = self.neighbors(old as u32);
+                targets.extend(row.iter().map(|&j| merged.old_to_new[j as usize]));
+            }
+        }
+        rows.push(targets.len() as u32);
+        (rows, targets)
+    }
+
     /// Number of free leaves.
     #[must_use]
     pub fn len(&self) -> usize {
@@ -227,6 +378,73 @@ impl FreeGraph {
     pub(crate) fn holds(&self, i: u32, deep: U64Vec3) -> bool {
         self.cells[i as usize].holds(deep)
     }
+}
+
+/// The leaves of an updated graph ([`FreeGraph::update`]).
+struct Merged {
+    /// By raw key.
+    keys: Vec<MortonKey>,
+    /// Whether each was added (else kept).
+    is_added: Vec<bool>,
+    /// The new index of each old leaf, `u32::MAX` for one removed.
+    old_to_new: Vec<u32>,
+}
+
+impl Merged {
+    fn index_of(&self, key: MortonKey) -> Option<u32> {
+        self.keys
+            .binary_search_by_key(&key.raw(), |k| k.raw())
+            .ok()
+            .map(|i| i as u32)
+    }
+}
+
+/// The deepest-level curve ranges, ascending and disjoint, that hold the
+/// cells `dirty` and every free leaf of `old` or `new` that overlaps one
+/// of them: every leaf of either tree lies inside them or outside.
+fn region_of(old: &LinearOctree, new: &LinearOctree, dirty: &[MortonKey]) -> Vec<Range<u64>> {
+    let mut ranges: Vec<Range<u64>> = Vec::with_capacity(dirty.len());
+    for &d in dirty {
+        let mut range = d.curve_range();
+        for tree in [old, new] {
+            let outer = tree.leaf_at_curve(range.start).key;
+            if outer.contains(d) {
+                let r = outer.curve_range();
+                range = range.start.min(r.start)..range.end.max(r.end);
+            }
+        }
+        ranges.push(range);
+    }
+    ranges.sort_unstable_by_key(|r| r.start);
+    let mut merged: Vec<Range<u64>> = Vec::with_capacity(ranges.len());
+    for r in ranges {
+        match merged.last_mut() {
+            Some(last) if r.start <= last.end => last.end = last.end.max(r.end),
+            _ => merged.push(r),
+        }
+    }
+    merged
+}
+
+/// The free leaves of `tree` inside `range` (whose ends no leaf of
+/// `tree` straddles), in curve order.
+fn free_leaves_between(tree: &LinearOctree, range: Range<u64>) -> Vec<MortonKey> {
+    let mut out = Vec::new();
+    let mut at = range.start;
+    for key in tree.gray.keys_from(range.start).1 {
+        let r = key.curve_range();
+        if r.start >= range.end {
+            break;
+        }
+        if r.start > at {
+            fill_gap(at, r.start, |k| out.push(k));
+        }
+        at = at.max(r.end);
+    }
+    if at < range.end {
+        fill_gap(at, range.end, |k| out.push(k));
+    }
+    out
 }
 
 /// Each pair of face-adjacent free leaves once, found from the leaf on

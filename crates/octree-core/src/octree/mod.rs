@@ -114,10 +114,13 @@ impl Leaf {
 
 /// What a local update of an octree did (see
 /// [`LinearOctree::update_occupancy`]).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct OctreeUpdate {
-    /// Buckets of 64^3 finest cells built again.
-    pub buckets: usize,
+    /// The buckets of 64^3 finest cells built again (the cells six levels
+    /// above the finest, or the root in a shallower tree), in curve order:
+    /// the octree differs from the one it was updated from only inside
+    /// them ([`FreeGraph::update`](graph::FreeGraph::update) takes them).
+    pub buckets: Vec<MortonKey>,
     /// Triangles that differ between the two scenes (both counted).
     pub triangles: usize,
 }

@@ -248,7 +248,7 @@ impl LinearOctree {
             return rebuild();
         };
         let parallel = crate::parallel::take(new.triangles().len() >= params.parallel_threshold);
-        let (index, mask, buckets) = update_voxel_words(
+        let ((index, mask), buckets) = update_voxel_words(
             blocks.parts(),
             (old, &diff.old),
             (new, &diff.new),

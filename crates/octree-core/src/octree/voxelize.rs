@@ -14,7 +14,7 @@ use rayon::prelude::*;
 
 use super::{BuildLimits, RootCube};
 use crate::error::OctreeError;
-use crate::morton::encode;
+use crate::morton::{MortonKey, encode};
 use crate::scene::Scene;
 
 /// Relative growth of cells in the voxeliser: rounding never loses a cell
@@ -51,6 +51,9 @@ fn floor_i64(x: f64) -> i64 {
         t
     }
 }
+
+/// Words of 64 cells along the curve: their indices and masks.
+pub(super) type Words = (Vec<u64>, Vec<u64>);
 
 /// The voxeliser's grid: the cells of level `depth` of `root`, in buckets
 /// of `sub` levels, each cell grown by `grow` (cell units).
@@ -141,7 +144,7 @@ pub(super) fn voxel_words(
 /// `changed_new` of `new`, over the same root cube, depth and inflation):
 /// only the buckets that those triangles reach are voxelised again, from
 /// every triangle of `new` that reaches them. Returns the words and the
-/// number of buckets voxelised again.
+/// buckets voxelised again (cells of level `depth - 6`, or the root).
 pub(super) fn update_voxel_words(
     (index, mask): (&[u64], &[u64]),
     (old, changed_old): (&Scene, &[u32]),
@@ -149,7 +152,7 @@ pub(super) fn update_voxel_words(
     (root, depth, inflate): (RootCube, u8, glam::Vec3),
     parallel: bool,
     limits: &BuildLimits,
-) -> Result<(Vec<u64>, Vec<u64>, usize), OctreeError> {
+) -> Result<(Words, Vec<MortonKey>), OctreeError> {
     let grid = Grid::new(root, depth, inflate);
     let mut dirty: Vec<u64> = changed_old
         .iter()
@@ -191,7 +194,13 @@ pub(super) fn update_voxel_words(
         out_index.push(fi);
         out_mask.push(fm);
     }
-    Ok((out_index, out_mask, dirty.len()))
+    let level = depth - grid.sub;
+    let sentinel = 1u64 << (3 * u32::from(level));
+    let buckets = dirty
+        .iter()
+        .filter_map(|&code| MortonKey::from_raw(sentinel | code))
+        .collect();
+    Ok(((out_index, out_mask), buckets))
 }
 
 /// `(bucket, triangle)` for every bucket that a triangle of `triangles`

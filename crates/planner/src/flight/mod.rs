@@ -273,6 +273,39 @@ impl FlightModel {
         Ok(true)
     }
 
+    /// [`FlightModel::attach_graph`] after an edit: the graph of `before`
+    /// (the model of the scene before it), updated where this model's
+    /// octree differs from its octree, inside the cells `buckets`
+    /// ([`FreeGraph::update`]); the same graph as a build. Without a
+    /// graph in `before`, as [`FlightModel::attach_graph`].
+    ///
+    /// # Errors
+    /// As [`FlightModel::attach_graph`].
+    pub fn attach_graph_after(
+        &mut self,
+        before: &Self,
+        buckets: &[MortonKey],
+        limits: &BuildLimits,
+    ) -> Result<bool, FlightError> {
+        let Some(graph) = before.graph.as_ref().filter(|_| self.graph.is_none()) else {
+            return self.attach_graph(limits);
+        };
+        let clock = Instant::now();
+        let capped = BuildLimits {
+            memory_budget: GRAPH_MAX_BYTES.min(limits.memory_budget),
+            cancel: limits.cancel.clone(),
+        };
+        let graph = match graph.update((&before.tree, &self.tree), buckets, &capped) {
+            Ok(graph) => graph,
+            Err(OctreeError::OverBudget { .. }) => return Ok(false),
+            Err(e) => return Err(e.into()),
+        };
+        self.leaf_components = graph.component_labels(&self.tree, &self.components);
+        self.graph = Some(graph);
+        self.graph_ms = clock.elapsed().as_secs_f64() * 1e3;
+        Ok(true)
+    }
+
     /// Computes up to `count` landmarks' distances over the free-leaf
     /// graph ([`Landmarks`]), which the search then adds to its
     /// straight-line heuristic. Returns whether the model has them (not

@@ -25,7 +25,7 @@ use std::time::Instant;
 
 use glam::DVec3;
 use octree_core::octree::FreeComponents;
-use octree_core::{BuildLimits, LinearOctree, OctreeError, Scene, UpAxis};
+use octree_core::{BuildLimits, LinearOctree, OctreeError, OctreeUpdate, Scene, UpAxis};
 
 use crate::character::{Character, Role};
 use crate::collide::TriangleBvh;
@@ -274,12 +274,13 @@ impl Planner {
         let stored = read_saved(saved, &header, scene, &mut setup)?;
         // Written when it was not read: missing or stale.
         let write_to = saved.filter(|_| stored.is_none());
-        let (tree, components, stored_navmesh) = if let Some(parts) = stored {
-            (parts.tree, parts.components, parts.navmesh)
+        let base = base.filter(|b| b.request == request && b.up == up);
+        let (tree, components, stored_navmesh, update) = if let Some(parts) = stored {
+            (parts.tree, parts.components, parts.navmesh, None)
         } else {
-            let base = base.filter(|b| b.request == request && b.up == up);
-            let tree = updated_or_built(scene, base, &request, (pool, limits), &mut setup)?;
-            (tree, None, None)
+            let (tree, update) =
+                updated_or_built(scene, base, &request, (pool, limits), &mut setup)?;
+            (tree, None, None, update)
         };
         let save = |setup: &mut Setup, tree: &LinearOctree, c: Option<&FreeComponents>| {
             if let Some(path) = write_to {
@@ -293,12 +294,9 @@ impl Planner {
             let clock = Instant::now();
             let bvh = TriangleBvh::new(&shared);
             setup.bvh_ms = clock.elapsed().as_secs_f64() * 1e3;
-            let (half, edge) = (character.half_extents(), character.largest_edge());
-            let mut model = match components {
-                Some(c) => FlightModel::from_parts(tree, c, half, edge),
-                None => pool.install(|| FlightModel::labelled(tree, half, edge)),
-            };
-            pool.install(|| model.attach_graph(limits))?;
+            let before = base.and_then(Planner::flight_model);
+            let parts = (tree, components, update.as_ref());
+            let model = flight_model(character, parts, before, (pool, limits))?;
             setup.note_components(&model);
             setup.warnings.extend(ignored_forbidden_list(character));
             save(&mut setup, model.tree(), Some(model.components()))?;
@@ -581,28 +579,53 @@ impl Planner {
     }
 }
 
+/// A flyer's model over `tree`, with the components read back (or
+/// labelled) and its free-leaf graph built, or updated from `before`'s
+/// (the model of the scene before an edit) where `update` says the octree
+/// changed.
+fn flight_model(
+    character: &Character,
+    (tree, components, update): (LinearOctree, Option<FreeComponents>, Option<&OctreeUpdate>),
+    before: Option<&FlightModel>,
+    (pool, limits): (&rayon::ThreadPool, &BuildLimits),
+) -> Result<FlightModel, PlanError> {
+    let (half, edge) = (character.half_extents(), character.largest_edge());
+    let mut model = match components {
+        Some(c) => FlightModel::from_parts(tree, c, half, edge),
+        None => pool.install(|| FlightModel::labelled(tree, half, edge)),
+    };
+    match (before, update) {
+        (Some(before), Some(update)) => {
+            pool.install(|| model.attach_graph_after(before, &update.buckets, limits))?
+        }
+        _ => pool.install(|| model.attach_graph(limits))?,
+    };
+    Ok(model)
+}
+
 /// The octree of `request` over `scene`: updated from `base`'s (the same
 /// request's, over the scene before an edit) where it has one, else built;
-/// its time and how it was made go into `setup`.
+/// its time and how it was made go into `setup`, and the update (`None`:
+/// built) comes back.
 fn updated_or_built(
     scene: &Scene,
     base: Option<&Planner>,
     request: &BuildRequest,
     (pool, limits): (&rayon::ThreadPool, &BuildLimits),
     setup: &mut Setup,
-) -> Result<LinearOctree, PlanError> {
+) -> Result<(LinearOctree, Option<OctreeUpdate>), PlanError> {
     let Some(base) = base else {
         let (tree, ms) = build_tree(scene, request, pool, limits)?;
         setup.build_ms = ms;
-        return Ok(tree);
+        return Ok((tree, None));
     };
     let (tree, ms, update) = update_tree(base.tree(), (&base.scene, scene), request, pool, limits)?;
     setup.build_ms = ms;
-    if let Some(update) = update {
+    if let Some(update) = &update {
         setup.cache = CacheUse::Updated;
-        setup.updated_buckets = Some(update.buckets);
+        setup.updated_buckets = Some(update.buckets.len());
     }
-    Ok(tree)
+    Ok((tree, update))
 }
 
 /// Logs how `character`'s structure was set up (debug level).
