@@ -13,6 +13,9 @@
 //!   components, free-leaf graph, landmarks, BVH) of the moved building's
 //!   scene from scratch, and as the live planner's next version
 //!   (`LivePlanner::prepare`).
+//! * `edits/munich-fly4/planner-no-landmarks/{build,update}`: the same
+//!   without landmarks (`PlannerBuilder::landmarks(0)`), which every
+//!   version computes afresh.
 #![allow(
     missing_docs,
     reason = "criterion's macros generate undocumented items"
@@ -115,6 +118,25 @@ fn edits(c: &mut Criterion) {
     let live =
         LivePlanner::new(Planner::builder(Arc::clone(&scene), &flyer).threads(1)).expect("builds");
     group.bench_function("planner/update", |b| {
+        b.iter(|| live.prepare(&moved()).expect("updates"));
+    });
+    // Without landmarks, which are computed afresh for every version.
+    group.bench_function("planner-no-landmarks/build", |b| {
+        b.iter(|| {
+            Planner::builder(Arc::clone(&move_scene), &flyer)
+                .threads(1)
+                .landmarks(0)
+                .build()
+                .expect("builds")
+        });
+    });
+    let live = LivePlanner::new(
+        Planner::builder(Arc::clone(&scene), &flyer)
+            .threads(1)
+            .landmarks(0),
+    )
+    .expect("builds");
+    group.bench_function("planner-no-landmarks/update", |b| {
         b.iter(|| live.prepare(&moved()).expect("updates"));
     });
     group.finish();

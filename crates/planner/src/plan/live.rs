@@ -93,13 +93,14 @@ impl Prepared {
 /// and then makes it current. Only that last step, swapping one pointer,
 /// takes the lock that [`current`](LivePlanner::current) takes.
 ///
-/// A flyer's configuration-space octree is updated from the current
-/// version's where the edited objects reach
-/// ([`LinearOctree::update_occupancy`](octree_core::LinearOctree::update_occupancy):
-/// the same octree as a fresh build, [`CacheUse::Updated`](crate::CacheUse::Updated)
+/// A flyer's configuration-space octree and free-leaf graph are updated
+/// from the current version's where the edited objects reach
+/// ([`LinearOctree::update_occupancy`](octree_core::LinearOctree::update_occupancy),
+/// [`FreeGraph::update`](octree_core::octree::FreeGraph::update): the
+/// same as fresh builds, [`CacheUse::Updated`](crate::CacheUse::Updated)
 /// in the version's [`Setup`](crate::Setup)); the rest of the version (a
-/// flyer's components, free-leaf graph and landmarks, a walker's or
-/// crawler's triangle octree and surface graph) is built afresh for now.
+/// flyer's components and landmarks, a walker's or crawler's triangle
+/// octree and surface graph) is built afresh for now.
 ///
 /// ```
 /// use planner::glam::{DVec3, Vec3};

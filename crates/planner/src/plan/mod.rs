@@ -213,10 +213,12 @@ impl Planner {
 
     /// The same character's planner over `scene`, an edited version of
     /// this planner's scene ([`Scene::edited`]), built on `pool` under
-    /// `limits`: a flyer's configuration-space octree is updated from this
-    /// one's where the edited objects reach
-    /// ([`LinearOctree::update_occupancy`], the same octree as a fresh
-    /// build; [`CacheUse::Updated`] in its [`Setup`]), and the rest is
+    /// `limits`: a flyer's configuration-space octree and free-leaf graph
+    /// are updated from this one's where the edited objects reach
+    /// ([`LinearOctree::update_occupancy`],
+    /// [`FreeGraph::update`](octree_core::octree::FreeGraph::update): the
+    /// same as fresh builds; [`CacheUse::Updated`] in its [`Setup`]), and
+    /// the rest is
     /// built as [`Planner::new`] builds it. Landmarks and navigation
     /// meshes are not attached (see [`LivePlanner`], which keeps a
     /// builder's settings from version to version).
