@@ -102,6 +102,9 @@ fn answers(planner: &Planner, seed: u64, count: usize) -> Vec<(planner::Status, 
         .collect()
 }
 
+/// Edits applied, one batch a step.
+const STEPS: usize = 3;
+
 #[test]
 fn munich_flyer_updates_are_fresh_builds() {
     let Some(assets) = tests::shared_assets() else {
@@ -117,7 +120,6 @@ fn munich_flyer_updates_are_fresh_builds() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(1000);
     let mut rng = SplitMix64(0xED17);
-    const STEPS: usize = 3;
     for step in 0..STEPS {
         let edits = next_edits(&mut rng, live.current().scene(), step);
         let version = live
