@@ -111,14 +111,43 @@ pub fn build_character(
 ) -> Result<CharacterModel, String> {
     let mut planner = Planner::new(Arc::clone(scene), up, character, refine, None, pool, limits)
         .map_err(|e| e.to_string())?;
-    // Flyers' long indoor flights, as `planner plan` guides them.
+    Ok(with_landmarks(planner_ready(&mut planner), planner))
+}
+
+/// Attaches the landmarks that `planner plan` uses: flyers' long indoor
+/// flights are guided by them.
+fn planner_ready(planner: &mut Planner) -> Option<String> {
     planner.attach_landmarks(planner::flight::DEFAULT_LANDMARKS);
-    let note = (!planner.setup.warnings.is_empty()).then(|| planner.setup.warnings.join("; "));
-    Ok(CharacterModel {
+    (!planner.setup.warnings.is_empty()).then(|| planner.setup.warnings.join("; "))
+}
+
+/// The character model of `planner`, with its note.
+fn with_landmarks(note: Option<String>, planner: Planner) -> CharacterModel {
+    CharacterModel {
         build_ms: planner.setup.build_ms + planner.setup.landmarks_ms.unwrap_or(0.0),
         note,
         planner,
-    })
+    }
+}
+
+/// `before`'s character over `scene`, an edited version of `before`'s
+/// scene: a flyer's octree and free-leaf graph are updated where the
+/// edits reach ([`Planner::edited`]), the rest built as
+/// [`build_character`] builds it (landmarks too).
+///
+/// # Errors
+/// As [`build_character`].
+pub fn update_character(
+    before: &CharacterModel,
+    scene: &Arc<Scene>,
+    pool: &rayon::ThreadPool,
+    limits: &BuildLimits,
+) -> Result<CharacterModel, String> {
+    let mut planner = before
+        .planner
+        .edited(Arc::clone(scene), pool, limits)
+        .map_err(|e| e.to_string())?;
+    Ok(with_landmarks(planner_ready(&mut planner), planner))
 }
 
 /// The paper's surface samples of `scene` for a character whose largest

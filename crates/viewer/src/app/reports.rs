@@ -56,13 +56,20 @@ impl ViewerApp {
                 leaves,
                 gray,
                 depth,
+                updated,
                 note,
             } => {
                 let stats = &mut self.session.stats;
                 (stats.leaves, stats.gray, stats.depth) = (leaves, gray, depth);
                 stats.build_ms = Some(build_ms);
-                self.ui.status = note
-                    .unwrap_or_else(|| format!("built {character}'s octree in {build_ms:.0} ms"));
+                let how = if updated {
+                    "updated after the edit"
+                } else {
+                    "built"
+                };
+                self.ui.status = note.unwrap_or_else(|| {
+                    format!("{character}'s structures {how} in {build_ms:.0} ms")
+                });
             }
             overlay @ (Report::Boxes(_)
             | Report::Contacts { .. }

@@ -290,6 +290,9 @@ pub enum Report {
         gray: usize,
         /// Deepest leaf level.
         depth: u8,
+        /// Whether the octree was updated from the one before an edit
+        /// (where the edit reached) instead of built.
+        updated: bool,
         /// Why it cannot be planned for, if so.
         note: Option<String>,
     },

@@ -71,9 +71,12 @@ fn ms_since(clock: Instant) -> f64 {
     clock.elapsed().as_secs_f64() * 1e3
 }
 
-/// A character's structures and its name.
+/// A character's structures, the character and the refinement they were
+/// built with.
 struct Model {
     name: String,
+    character: Character,
+    refine: u8,
     model: session::CharacterModel,
 }
 
@@ -83,6 +86,10 @@ enum Served {
     Quit,
     /// Another scene loaded.
     Loaded(Loaded),
+    /// The scene was edited: the edited scene, and the character built
+    /// over the scene before, from which the same character's structures
+    /// are updated.
+    Edited(Loaded, Option<Model>),
 }
 
 /// The worker's state between jobs.
@@ -120,7 +127,7 @@ pub(super) fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<Atom
             ..BuildLimits::default()
         },
     };
-    let mut loaded = None;
+    let (mut loaded, mut before) = (None, None);
     loop {
         let scene = match loaded.take() {
             Some(s) => s,
@@ -129,9 +136,10 @@ pub(super) fn run(jobs: &Receiver<Job>, send: &dyn Fn(Report), cancel: &Arc<Atom
                 None => return,
             },
         };
-        match thread.serve(&scene) {
+        match thread.serve(&scene, before.take()) {
             Served::Quit => return,
             Served::Loaded(s) => loaded = Some(s),
+            Served::Edited(s, model) => (loaded, before) = (Some(s), model),
         }
     }
 }
@@ -163,8 +171,9 @@ impl Thread<'_> {
     }
 
     /// Runs jobs against `scene` until another scene loads or the UI is
-    /// gone.
-    fn serve(&mut self, scene: &Loaded) -> Served {
+    /// gone; `before` is the character built over the scene before an
+    /// edit, which the first build of the same character updates.
+    fn serve(&mut self, scene: &Loaded, mut before: Option<Model>) -> Served {
         let (shared, up) = (&scene.0, scene.1);
         let scene = &**shared;
         let mut model: Option<Model> = None;
@@ -181,9 +190,14 @@ impl Thread<'_> {
                     }
                 }
                 Job::Character(character, refine) => {
-                    // The old structures go before the new ones are built.
+                    // The old structures go before the new ones are built,
+                    // but for the same character's over the scene before
+                    // an edit, which it is updated from.
                     drop(model.take());
-                    model = self.build(shared, up, &character, refine);
+                    let base = before
+                        .take()
+                        .filter(|b| b.character == *character && b.refine == refine);
+                    model = self.build(shared, (up, refine), &character, base.as_ref());
                 }
                 Job::Boxes(filter, eye) => self.boxes(model.as_ref(), &filter, eye),
                 Job::Contacts => self.contacts(scene),
@@ -196,7 +210,7 @@ impl Thread<'_> {
                 } => self.plan(model.as_ref(), start, goal, &options),
                 Job::Edit(edits) => {
                     if let Some(s) = self.edit(scene, up, &edits) {
-                        return Served::Loaded(s);
+                        return Served::Edited(s, model);
                     }
                 }
                 Job::ReadForbidden { character, path } => self.read_forbidden(character, &path),
@@ -276,16 +290,22 @@ impl Thread<'_> {
         Some((scene, up))
     }
 
+    /// Builds `character` over `scene`, or updates it from `before` (the
+    /// same character over the scene before an edit).
     fn build(
         &self,
         scene: &Arc<Scene>,
-        up: UpAxis,
+        (up, refine): (UpAxis, u8),
         character: &Character,
-        refine: u8,
+        before: Option<&Model>,
     ) -> Option<Model> {
         (self.send)(Report::Started(Stage::Build(character.name.clone())));
-        let built =
-            session::build_character(scene, up, character, refine, &self.pool, &self.limits);
+        let built = match before {
+            Some(b) => session::update_character(&b.model, scene, &self.pool, &self.limits),
+            None => {
+                session::build_character(scene, up, character, refine, &self.pool, &self.limits)
+            }
+        };
         match built {
             Ok(m) => {
                 let t = m.tree();
@@ -295,10 +315,13 @@ impl Thread<'_> {
                     leaves: t.leaf_count(),
                     gray: t.gray_count(),
                     depth: t.max_leaf_level(),
+                    updated: m.planner.setup.cache == planner::CacheUse::Updated,
                     note: m.note.clone(),
                 });
                 Some(Model {
                     name: character.name.clone(),
+                    character: character.clone(),
+                    refine,
                     model: m,
                 })
             }
