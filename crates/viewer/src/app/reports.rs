@@ -50,27 +50,7 @@ impl ViewerApp {
                 );
                 then.push(Command::Rebuild);
             }
-            Report::Built {
-                character,
-                build_ms,
-                leaves,
-                gray,
-                depth,
-                updated,
-                note,
-            } => {
-                let stats = &mut self.session.stats;
-                (stats.leaves, stats.gray, stats.depth) = (leaves, gray, depth);
-                stats.build_ms = Some(build_ms);
-                let how = if updated {
-                    "updated after the edit"
-                } else {
-                    "built"
-                };
-                self.ui.status = note.unwrap_or_else(|| {
-                    format!("{character}'s structures {how} in {build_ms:.0} ms")
-                });
-            }
+            built @ Report::Built { .. } => self.on_built(built),
             overlay @ (Report::Boxes(_)
             | Report::Contacts { .. }
             | Report::Samples { .. }
@@ -100,6 +80,33 @@ impl ViewerApp {
                 }
             }
         }
+    }
+
+    /// A character's structures built or updated: the statistics and the
+    /// status line.
+    fn on_built(&mut self, report: Report) {
+        let Report::Built {
+            character,
+            build_ms,
+            leaves,
+            gray,
+            depth,
+            updated,
+            note,
+        } = report
+        else {
+            return;
+        };
+        let stats = &mut self.session.stats;
+        (stats.leaves, stats.gray, stats.depth) = (leaves, gray, depth);
+        stats.build_ms = Some(build_ms);
+        let how = if updated {
+            "updated after the edit"
+        } else {
+            "built"
+        };
+        self.ui.status =
+            note.unwrap_or_else(|| format!("{character}'s structures {how} in {build_ms:.0} ms"));
     }
 
     /// An overlay the worker made: boxes, contacts, samples or a

@@ -77,7 +77,7 @@ struct Model {
     name: String,
     character: Character,
     refine: u8,
-    model: session::CharacterModel,
+    built: session::CharacterModel,
 }
 
 /// How serving one scene ended.
@@ -89,7 +89,7 @@ enum Served {
     /// The scene was edited: the edited scene, and the character built
     /// over the scene before, from which the same character's structures
     /// are updated.
-    Edited(Loaded, Option<Model>),
+    Edited(Loaded, Option<Box<Model>>),
 }
 
 /// The worker's state between jobs.
@@ -173,7 +173,7 @@ impl Thread<'_> {
     /// Runs jobs against `scene` until another scene loads or the UI is
     /// gone; `before` is the character built over the scene before an
     /// edit, which the first build of the same character updates.
-    fn serve(&mut self, scene: &Loaded, mut before: Option<Model>) -> Served {
+    fn serve(&mut self, scene: &Loaded, mut before: Option<Box<Model>>) -> Served {
         let (shared, up) = (&scene.0, scene.1);
         let scene = &**shared;
         let mut model: Option<Model> = None;
@@ -197,7 +197,7 @@ impl Thread<'_> {
                     let base = before
                         .take()
                         .filter(|b| b.character == *character && b.refine == refine);
-                    model = self.build(shared, (up, refine), &character, base.as_ref());
+                    model = self.build(shared, (up, refine), &character, base.as_deref());
                 }
                 Job::Boxes(filter, eye) => self.boxes(model.as_ref(), &filter, eye),
                 Job::Contacts => self.contacts(scene),
@@ -210,7 +210,7 @@ impl Thread<'_> {
                 } => self.plan(model.as_ref(), start, goal, &options),
                 Job::Edit(edits) => {
                     if let Some(s) = self.edit(scene, up, &edits) {
-                        return Served::Edited(s, model);
+                        return Served::Edited(s, model.map(Box::new));
                     }
                 }
                 Job::ReadForbidden { character, path } => self.read_forbidden(character, &path),
@@ -301,7 +301,7 @@ impl Thread<'_> {
     ) -> Option<Model> {
         (self.send)(Report::Started(Stage::Build(character.name.clone())));
         let built = match before {
-            Some(b) => session::update_character(&b.model, scene, &self.pool, &self.limits),
+            Some(b) => session::update_character(&b.built, scene, &self.pool, &self.limits),
             None => {
                 session::build_character(scene, up, character, refine, &self.pool, &self.limits)
             }
@@ -322,7 +322,7 @@ impl Thread<'_> {
                     name: character.name.clone(),
                     character: character.clone(),
                     refine,
-                    model: m,
+                    built: m,
                 })
             }
             Err(message) => {
@@ -339,7 +339,7 @@ impl Thread<'_> {
         if let Some(m) = model {
             (self.send)(Report::Started(Stage::Boxes));
             (self.send)(Report::Boxes(draw_data::select_boxes(
-                m.model.tree(),
+                m.built.tree(),
                 filter,
                 eye,
             )));
@@ -431,7 +431,7 @@ impl Thread<'_> {
                 .and_then(|m| self.pool.install(|| m.build_crawl_mesh()))
         };
         if let Some(m) = model.filter(|m| m.name == crawler.name) {
-            return Ok(mesh(&m.model.planner));
+            return Ok(mesh(&m.built.planner));
         }
         let built = session::build_character(
             scene,
@@ -453,7 +453,7 @@ impl Thread<'_> {
             return;
         };
         (self.send)(Report::Started(Stage::Plan(Some(m.name.clone()))));
-        (self.send)(match m.model.plan(start, goal, options) {
+        (self.send)(match m.built.plan(start, goal, options) {
             Ok(output) => Report::Planned {
                 character: m.name.clone(),
                 output: Box::new(output),
