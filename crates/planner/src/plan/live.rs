@@ -121,8 +121,10 @@ impl Prepared {
 /// ```
 pub struct LivePlanner {
     current: RwLock<Arc<Version>>,
-    /// How each version is built; held by one update at a time.
-    settings: Mutex<PlannerBuilder>,
+    /// How each version is built.
+    settings: PlannerBuilder,
+    /// Held by one [`LivePlanner::update`] at a time.
+    updating: Mutex<()>,
 }
 
 impl LivePlanner {
@@ -141,7 +143,8 @@ impl LivePlanner {
                 edits: 0,
                 planner,
             })),
-            settings: Mutex::new(builder.without_saved()),
+            settings: builder.without_saved(),
+            updating: Mutex::new(()),
         })
     }
 
@@ -163,8 +166,8 @@ impl LivePlanner {
     /// [`UpdateError::Plan`] for a build that fails; the current version
     /// stays.
     pub fn update(&self, edits: &[SceneEdit]) -> Result<Arc<Version>, UpdateError> {
-        let settings = self.settings.lock().unwrap_or_else(PoisonError::into_inner);
-        let prepared = prepare_with(&settings, &self.current(), edits)?;
+        let _one_at_a_time = self.updating.lock().unwrap_or_else(PoisonError::into_inner);
+        let prepared = prepare_with(&self.settings, &self.current(), edits)?;
         self.publish(prepared)
     }
 
@@ -175,12 +178,7 @@ impl LivePlanner {
     /// # Errors
     /// As [`LivePlanner::update`].
     pub fn prepare(&self, edits: &[SceneEdit]) -> Result<Prepared, UpdateError> {
-        let settings = self
-            .settings
-            .lock()
-            .unwrap_or_else(PoisonError::into_inner)
-            .clone();
-        prepare_with(&settings, &self.current(), edits)
+        prepare_with(&self.settings, &self.current(), edits)
     }
 
     /// Makes a prepared version current and returns it.
