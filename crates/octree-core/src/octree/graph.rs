@@ -168,7 +168,7 @@ impl FreeGraph {
         };
         u32::try_from(n).map_err(|_| too_many())?;
         limits.check_cancel()?;
-        let merged = self.merged_keys(&removed, &added);
+        let merged = self.merged_keys(&removed, &added, n);
         let fresh = self.fresh_rows(new, &merged, &removed, &added);
         limits.check_cancel()?;
         let (rows, targets) = self.rows_after(new, &merged, &fresh);
@@ -184,10 +184,9 @@ impl FreeGraph {
         })
     }
 
-    /// The leaves after an update by raw key: the kept ones (not
+    /// The `n` leaves after an update by raw key: the kept ones (not
     /// `removed`) and the `added` ones (sorted by raw key) merged.
-    fn merged_keys(&self, removed: &[bool], added: &[MortonKey]) -> Merged {
-        let n = self.keys.len() - removed.iter().filter(|&&r| r).count() + added.len();
+    fn merged_keys(&self, removed: &[bool], added: &[MortonKey], n: usize) -> Merged {
         let mut keys = Vec::with_capacity(n);
         let mut is_added = Vec::with_capacity(n);
         let mut old_to_new = vec![u32::MAX; self.keys.len()];

@@ -135,7 +135,7 @@ pub(super) fn voxel_words(
         estimate_bytes(scene, root, depth, grid.grow, grid.sub),
     )?;
     limits.check_cancel()?;
-    let pairs = bucket_pairs(scene, &grid, 0..scene.triangles().len(), parallel, |_| true);
+    let pairs = bucket_pairs(scene, &grid, parallel, |_| true);
     voxelize_buckets(scene, &grid, pairs, parallel, limits)
 }
 
@@ -173,7 +173,7 @@ pub(super) fn update_voxel_words(
             + (index.len() as u64) * 16,
     )?;
     limits.check_cancel()?;
-    let pairs = bucket_pairs(new, &grid, 0..new.triangles().len(), parallel, is_dirty);
+    let pairs = bucket_pairs(new, &grid, parallel, is_dirty);
     let (fresh_index, fresh_mask) = voxelize_buckets(new, &grid, pairs, parallel, limits)?;
     // The kept words and the fresh ones, merged along the curve (a dirty
     // bucket's words are all fresh).
@@ -203,12 +203,11 @@ pub(super) fn update_voxel_words(
     Ok(((out_index, out_mask), buckets))
 }
 
-/// `(bucket, triangle)` for every bucket that a triangle of `triangles`
+/// `(bucket, triangle)` for every bucket that a triangle of `scene`
 /// reaches and `keep` keeps, sorted.
 fn bucket_pairs(
     scene: &Scene,
     grid: &Grid,
-    triangles: std::ops::Range<usize>,
     parallel: bool,
     keep: impl Fn(u64) -> bool + Sync,
 ) -> Vec<(u64, u32)> {
@@ -217,6 +216,7 @@ fn bucket_pairs(
             .filter(|&b| keep(b))
             .map(move |b| (b, t as u32))
     };
+    let triangles = 0..scene.triangles().len();
     let mut pairs: Vec<(u64, u32)> = if parallel {
         triangles.into_par_iter().flat_map_iter(reach).collect()
     } else {
